@@ -1,0 +1,7 @@
+//! shadelab: an editor for the Phong and Blinn-Phong local lighting models.
+//!
+//! A [`scene::Scene`] (plain data) is drawn by the GPU [`render::Renderer`] and
+//! by the CPU [`reference`] renderer, both implementing `SPEC.md` through
+//! [`shading`] (Rust) and `shaders/lighting.wgsl` (WGSL).
+
+pub mod mesh;

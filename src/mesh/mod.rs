@@ -1,0 +1,263 @@
+//! CPU meshes: an indexed triangle list with per-vertex normals (and optional
+//! colors), built by the procedural generators or the OBJ loader, and the
+//! unwelded per-corner stream that both renderers draw.
+
+mod obj;
+mod procedural;
+
+use glam::Vec3;
+
+pub use obj::{ObjError, load_obj};
+pub use procedural::{cube, plane, sphere, torus};
+
+/// Triangles whose doubled area is below this are dropped as degenerate.
+const DEGENERATE_AREA: f32 = 1e-12;
+
+/// An indexed triangle mesh in its own (local) space.
+///
+/// Invariants, established by [`Mesh::new`]: every coordinate is finite, every
+/// index is in range, no triangle is degenerate, and `normals` (and `colors`
+/// when present) have one entry per position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub colors: Option<Vec<Vec3>>,
+    pub triangles: Vec<[u32; 3]>,
+    /// How many degenerate (zero-area) triangles were dropped while building.
+    pub dropped_degenerate: usize,
+}
+
+/// Why a mesh could not be built from raw arrays.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MeshError {
+    #[error("vertex {index} has a non-finite coordinate")]
+    NonFinitePosition { index: usize },
+    #[error("vertex {index} has a non-finite normal")]
+    NonFiniteNormal { index: usize },
+    #[error("vertex {index} has a non-finite or negative color")]
+    BadColor { index: usize },
+    #[error("triangle {triangle} refers to vertex {index}, but there are only {count}")]
+    IndexOutOfRange {
+        triangle: usize,
+        index: u32,
+        count: usize,
+    },
+    #[error("{what} has {got} entries for {expected} vertices")]
+    LengthMismatch {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    #[error("the mesh has no triangles (after dropping {dropped} degenerate ones)")]
+    Empty { dropped: usize },
+}
+
+/// One corner of one triangle: everything a shading mode needs there
+/// (SPEC.md section 4), with zero-length normals already replaced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corner {
+    pub position: Vec3,
+    /// The vertex normal, or the face normal where the vertex normal has zero length.
+    pub normal: Vec3,
+    /// The triangle's geometric normal, from its edges (counter-clockwise = outside).
+    pub face_normal: Vec3,
+    pub centroid: Vec3,
+    /// The vertex color, white when the mesh has none.
+    pub color: Vec3,
+}
+
+impl Mesh {
+    /// Builds a mesh, checking the invariants above. Missing normals are
+    /// generated (area-weighted smooth normals); degenerate triangles are
+    /// dropped and counted.
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Option<Vec<Vec3>>,
+        colors: Option<Vec<Vec3>>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Self, MeshError> {
+        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFinitePosition { index });
+        }
+        let count = positions.len();
+        if let Some(normals) = &normals {
+            check_len("normals", normals.len(), count)?;
+            if let Some(index) = normals.iter().position(|n| !n.is_finite()) {
+                return Err(MeshError::NonFiniteNormal { index });
+            }
+        }
+        if let Some(colors) = &colors {
+            check_len("colors", colors.len(), count)?;
+            if let Some(index) = colors
+                .iter()
+                .position(|c| !c.is_finite() || c.min_element() < 0.0)
+            {
+                return Err(MeshError::BadColor { index });
+            }
+        }
+        for (triangle, tri) in triangles.iter().enumerate() {
+            if let Some(&index) = tri.iter().find(|&&i| i as usize >= count) {
+                return Err(MeshError::IndexOutOfRange {
+                    triangle,
+                    index,
+                    count,
+                });
+            }
+        }
+        let before = triangles.len();
+        let triangles: Vec<[u32; 3]> = triangles
+            .into_iter()
+            .filter(|&t| doubled_area_vector(&positions, t).length() > DEGENERATE_AREA)
+            .collect();
+        let dropped_degenerate = before - triangles.len();
+        if triangles.is_empty() {
+            return Err(MeshError::Empty {
+                dropped: dropped_degenerate,
+            });
+        }
+        let normals = match normals {
+            Some(normals) => normals
+                .into_iter()
+                .map(|n| n.normalize_or_zero())
+                .collect(),
+            None => smooth_normals(&positions, &triangles),
+        };
+        Ok(Self {
+            positions,
+            normals,
+            colors,
+            triangles,
+            dropped_degenerate,
+        })
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The unit geometric normal of a triangle (zero if degenerate).
+    pub fn face_normal(&self, triangle: [u32; 3]) -> Vec3 {
+        doubled_area_vector(&self.positions, triangle).normalize_or_zero()
+    }
+
+    /// Axis-aligned bounds `(min, max)` of the vertices.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        )
+    }
+
+    /// The unwelded stream: three corners per triangle, in triangle order.
+    pub fn corners(&self) -> impl Iterator<Item = Corner> + '_ {
+        self.triangles.iter().flat_map(move |&tri| {
+            let face_normal = self.face_normal(tri);
+            let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+            let centroid = (a + b + c) / 3.0;
+            tri.map(|i| {
+                let i = i as usize;
+                let normal = self.normals[i];
+                Corner {
+                    position: self.positions[i],
+                    normal: if normal == Vec3::ZERO {
+                        face_normal
+                    } else {
+                        normal
+                    },
+                    face_normal,
+                    centroid,
+                    color: self.colors.as_ref().map_or(Vec3::ONE, |c| c[i]),
+                }
+            })
+        })
+    }
+}
+
+fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), MeshError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(MeshError::LengthMismatch {
+            what,
+            got,
+            expected,
+        })
+    }
+}
+
+/// `(b - a) × (c - a)`: twice the area, along the outward normal.
+fn doubled_area_vector(positions: &[Vec3], [a, b, c]: [u32; 3]) -> Vec3 {
+    let [a, b, c] = [a, b, c].map(|i| positions[i as usize]);
+    (b - a).cross(c - a)
+}
+
+/// Area-weighted vertex normals; zero where no triangle touches a vertex.
+fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for &tri in triangles {
+        let weighted = doubled_area_vector(positions, tri);
+        for i in tri {
+            normals[i as usize] += weighted;
+        }
+    }
+    normals.iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn degenerate_triangles_are_dropped_and_counted() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::X * 2.0];
+        let mesh = Mesh::new(positions, None, None, vec![[0, 1, 2], [0, 1, 3], [2, 2, 1]])
+            .expect("one good triangle");
+        assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+        assert_eq!(mesh.dropped_degenerate, 2);
+        assert_eq!(mesh.normals[0], Vec3::Z);
+    }
+
+    #[test]
+    fn invalid_input_is_an_error() {
+        let tri = vec![[0, 1, 2]];
+        let ok = || vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        let nan = vec![Vec3::ZERO, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Y];
+        assert_eq!(
+            Mesh::new(nan, None, None, tri.clone()),
+            Err(MeshError::NonFinitePosition { index: 1 })
+        );
+        assert!(matches!(
+            Mesh::new(ok(), None, None, vec![[0, 1, 3]]),
+            Err(MeshError::IndexOutOfRange { index: 3, .. })
+        ));
+        assert!(matches!(
+            Mesh::new(ok(), Some(vec![Vec3::Z]), None, tri.clone()),
+            Err(MeshError::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            Mesh::new(ok(), None, Some(vec![-Vec3::ONE; 3]), tri),
+            Err(MeshError::BadColor { index: 0 })
+        ));
+        assert_eq!(
+            Mesh::new(ok(), None, None, vec![]),
+            Err(MeshError::Empty { dropped: 0 })
+        );
+    }
+
+    #[test]
+    fn zero_vertex_normals_fall_back_to_the_face_normal() {
+        let mesh = Mesh::new(
+            vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            Some(vec![Vec3::ZERO, Vec3::Y, Vec3::Y]),
+            None,
+            vec![[0, 1, 2]],
+        )
+        .expect("valid");
+        let corners: Vec<Corner> = mesh.corners().collect();
+        assert_eq!(corners[0].normal, Vec3::Z);
+        assert_eq!(corners[1].normal, Vec3::Y);
+        assert_eq!(corners[2].centroid, Vec3::new(1.0, 1.0, 0.0) / 3.0);
+        assert_eq!(corners[0].color, Vec3::ONE);
+    }
+}
