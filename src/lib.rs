@@ -5,3 +5,8 @@
 //! [`shading`] (Rust) and `shaders/lighting.wgsl` (WGSL).
 
 pub mod mesh;
+pub mod scene;
+pub mod shading;
+pub mod render;
+pub mod reference;
+pub mod cli;

@@ -5,10 +5,14 @@
 mod obj;
 mod procedural;
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 pub use obj::{ObjError, load_obj};
 pub use procedural::{cube, plane, sphere, torus};
+
+use crate::scene::{MeshSource, Scene};
 
 /// Triangles whose doubled area is below this are dropped as degenerate.
 const DEGENERATE_AREA: f32 = 1e-12;
@@ -65,6 +69,60 @@ pub struct Corner {
     pub centroid: Vec3,
     /// The vertex color, white when the mesh has none.
     pub color: Vec3,
+    /// The mean of the triangle's vertex colors: Flat shading's color.
+    pub centroid_color: Vec3,
+}
+
+/// Builds the mesh an object's source describes.
+pub fn build_mesh(source: &MeshSource) -> Result<Mesh, ObjError> {
+    Ok(match source {
+        MeshSource::Cube { tessellation } => cube(*tessellation),
+        MeshSource::Plane { size, tessellation } => plane(*size, *tessellation),
+        MeshSource::Sphere { tessellation } => sphere(*tessellation),
+        MeshSource::Torus {
+            major_radius,
+            minor_radius,
+            tessellation,
+        } => torus(*major_radius, *minor_radius, *tessellation),
+        MeshSource::Obj { path } => load_obj(path)?.mesh,
+    })
+}
+
+/// The meshes of a scene's objects, in object order.
+#[derive(Clone, Debug)]
+pub struct SceneMeshes(pub Vec<Arc<Mesh>>);
+
+/// An object whose mesh could not be built.
+#[derive(Debug, thiserror::Error)]
+#[error("object {index} ({name:?}): {source}")]
+pub struct SceneMeshError {
+    pub index: usize,
+    pub name: String,
+    #[source]
+    pub source: ObjError,
+}
+
+impl SceneMeshes {
+    pub fn build(scene: &Scene) -> Result<Self, SceneMeshError> {
+        scene
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(index, object)| {
+                build_mesh(&object.mesh).map(Arc::new).map_err(|source| SceneMeshError {
+                    index,
+                    name: object.name.clone(),
+                    source,
+                })
+            })
+            .collect::<Result<_, _>>()
+            .map(Self)
+    }
+
+    /// Total triangle count, for status lines.
+    pub fn triangle_count(&self) -> usize {
+        self.0.iter().map(|m| m.triangle_count()).sum()
+    }
 }
 
 impl Mesh {
@@ -155,6 +213,9 @@ impl Mesh {
             let face_normal = self.face_normal(tri);
             let [a, b, c] = tri.map(|i| self.positions[i as usize]);
             let centroid = (a + b + c) / 3.0;
+            let colors = self.colors.as_ref();
+            let color_of = |i: u32| colors.map_or(Vec3::ONE, |c| c[i as usize]);
+            let centroid_color = tri.map(color_of).iter().sum::<Vec3>() / 3.0;
             tri.map(|i| {
                 let i = i as usize;
                 let normal = self.normals[i];
@@ -167,7 +228,8 @@ impl Mesh {
                     },
                     face_normal,
                     centroid,
-                    color: self.colors.as_ref().map_or(Vec3::ONE, |c| c[i]),
+                    color: color_of(i as u32),
+                    centroid_color,
                 }
             })
         })

@@ -1,0 +1,191 @@
+//! `#[repr(C)]` mirrors of the structs in `shaders/lighting.wgsl` and
+//! `shaders/mesh.wgsl`, built from the scene. Each names its WGSL twin; the
+//! size asserts here and the layout test in `tests/shaders.rs` keep them equal.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+use crate::mesh::Corner;
+use crate::scene::{Material, MAX_LIGHTS, OutputEncoding, SpecularModel};
+use crate::shading::{LightGeometry, ShadingLight};
+
+/// `LIGHT_KIND_*` in lighting.wgsl.
+pub const LIGHT_KIND_DIRECTIONAL: u32 = 0;
+pub const LIGHT_KIND_POINT: u32 = 1;
+pub const LIGHT_KIND_SPOT: u32 = 2;
+
+/// WGSL `Light` (lighting.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuLight {
+    pub position: [f32; 3],
+    pub kind: u32,
+    /// Unit; the way a directional light travels or a spot shines.
+    pub direction: [f32; 3],
+    pub falloff: f32,
+    pub color: [f32; 3],
+    pub kc: f32,
+    pub ambient: [f32; 3],
+    pub kl: f32,
+    pub kq: f32,
+    pub cos_inner: f32,
+    pub cos_outer: f32,
+    pub _pad: f32,
+}
+const _: () = assert!(size_of::<GpuLight>() == 80);
+
+impl From<&ShadingLight> for GpuLight {
+    fn from(light: &ShadingLight) -> Self {
+        let f = |v: glam::DVec3| v.as_vec3().to_array();
+        let mut gpu = Self {
+            color: f(light.color),
+            ambient: f(light.ambient),
+            kc: light.kc as f32,
+            kl: light.kl as f32,
+            kq: light.kq as f32,
+            ..Self::default()
+        };
+        match light.geometry {
+            LightGeometry::Directional { direction } => {
+                gpu.kind = LIGHT_KIND_DIRECTIONAL;
+                gpu.direction = f(direction);
+            }
+            LightGeometry::Point { position } => {
+                gpu.kind = LIGHT_KIND_POINT;
+                gpu.position = f(position);
+            }
+            LightGeometry::Spot {
+                position,
+                direction,
+                cos_inner,
+                cos_outer,
+                falloff,
+            } => {
+                gpu.kind = LIGHT_KIND_SPOT;
+                gpu.position = f(position);
+                gpu.direction = f(direction);
+                gpu.cos_inner = cos_inner as f32;
+                gpu.cos_outer = cos_outer as f32;
+                gpu.falloff = falloff as f32;
+            }
+        }
+        gpu
+    }
+}
+
+/// WGSL `Material` (lighting.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    pub ambient: [f32; 3],
+    pub shininess: f32,
+    pub diffuse: [f32; 3],
+    pub use_vertex_colors: u32,
+    pub specular: [f32; 3],
+    pub _pad0: f32,
+    pub emissive: [f32; 3],
+    pub _pad1: f32,
+}
+const _: () = assert!(size_of::<GpuMaterial>() == 64);
+
+impl From<&Material> for GpuMaterial {
+    fn from(m: &Material) -> Self {
+        Self {
+            ambient: m.ambient.to_array(),
+            shininess: m.shininess,
+            diffuse: m.diffuse.to_array(),
+            use_vertex_colors: m.use_vertex_colors.into(),
+            specular: m.specular.to_array(),
+            emissive: m.emissive.to_array(),
+            ..Self::default()
+        }
+    }
+}
+
+/// `SPECULAR_*` and `ENCODING_*` in mesh.wgsl.
+pub fn specular_model_code(model: SpecularModel) -> u32 {
+    match model {
+        SpecularModel::BlinnPhong => 0,
+        SpecularModel::Phong => 1,
+    }
+}
+pub fn encoding_code(encoding: OutputEncoding) -> u32 {
+    match encoding {
+        OutputEncoding::Classic => 0,
+        OutputEncoding::Srgb => 1,
+    }
+}
+
+/// WGSL `Frame` (mesh.wgsl): per render, bind group 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuFrame {
+    pub clip_from_world: [[f32; 4]; 4],
+    pub eye: [f32; 3],
+    pub light_count: u32,
+    pub specular_model: u32,
+    pub encoding: u32,
+    pub _pad: [u32; 2],
+    pub lights: [GpuLight; MAX_LIGHTS],
+}
+const _: () = assert!(size_of::<GpuFrame>() == 96 + 80 * MAX_LIGHTS);
+
+/// WGSL `Object` (mesh.wgsl): per object, bind group 1 at a dynamic offset.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuObject {
+    pub world_from_local: [[f32; 4]; 4],
+    /// The inverse transpose of `world_from_local`'s linear part, as a 4×4.
+    pub normal_from_local: [[f32; 4]; 4],
+    pub material: GpuMaterial,
+}
+const _: () = assert!(size_of::<GpuObject>() == 192);
+
+impl GpuObject {
+    pub fn new(world_from_local: Mat4, material: &Material) -> Self {
+        Self {
+            world_from_local: world_from_local.to_cols_array_2d(),
+            normal_from_local: normal_from_local(world_from_local).to_cols_array_2d(),
+            material: material.into(),
+        }
+    }
+}
+
+/// The matrix that carries normals: the inverse transpose of the linear part.
+pub fn normal_from_local(world_from_local: Mat4) -> Mat4 {
+    Mat4::from_mat3(glam::Mat3::from_mat4(world_from_local).inverse().transpose())
+}
+
+/// WGSL `VertexIn` (mesh.wgsl): one triangle corner of the unwelded stream.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuVertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub face_normal: [f32; 3],
+    pub centroid: [f32; 3],
+    pub color: [f32; 3],
+    pub centroid_color: [f32; 3],
+}
+const _: () = assert!(size_of::<GpuVertex>() == 72);
+
+impl GpuVertex {
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+        0 => Float32x3, 1 => Float32x3, 2 => Float32x3,
+        3 => Float32x3, 4 => Float32x3, 5 => Float32x3,
+    ];
+}
+
+impl From<Corner> for GpuVertex {
+    fn from(c: Corner) -> Self {
+        let a = Vec3::to_array;
+        Self {
+            position: a(&c.position),
+            normal: a(&c.normal),
+            face_normal: a(&c.face_normal),
+            centroid: a(&c.centroid),
+            color: a(&c.color),
+            centroid_color: a(&c.centroid_color),
+        }
+    }
+}

@@ -1,0 +1,560 @@
+//! The wgpu renderer: draws a [`Scene`] into an offscreen color + depth
+//! target and reads the pixels back. The editor, the CLI, the tests and the
+//! benchmark all go through [`Renderer::render`].
+
+pub mod gpu_types;
+pub mod shaders;
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use glam::Vec4;
+use wgpu::util::DeviceExt;
+
+use crate::mesh::{Mesh, SceneMeshes};
+use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
+use crate::shading::ShadingLight;
+use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex, encoding_code, specular_model_code};
+
+/// Largest target side accepted, in pixels.
+pub const MAX_TARGET_SIZE: u32 = 8192;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(
+        "no GPU adapter found ({0}). Install a Vulkan driver (on Debian or Ubuntu: \
+         `apt-get install mesa-vulkan-drivers` for the lavapipe software renderer), \
+         or render on the CPU reference with --cpu"
+    )]
+    NoAdapter(String),
+    #[error("the GPU adapter {adapter:?} refused a device: {reason}")]
+    NoDevice { adapter: String, reason: String },
+    #[error("invalid scene: {0}")]
+    Invalid(#[from] ValidationError),
+    #[error("the scene has {objects} objects but {meshes} meshes")]
+    MeshCount { objects: usize, meshes: usize },
+    #[error("target size {width}×{height} is outside 1 to {MAX_TARGET_SIZE} pixels a side")]
+    TargetSize { width: u32, height: u32 },
+    #[error("the adapter cannot render to {0:?} (float targets need Vulkan, e.g. lavapipe)")]
+    UnsupportedFormat(wgpu::TextureFormat),
+    #[error("reading the image back failed: {0}")]
+    Readback(String),
+}
+
+/// The pixel formats a target can have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TargetFormat {
+    /// 8 bits a channel, what the viewport and PNGs show.
+    Rgba8,
+    /// 32-bit float a channel, for exact comparisons.
+    Rgba32Float,
+}
+
+impl TargetFormat {
+    fn texture_format(self) -> wgpu::TextureFormat {
+        match self {
+            Self::Rgba8 => wgpu::TextureFormat::Rgba8Unorm,
+            Self::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
+        }
+    }
+
+    fn bytes_per_pixel(self) -> u32 {
+        match self {
+            Self::Rgba8 => 4,
+            Self::Rgba32Float => 16,
+        }
+    }
+}
+
+/// An offscreen color + depth pair (no MSAA).
+pub struct RenderTarget {
+    pub color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    pub width: u32,
+    pub height: u32,
+    pub format: TargetFormat,
+}
+
+/// A GPU copy of one mesh's unwelded stream, kept while its `Arc` lives.
+struct GpuMesh {
+    mesh: Arc<Mesh>,
+    vertices: wgpu::Buffer,
+    vertex_count: u32,
+}
+
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter_info: wgpu::AdapterInfo,
+    float_targets: bool,
+    shader: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: HashMap<(ShadingMode, TargetFormat), wgpu::RenderPipeline>,
+    frame_buffer: wgpu::Buffer,
+    frame_bind_group: wgpu::BindGroup,
+    object_layout: wgpu::BindGroupLayout,
+    object_stride: u64,
+    object_capacity: usize,
+    object_buffer: wgpu::Buffer,
+    object_bind_group: wgpu::BindGroup,
+    meshes: Vec<GpuMesh>,
+}
+
+impl Renderer {
+    /// A renderer on the adapter wgpu picks (`WGPU_BACKEND`,
+    /// `WGPU_ADAPTER_NAME` and `WGPU_POWER_PREF` steer it), without a window.
+    pub fn new_headless() -> Result<Self, RenderError> {
+        Self::new_headless_on(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()))
+    }
+
+    /// A headless renderer on one of `backends` (tests pin Vulkan for lavapipe).
+    pub fn new_headless_on(backends: wgpu::Backends) -> Result<Self, RenderError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends,
+            ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+        });
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
+            &instance, None,
+        ))
+        .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("shadelab device"),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::NoDevice {
+            adapter: info.name.clone(),
+            reason: e.to_string(),
+        })?;
+        let float_targets = adapter
+            .get_texture_format_features(wgpu::TextureFormat::Rgba32Float)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        Ok(Self::from_device(device, queue, info, float_targets))
+    }
+
+    /// A renderer on a device made elsewhere (the editor's, from eframe).
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+        float_targets: bool,
+    ) -> Self {
+        let source = shaders::compose("mesh.wgsl").expect("mesh.wgsl and its uses ship in SOURCES");
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("mesh.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let uniform_layout = |label, dynamic| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: dynamic,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                }],
+            })
+        };
+        let frame_layout = uniform_layout("frame layout", false);
+        let object_layout = uniform_layout("object layout", true);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mesh pipeline layout"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
+            immediate_size: 0,
+        });
+        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame uniforms"),
+            size: size_of::<GpuFrame>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame bind group"),
+            layout: &frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buffer.as_entire_binding(),
+            }],
+        });
+        let alignment = u64::from(device.limits().min_uniform_buffer_offset_alignment);
+        let object_stride = (size_of::<GpuObject>() as u64).div_ceil(alignment) * alignment;
+        let (object_buffer, object_bind_group) =
+            Self::object_storage(&device, &object_layout, object_stride, 1);
+        Self {
+            device,
+            queue,
+            adapter_info,
+            float_targets,
+            shader,
+            pipeline_layout,
+            pipelines: HashMap::new(),
+            frame_buffer,
+            frame_bind_group,
+            object_layout,
+            object_stride,
+            object_capacity: 1,
+            object_buffer,
+            object_bind_group,
+            meshes: Vec::new(),
+        }
+    }
+
+    fn object_storage(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        stride: u64,
+        capacity: usize,
+    ) -> (wgpu::Buffer, wgpu::BindGroup) {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("object uniforms"),
+            size: stride * capacity as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("object bind group"),
+            layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(size_of::<GpuObject>() as u64),
+                }),
+            }],
+        });
+        (buffer, bind_group)
+    }
+
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.adapter_info
+    }
+
+    /// "name (backend, device type)", for status lines and the CLI.
+    pub fn adapter_description(&self) -> String {
+        let info = &self.adapter_info;
+        format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// A color + depth target of the given size and format.
+    pub fn create_target(
+        &self,
+        width: u32,
+        height: u32,
+        format: TargetFormat,
+    ) -> Result<RenderTarget, RenderError> {
+        if !(1..=MAX_TARGET_SIZE).contains(&width) || !(1..=MAX_TARGET_SIZE).contains(&height) {
+            return Err(RenderError::TargetSize { width, height });
+        }
+        if format == TargetFormat::Rgba32Float && !self.float_targets {
+            return Err(RenderError::UnsupportedFormat(format.texture_format()));
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = texture(
+            "target color",
+            format.texture_format(),
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let depth = texture(
+            "target depth",
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        Ok(RenderTarget {
+            color_view: color.create_view(&wgpu::TextureViewDescriptor::default()),
+            depth_view: depth.create_view(&wgpu::TextureViewDescriptor::default()),
+            color,
+            width,
+            height,
+            format,
+        })
+    }
+
+    fn pipeline(&mut self, mode: ShadingMode, format: TargetFormat) -> &wgpu::RenderPipeline {
+        let (device, shader, layout) = (&self.device, &self.shader, &self.pipeline_layout);
+        self.pipelines.entry((mode, format)).or_insert_with(|| {
+            let (vs, fs) = match mode {
+                ShadingMode::Flat => ("vs_flat", "fs_flat"),
+                ShadingMode::Gouraud => ("vs_gouraud", "fs_gouraud"),
+                ShadingMode::Phong => ("vs_phong", "fs_phong"),
+            };
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(&format!("mesh {mode:?} {format:?}")),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<GpuVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &GpuVertex::ATTRIBUTES,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    // Back faces are culled, as in the CPU reference: a
+                    // closed mesh never shows them, and a face resting on
+                    // another (the cube's bottom on the plane) cannot fight.
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(format.texture_format().into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+    }
+
+    /// The GPU stream of a mesh, uploaded the first time it is seen.
+    fn mesh_index(&mut self, mesh: &Arc<Mesh>) -> usize {
+        if let Some(i) = self.meshes.iter().position(|m| Arc::ptr_eq(&m.mesh, mesh)) {
+            return i;
+        }
+        let vertices: Vec<GpuVertex> = mesh.corners().map(GpuVertex::from).collect();
+        let buffer = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        self.meshes.push(GpuMesh {
+            mesh: Arc::clone(mesh),
+            vertices: buffer,
+            vertex_count: vertices.len() as u32,
+        });
+        self.meshes.len() - 1
+    }
+
+    /// Drops GPU copies of meshes no longer in `keep`.
+    pub fn retain_meshes(&mut self, keep: &SceneMeshes) {
+        self.meshes
+            .retain(|m| keep.0.iter().any(|k| Arc::ptr_eq(k, &m.mesh)));
+    }
+
+    /// Renders `scene` with its lights where the animation puts them at
+    /// `time` seconds. The scene is validated first: an invalid value never
+    /// reaches the GPU.
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        meshes: &SceneMeshes,
+        time: f32,
+        target: &RenderTarget,
+    ) -> Result<(), RenderError> {
+        scene.validate()?;
+        if meshes.0.len() != scene.objects.len() {
+            return Err(RenderError::MeshCount {
+                objects: scene.objects.len(),
+                meshes: meshes.0.len(),
+            });
+        }
+        self.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame_uniforms(scene, time, target)));
+        if scene.objects.len() > self.object_capacity {
+            self.object_capacity = scene.objects.len().next_power_of_two();
+            (self.object_buffer, self.object_bind_group) = Self::object_storage(
+                &self.device,
+                &self.object_layout,
+                self.object_stride,
+                self.object_capacity,
+            );
+        }
+        for (i, object) in scene.objects.iter().enumerate() {
+            let uniforms = GpuObject::new(object.transform.world_from_local(), &object.material);
+            self.queue.write_buffer(
+                &self.object_buffer,
+                i as u64 * self.object_stride,
+                bytemuck::bytes_of(&uniforms),
+            );
+        }
+        let draws: Vec<usize> = meshes.0.iter().map(|m| self.mesh_index(m)).collect();
+        self.pipeline(scene.shading, target.format);
+        let pipeline = &self.pipelines[&(scene.shading, target.format)];
+
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("render scene"),
+        });
+        {
+            let bg = scene.background.clamp(glam::Vec3::ZERO, glam::Vec3::ONE).as_dvec3();
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg.x,
+                            g: bg.y,
+                            b: bg.z,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &target.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.frame_bind_group, &[]);
+            for (i, &mesh) in draws.iter().enumerate() {
+                let offset = (i as u64 * self.object_stride) as u32;
+                pass.set_bind_group(1, &self.object_bind_group, &[offset]);
+                let gpu_mesh = &self.meshes[mesh];
+                pass.set_vertex_buffer(0, gpu_mesh.vertices.slice(..));
+                pass.draw(0..gpu_mesh.vertex_count, 0..1);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// Copies the target's color into memory, row by row, tightly packed.
+    fn read_bytes(&self, target: &RenderTarget) -> Result<Vec<u8>, RenderError> {
+        let row = target.width * target.format.bytes_per_pixel();
+        let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row) * u64::from(target.height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+        encoder.copy_texture_to_buffer(
+            target.color.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row),
+                    rows_per_image: None,
+                },
+            },
+            target.color.size(),
+        );
+        self.queue.submit([encoder.finish()]);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, .., move |result| {
+            // The receiver waits below; a send can only fail if it is gone.
+            let _ = sender.send(result);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        receiver
+            .recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mapped = buffer
+            .get_mapped_range(..)
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut bytes = Vec::with_capacity((row * target.height) as usize);
+        for chunk in mapped.chunks(padded_row as usize) {
+            bytes.extend_from_slice(&chunk[..row as usize]);
+        }
+        Ok(bytes)
+    }
+
+    /// The target as an 8-bit image (an `Rgba8` target).
+    pub fn read_rgba8(&self, target: &RenderTarget) -> Result<image::RgbaImage, RenderError> {
+        if target.format != TargetFormat::Rgba8 {
+            return Err(RenderError::Readback("the target is not 8-bit".into()));
+        }
+        let bytes = self.read_bytes(target)?;
+        image::RgbaImage::from_raw(target.width, target.height, bytes)
+            .ok_or_else(|| RenderError::Readback("short image".into()))
+    }
+
+    /// The target as float pixels, row-major (an `Rgba32Float` target).
+    pub fn read_rgba32f(&self, target: &RenderTarget) -> Result<Vec<Vec4>, RenderError> {
+        if target.format != TargetFormat::Rgba32Float {
+            return Err(RenderError::Readback("the target is not float".into()));
+        }
+        let bytes = self.read_bytes(target)?;
+        Ok(bytes
+            .chunks_exact(16)
+            .map(|px| Vec4::from_array(bytemuck::pod_read_unaligned(px)))
+            .collect())
+    }
+}
+
+/// The per-render uniforms: camera and the enabled lights at `time`.
+fn frame_uniforms(scene: &Scene, time: f32, target: &RenderTarget) -> GpuFrame {
+    let aspect = target.width as f32 / target.height as f32;
+    let mut lights = [GpuLight::default(); MAX_LIGHTS];
+    let mut light_count = 0;
+    for light in scene
+        .lights
+        .iter()
+        .filter_map(|l| ShadingLight::from_light(l, time))
+        .take(MAX_LIGHTS)
+    {
+        lights[light_count] = GpuLight::from(&light);
+        light_count += 1;
+    }
+    GpuFrame {
+        clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
+        eye: scene.camera.eye().to_array(),
+        light_count: light_count as u32,
+        specular_model: specular_model_code(scene.specular_model),
+        encoding: encoding_code(scene.encoding),
+        _pad: [0; 2],
+        lights,
+    }
+}

@@ -1,0 +1,427 @@
+//! What is drawn: plain data, no GPU objects. Validated against SPEC.md
+//! section 6 before it reaches a renderer.
+
+mod validate;
+
+use std::path::PathBuf;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+pub use validate::ValidationError;
+
+/// The most lights a scene may hold (the GPU's fixed light array).
+pub const MAX_LIGHTS: usize = 16;
+
+/// An RGB color: display values in the classic encoding, each channel `>= 0`.
+pub type Color = Vec3;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Material {
+    pub ambient: Color,
+    pub diffuse: Color,
+    pub specular: Color,
+    pub emissive: Color,
+    /// The specular exponent `s >= 0`.
+    pub shininess: f32,
+    /// Multiply `Kd` and `Ka` by the mesh's vertex colors where it has them.
+    pub use_vertex_colors: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            ambient: Vec3::splat(0.2),
+            diffuse: Vec3::splat(0.8),
+            specular: Vec3::splat(0.5),
+            emissive: Vec3::ZERO,
+            shininess: 32.0,
+            use_vertex_colors: false,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpecularModel {
+    /// `max(0, N·H)^s`
+    #[default]
+    BlinnPhong,
+    /// `max(0, R·V)^s`
+    Phong,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShadingMode {
+    /// One color per triangle, at its centroid with its face normal.
+    Flat,
+    /// Per vertex, the clamped colors interpolated.
+    #[default]
+    Gouraud,
+    /// Per fragment, with the interpolated normal.
+    Phong,
+}
+
+impl ShadingMode {
+    pub const ALL: [Self; 3] = [Self::Flat, Self::Gouraud, Self::Phong];
+
+    /// The next mode in the lecture's space-bar cycle Flat → Gouraud → Phong → Flat.
+    pub fn next(self) -> Self {
+        match self {
+            Self::Flat => Self::Gouraud,
+            Self::Gouraud => Self::Phong,
+            Self::Phong => Self::Flat,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OutputEncoding {
+    /// The clamped color written as it is (fixed-function pipelines).
+    #[default]
+    Classic,
+    /// The clamped color treated as linear and encoded to sRGB.
+    Srgb,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LightKind {
+    /// Parallel light travelling along `direction`.
+    Directional { direction: Vec3 },
+    /// Light from `position` in every direction.
+    Point { position: Vec3 },
+    /// Light from `position` along `direction`, full inside `inner_deg`,
+    /// none outside `outer_deg` (half-angles), blended with `falloff`.
+    Spot {
+        position: Vec3,
+        direction: Vec3,
+        inner_deg: f32,
+        outer_deg: f32,
+        #[serde(default = "default_falloff")]
+        falloff: f32,
+    },
+}
+
+fn default_falloff() -> f32 {
+    1.0
+}
+
+/// A circular path around `center` in a horizontal plane `height` above it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Orbit {
+    pub center: Vec3,
+    pub radius: f32,
+    pub height: f32,
+    /// Angular speed in radians per second (positive: counter-clockwise seen from above).
+    pub speed: f32,
+    /// Angle at time 0, in radians.
+    pub phase: f32,
+}
+
+impl Default for Orbit {
+    fn default() -> Self {
+        Self {
+            center: Vec3::ZERO,
+            radius: 3.0,
+            height: 2.0,
+            speed: 1.0,
+            phase: 0.0,
+        }
+    }
+}
+
+impl Orbit {
+    pub fn position_at(&self, time: f32) -> Vec3 {
+        let angle = self.phase + self.speed * time;
+        self.center + Vec3::new(self.radius * angle.cos(), self.height, -self.radius * angle.sin())
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Light {
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    #[serde(default = "default_light_color")]
+    pub color: Color,
+    #[serde(default)]
+    pub ambient: Color,
+    #[serde(default = "default_kc")]
+    pub kc: f32,
+    #[serde(default)]
+    pub kl: f32,
+    #[serde(default)]
+    pub kq: f32,
+    pub kind: LightKind,
+    /// Moves a point or spot light's position along a circle over time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Orbit>,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_light_color() -> Color {
+    Vec3::ONE
+}
+fn default_kc() -> f32 {
+    1.0
+}
+
+impl Light {
+    pub fn point(position: Vec3, color: Color) -> Self {
+        Self {
+            enabled: true,
+            color,
+            ambient: Vec3::ZERO,
+            kc: 1.0,
+            kl: 0.0,
+            kq: 0.0,
+            kind: LightKind::Point { position },
+            orbit: None,
+        }
+    }
+
+    pub fn directional(direction: Vec3, color: Color) -> Self {
+        Self {
+            kind: LightKind::Directional { direction },
+            ..Self::point(Vec3::ZERO, color)
+        }
+    }
+
+    pub fn spot(position: Vec3, direction: Vec3, inner_deg: f32, outer_deg: f32, color: Color) -> Self {
+        Self {
+            kind: LightKind::Spot {
+                position,
+                direction,
+                inner_deg,
+                outer_deg,
+                falloff: 1.0,
+            },
+            ..Self::point(Vec3::ZERO, color)
+        }
+    }
+
+    /// Where the light is at `time` seconds: its orbit's position if it has
+    /// one, else its own (`None` for a directional light).
+    pub fn position_at(&self, time: f32) -> Option<Vec3> {
+        match (&self.kind, &self.orbit) {
+            (LightKind::Directional { .. }, _) => None,
+            (_, Some(orbit)) => Some(orbit.position_at(time)),
+            (LightKind::Point { position } | LightKind::Spot { position, .. }, None) => {
+                Some(*position)
+            }
+        }
+    }
+}
+
+/// An orbit camera around `target`; angles in degrees.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Camera {
+    pub target: Vec3,
+    /// Rotation about +Y; 0 looks from +Z towards the target.
+    pub yaw_deg: f32,
+    /// Elevation above the horizontal plane through the target.
+    pub pitch_deg: f32,
+    pub distance: f32,
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            target: Vec3::new(0.0, 0.5, 0.0),
+            yaw_deg: 30.0,
+            pitch_deg: 25.0,
+            distance: 6.0,
+            fov_y_deg: 45.0,
+            near: 0.05,
+            far: 200.0,
+        }
+    }
+}
+
+impl Camera {
+    pub fn eye(&self) -> Vec3 {
+        let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        self.target
+            + self.distance * Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos())
+    }
+
+    pub fn view_from_world(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+    }
+
+    /// wgpu's clip space: depth in `[0, 1]`.
+    pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+
+    pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
+        self.clip_from_view(aspect) * self.view_from_world()
+    }
+
+    /// Points the camera at a box so that its bounding sphere fills the view.
+    pub fn frame(&mut self, min: Vec3, max: Vec3) {
+        let radius = ((max - min).length() * 0.5).max(1e-3);
+        self.target = (min + max) * 0.5;
+        self.distance = radius / (self.fov_y_deg.to_radians() * 0.5).sin() * 1.1;
+        self.near = (self.distance - radius * 1.5).max(self.distance * 1e-3);
+        self.far = self.far.max(self.distance + radius * 4.0);
+    }
+}
+
+/// Where an object's triangles come from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MeshSource {
+    /// A unit cube centred on the origin, each face `tessellation²` cells.
+    Cube { tessellation: u32 },
+    /// A square of side `size` in the XZ plane facing +Y.
+    Plane { size: f32, tessellation: u32 },
+    /// A unit-radius UV sphere: `tessellation` rings, twice as many segments.
+    Sphere { tessellation: u32 },
+    /// A torus around +Y.
+    Torus {
+        major_radius: f32,
+        minor_radius: f32,
+        tessellation: u32,
+    },
+    /// A Wavefront OBJ file.
+    Obj { path: PathBuf },
+}
+
+/// Scale, then rotate (XYZ Euler, degrees), then translate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Transform {
+    pub translation: Vec3,
+    pub rotation_deg: Vec3,
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self {
+            translation: Vec3::ZERO,
+            rotation_deg: Vec3::ZERO,
+            scale: Vec3::ONE,
+        }
+    }
+}
+
+impl Transform {
+    pub fn at(translation: Vec3) -> Self {
+        Self {
+            translation,
+            ..Self::default()
+        }
+    }
+
+    pub fn world_from_local(&self) -> Mat4 {
+        let r = self.rotation_deg;
+        Mat4::from_scale_rotation_translation(
+            self.scale,
+            Quat::from_euler(EulerRot::XYZ, r.x.to_radians(), r.y.to_radians(), r.z.to_radians()),
+            self.translation,
+        )
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Object {
+    pub name: String,
+    pub mesh: MeshSource,
+    #[serde(default)]
+    pub transform: Transform,
+    #[serde(default)]
+    pub material: Material,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+    pub camera: Camera,
+    pub shading: ShadingMode,
+    pub specular_model: SpecularModel,
+    pub encoding: OutputEncoding,
+    pub background: Color,
+}
+
+impl Default for Scene {
+    /// The lecture's scene (SPEC.md section 7): a unit cube resting on a
+    /// large plane, two point lights of different colors orbiting it at
+    /// different heights and speeds; Blinn-Phong, Gouraud.
+    fn default() -> Self {
+        let mut warm = Light::point(Vec3::ZERO, Vec3::new(1.0, 0.85, 0.6));
+        warm.ambient = Vec3::splat(0.05);
+        warm.kl = 0.05;
+        warm.kq = 0.02;
+        warm.orbit = Some(Orbit {
+            center: Vec3::ZERO,
+            radius: 2.5,
+            height: 1.6,
+            speed: 0.8,
+            phase: 0.0,
+        });
+        let mut cool = Light::point(Vec3::ZERO, Vec3::new(0.45, 0.6, 1.0));
+        cool.ambient = Vec3::splat(0.05);
+        cool.kl = 0.05;
+        cool.kq = 0.02;
+        cool.orbit = Some(Orbit {
+            center: Vec3::ZERO,
+            radius: 3.2,
+            height: 2.8,
+            speed: -0.5,
+            phase: 2.0,
+        });
+        Self {
+            objects: vec![
+                Object {
+                    name: "plane".into(),
+                    mesh: MeshSource::Plane {
+                        size: 12.0,
+                        tessellation: 24,
+                    },
+                    transform: Transform::default(),
+                    material: Material {
+                        ambient: Vec3::splat(0.3),
+                        diffuse: Vec3::new(0.55, 0.55, 0.5),
+                        specular: Vec3::splat(0.3),
+                        shininess: 16.0,
+                        ..Material::default()
+                    },
+                },
+                Object {
+                    name: "cube".into(),
+                    mesh: MeshSource::Cube { tessellation: 4 },
+                    transform: Transform::at(Vec3::new(0.0, 0.5, 0.0)),
+                    material: Material {
+                        ambient: Vec3::new(0.6, 0.15, 0.1),
+                        diffuse: Vec3::new(0.8, 0.2, 0.15),
+                        specular: Vec3::splat(0.8),
+                        shininess: 48.0,
+                        ..Material::default()
+                    },
+                },
+            ],
+            lights: vec![warm, cool],
+            camera: Camera::default(),
+            shading: ShadingMode::Gouraud,
+            specular_model: SpecularModel::BlinnPhong,
+            encoding: OutputEncoding::Classic,
+            background: Vec3::new(0.08, 0.09, 0.11),
+        }
+    }
+}

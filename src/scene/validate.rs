@@ -1,0 +1,307 @@
+//! The limits of SPEC.md section 6, checked before a scene reaches a renderer.
+
+use glam::Vec3;
+
+use super::{
+    Camera, Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, Transform,
+};
+
+/// Largest accepted color channel and shininess: far past saturation, yet
+/// small enough that no sum of `MAX_LIGHTS` terms overflows `f32`.
+const MAX_COLOR: f32 = 1e6;
+const MAX_SHININESS: f32 = 1e6;
+const MAX_TESSELLATION: u32 = 512;
+
+/// The first invalid value found: which field, and what it must be.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {rule}")]
+pub struct ValidationError {
+    /// A path into the scene, e.g. `lights[1].kc`.
+    pub field: String,
+    /// The rejected value, as written.
+    pub value: String,
+    /// The allowed range or rule.
+    pub rule: String,
+}
+
+type Check = Result<(), ValidationError>;
+
+fn fail(field: &str, value: impl std::fmt::Debug, rule: &str) -> Check {
+    Err(ValidationError {
+        field: field.to_owned(),
+        value: format!("{value:?}"),
+        rule: rule.to_owned(),
+    })
+}
+
+fn in_range(field: &str, v: f32, lo: f32, hi: f32) -> Check {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        fail(field, v, &format!("must be a number from {lo} to {hi}"))
+    }
+}
+
+fn positive(field: &str, v: f32) -> Check {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        fail(field, v, "must be a finite number above 0")
+    }
+}
+
+fn finite_vec(field: &str, v: Vec3) -> Check {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        fail(field, v, "every component must be a finite number")
+    }
+}
+
+fn color(field: &str, c: Color) -> Check {
+    if c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= MAX_COLOR {
+        Ok(())
+    } else {
+        fail(field, c, &format!("each channel must be a number from 0 to {MAX_COLOR:e}"))
+    }
+}
+
+fn direction(field: &str, v: Vec3) -> Check {
+    finite_vec(field, v)?;
+    if v.length_squared() > 1e-12 {
+        Ok(())
+    } else {
+        fail(field, v, "must not be the zero vector")
+    }
+}
+
+fn tessellation(field: &str, n: u32, min: u32) -> Check {
+    if (min..=MAX_TESSELLATION).contains(&n) {
+        Ok(())
+    } else {
+        fail(field, n, &format!("must be a whole number from {min} to {MAX_TESSELLATION}"))
+    }
+}
+
+impl Material {
+    pub fn validate(&self, at: &str) -> Check {
+        color(&format!("{at}.ambient"), self.ambient)?;
+        color(&format!("{at}.diffuse"), self.diffuse)?;
+        color(&format!("{at}.specular"), self.specular)?;
+        color(&format!("{at}.emissive"), self.emissive)?;
+        in_range(&format!("{at}.shininess"), self.shininess, 0.0, MAX_SHININESS)
+    }
+}
+
+impl MeshSource {
+    fn validate(&self, at: &str) -> Check {
+        match self {
+            Self::Cube { tessellation: n } => tessellation(&format!("{at}.tessellation"), *n, 1),
+            Self::Sphere { tessellation: n } => tessellation(&format!("{at}.tessellation"), *n, 2),
+            Self::Plane { size, tessellation: n } => {
+                positive(&format!("{at}.size"), *size)?;
+                tessellation(&format!("{at}.tessellation"), *n, 1)
+            }
+            Self::Torus {
+                major_radius,
+                minor_radius,
+                tessellation: n,
+            } => {
+                positive(&format!("{at}.major_radius"), *major_radius)?;
+                positive(&format!("{at}.minor_radius"), *minor_radius)?;
+                if minor_radius >= major_radius {
+                    return fail(
+                        &format!("{at}.minor_radius"),
+                        minor_radius,
+                        "must be smaller than major_radius",
+                    );
+                }
+                tessellation(&format!("{at}.tessellation"), *n, 3)
+            }
+            Self::Obj { path } if path.as_os_str().is_empty() => {
+                fail(&format!("{at}.path"), path, "must name an OBJ file")
+            }
+            Self::Obj { .. } => Ok(()),
+        }
+    }
+}
+
+impl Transform {
+    fn validate(&self, at: &str) -> Check {
+        finite_vec(&format!("{at}.translation"), self.translation)?;
+        finite_vec(&format!("{at}.rotation_deg"), self.rotation_deg)?;
+        let scale = self.scale;
+        if scale.is_finite() && scale.min_element() > 0.0 {
+            Ok(())
+        } else {
+            fail(&format!("{at}.scale"), scale, "each component must be a finite number above 0")
+        }
+    }
+}
+
+impl Object {
+    fn validate(&self, at: &str) -> Check {
+        self.mesh.validate(&format!("{at}.mesh"))?;
+        self.transform.validate(&format!("{at}.transform"))?;
+        self.material.validate(&format!("{at}.material"))
+    }
+}
+
+impl Light {
+    pub fn validate(&self, at: &str) -> Check {
+        color(&format!("{at}.color"), self.color)?;
+        color(&format!("{at}.ambient"), self.ambient)?;
+        for (name, k) in [("kc", self.kc), ("kl", self.kl), ("kq", self.kq)] {
+            in_range(&format!("{at}.{name}"), k, 0.0, f32::MAX)?;
+        }
+        if self.kc == 0.0 && self.kl == 0.0 && self.kq == 0.0 {
+            return fail(
+                &format!("{at}.kc"),
+                0.0,
+                "kc, kl and kq must not all be 0 (attenuation 1/(kc + kl·d + kq·d²))",
+            );
+        }
+        match &self.kind {
+            LightKind::Directional { direction: d } => {
+                direction(&format!("{at}.kind.direction"), *d)?;
+                if self.orbit.is_some() {
+                    return fail(
+                        &format!("{at}.orbit"),
+                        "orbit",
+                        "only point and spot lights can orbit",
+                    );
+                }
+            }
+            LightKind::Point { position } => finite_vec(&format!("{at}.kind.position"), *position)?,
+            LightKind::Spot {
+                position,
+                direction: d,
+                inner_deg,
+                outer_deg,
+                falloff,
+            } => {
+                finite_vec(&format!("{at}.kind.position"), *position)?;
+                direction(&format!("{at}.kind.direction"), *d)?;
+                in_range(&format!("{at}.kind.inner_deg"), *inner_deg, 0.0, 90.0)?;
+                in_range(&format!("{at}.kind.outer_deg"), *outer_deg, 0.0, 90.0)?;
+                in_range(&format!("{at}.kind.falloff"), *falloff, 0.0, 1e3)?;
+            }
+        }
+        if let Some(orbit) = &self.orbit {
+            finite_vec(&format!("{at}.orbit.center"), orbit.center)?;
+            in_range(&format!("{at}.orbit.radius"), orbit.radius, 0.0, 1e6)?;
+            in_range(&format!("{at}.orbit.height"), orbit.height, -1e6, 1e6)?;
+            in_range(&format!("{at}.orbit.speed"), orbit.speed, -1e3, 1e3)?;
+            in_range(&format!("{at}.orbit.phase"), orbit.phase, -1e6, 1e6)?;
+        }
+        Ok(())
+    }
+}
+
+impl Camera {
+    fn validate(&self) -> Check {
+        finite_vec("camera.target", self.target)?;
+        in_range("camera.yaw_deg", self.yaw_deg, -1e6, 1e6)?;
+        in_range("camera.pitch_deg", self.pitch_deg, -89.9, 89.9)?;
+        positive("camera.distance", self.distance)?;
+        in_range("camera.fov_y_deg", self.fov_y_deg, 1.0, 170.0)?;
+        positive("camera.near", self.near)?;
+        if !(self.far.is_finite() && self.far > self.near) {
+            return fail("camera.far", self.far, "must be a finite number above camera.near");
+        }
+        Ok(())
+    }
+}
+
+impl Scene {
+    /// Checks every value against SPEC.md section 6 and the editor's ranges.
+    pub fn validate(&self) -> Check {
+        if self.objects.is_empty() {
+            return fail("objects", "[]", "a scene needs at least one object");
+        }
+        for (i, object) in self.objects.iter().enumerate() {
+            object.validate(&format!("objects[{i}]"))?;
+        }
+        if self.lights.len() > MAX_LIGHTS {
+            return fail(
+                "lights",
+                self.lights.len(),
+                &format!("at most {MAX_LIGHTS} lights"),
+            );
+        }
+        for (i, light) in self.lights.iter().enumerate() {
+            light.validate(&format!("lights[{i}]"))?;
+        }
+        self.camera.validate()?;
+        color("background", self.background)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(scene: &Scene) -> String {
+        scene.validate().expect_err("must be rejected").field
+    }
+
+    #[test]
+    fn the_default_scene_is_valid() {
+        assert_eq!(Scene::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn bad_values_are_rejected_by_field() {
+        let mut s = Scene::default();
+        s.objects[1].material.diffuse.y = f32::NAN;
+        assert_eq!(field_of(&s), "objects[1].material.diffuse");
+
+        let mut s = Scene::default();
+        s.objects[0].material.ambient.x = -0.1;
+        assert_eq!(field_of(&s), "objects[0].material.ambient");
+
+        let mut s = Scene::default();
+        s.objects[0].material.shininess = -1.0;
+        assert_eq!(field_of(&s), "objects[0].material.shininess");
+
+        let mut s = Scene::default();
+        (s.lights[1].kc, s.lights[1].kl, s.lights[1].kq) = (0.0, 0.0, 0.0);
+        let err = s.validate().expect_err("all-zero attenuation");
+        assert_eq!(err.field, "lights[1].kc");
+        assert!(err.to_string().contains("must not all be 0"), "{err}");
+
+        let mut s = Scene::default();
+        s.lights[0] = Light::spot(Vec3::Y, -Vec3::Y, 10.0, 91.0, Vec3::ONE);
+        let err = s.validate().expect_err("outer angle over 90");
+        assert_eq!(err.field, "lights[0].kind.outer_deg");
+        assert!(err.rule.contains("0 to 90"), "{err}");
+
+        let mut s = Scene::default();
+        s.lights[0] = Light::directional(Vec3::ZERO, Vec3::ONE);
+        assert_eq!(field_of(&s), "lights[0].kind.direction");
+
+        let mut s = Scene::default();
+        s.lights[0] = Light::spot(Vec3::Y, Vec3::ZERO, 10.0, 20.0, Vec3::ONE);
+        assert_eq!(field_of(&s), "lights[0].kind.direction");
+
+        let mut s = Scene::default();
+        s.lights = vec![Light::point(Vec3::Y, Vec3::ONE); MAX_LIGHTS + 1];
+        assert_eq!(field_of(&s), "lights");
+
+        let mut s = Scene::default();
+        s.camera.near = 0.0;
+        assert_eq!(field_of(&s), "camera.near");
+
+        let mut s = Scene::default();
+        s.objects[1].transform.scale.z = 0.0;
+        assert_eq!(field_of(&s), "objects[1].transform.scale");
+    }
+
+    #[test]
+    fn zero_shininess_and_hard_spot_edges_are_allowed() {
+        let mut s = Scene::default();
+        s.objects[0].material.shininess = 0.0;
+        s.lights[0] = Light::spot(Vec3::Y, -Vec3::Y, 30.0, 30.0, Vec3::ONE);
+        assert_eq!(s.validate(), Ok(()));
+    }
+}

@@ -1,0 +1,66 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)] // each test binary uses its own subset
+
+use shadelab::mesh::SceneMeshes;
+use shadelab::reference::{self, ReferenceImage};
+use shadelab::render::{Renderer, TargetFormat};
+use shadelab::scene::Scene;
+
+/// The Vulkan renderer (lavapipe on machines without a GPU). A missing
+/// adapter fails the test: a skipped GPU test would look like a pass.
+pub fn vulkan_renderer() -> Renderer {
+    Renderer::new_headless_on(wgpu::Backends::VULKAN).unwrap_or_else(|e| {
+        panic!("GPU tests need a Vulkan adapter; on Debian `apt-get install mesa-vulkan-drivers`: {e}")
+    })
+}
+
+pub fn meshes(scene: &Scene) -> SceneMeshes {
+    SceneMeshes::build(scene).expect("scene meshes build")
+}
+
+pub fn gpu_rgba8(renderer: &mut Renderer, scene: &Scene, size: u32) -> image::RgbaImage {
+    let target = renderer
+        .create_target(size, size, TargetFormat::Rgba8)
+        .expect("target");
+    renderer
+        .render(scene, &meshes(scene), 0.0, &target)
+        .expect("render");
+    renderer.read_rgba8(&target).expect("readback")
+}
+
+pub fn cpu(scene: &Scene, size: u32) -> ReferenceImage {
+    reference::render(scene, &meshes(scene), 0.0, size, size).expect("reference render")
+}
+
+/// How a GPU image compares with the reference, channel by channel in 8 bits.
+#[derive(Debug)]
+pub struct Comparison {
+    pub pixels: usize,
+    /// Pixels with a channel off by more than the tolerance.
+    pub mismatched: usize,
+    /// Of those, the ones not on a triangle edge or silhouette.
+    pub mismatched_interior: Vec<(u32, u32, [u8; 4], [u8; 4])>,
+    pub max_difference: u8,
+}
+
+pub fn compare(gpu: &image::RgbaImage, cpu: &ReferenceImage, tolerance: u8) -> Comparison {
+    let expected = cpu.to_rgba8();
+    let mut comparison = Comparison {
+        pixels: (gpu.width() * gpu.height()) as usize,
+        mismatched: 0,
+        mismatched_interior: Vec::new(),
+        max_difference: 0,
+    };
+    for (x, y, g) in gpu.enumerate_pixels() {
+        let c = expected.get_pixel(x, y);
+        let diff = (0..3).map(|i| g.0[i].abs_diff(c.0[i])).max().unwrap_or(0);
+        comparison.max_difference = comparison.max_difference.max(diff);
+        if diff > tolerance {
+            comparison.mismatched += 1;
+            if !cpu.on_edge(x, y) {
+                comparison.mismatched_interior.push((x, y, g.0, c.0));
+            }
+        }
+    }
+    comparison
+}
