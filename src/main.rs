@@ -4,7 +4,7 @@ use clap::Parser;
 use shadelab::cli::{self, Cli, Command};
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off")).init();
     match Cli::parse().command {
         Some(Command::Render(args)) => match cli::render(&args) {
             Ok(line) => {

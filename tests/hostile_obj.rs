@@ -205,7 +205,10 @@ fn material_libraries_stay_in_the_model_folder() {
     };
     one_triangle_with_warning(
         "short_kd.obj",
-        format!("{}:3: `Kd` needs 3 finite numbers", hostile("short_kd.mtl").display()),
+        format!(
+            "{}:3: `Kd` needs 3 finite numbers",
+            hostile("short_kd.mtl").display()
+        ),
     );
     let rejected = |name: &str, line: usize, library: &str, reason: &str| {
         format!(
@@ -279,11 +282,10 @@ fn symbolic_links_out_of_the_folder_are_not_followed() {
         let reason = "ignored: it leads out of the model's folder";
         assert_eq!(
             messages(&loaded.warnings),
-            [(1, "escape.mtl"), (2, "zero.mtl")]
-                .map(|(line, name)| format!(
-                    "{}:{line}: material library `{name}` {reason}",
-                    path.display()
-                ))
+            [(1, "escape.mtl"), (2, "zero.mtl")].map(|(line, name)| format!(
+                "{}:{line}: material library `{name}` {reason}",
+                path.display()
+            ))
         );
     });
 }
@@ -301,7 +303,10 @@ fn missing_normals_are_generated_pointing_outward() {
             assert!(n.dot(p.normalize()) > 0.9999, "vertex {p}: normal {n}");
         }
         for tri in &mesh.triangles {
-            let centroid = tri.iter().map(|&i| mesh.positions[i as usize]).sum::<Vec3>();
+            let centroid = tri
+                .iter()
+                .map(|&i| mesh.positions[i as usize])
+                .sum::<Vec3>();
             assert!(mesh.face_normal(*tri).dot(centroid) > 0.0, "{tri:?}");
         }
     });

@@ -517,7 +517,9 @@ fn blank_lines<'a>(text: &'a str, blanks: &[usize]) -> Cow<'a, str> {
 fn contain<T>(parse: impl FnOnce() -> Result<T, tobj::LoadError>) -> Result<T, ObjErrorKind> {
     match panic::catch_unwind(AssertUnwindSafe(parse)) {
         Ok(result) => result.map_err(ObjErrorKind::Parser),
-        Err(payload) => Err(ObjErrorKind::ParserPanicked(panic_message(payload.as_ref()))),
+        Err(payload) => Err(ObjErrorKind::ParserPanicked(panic_message(
+            payload.as_ref(),
+        ))),
     }
 }
 
@@ -583,12 +585,13 @@ fn load_material_library(
         return Err(reject("it leads out of the model's folder"));
     }
     let text = read_text(&full, MAX_MTL_BYTES)?;
-    parse_material_library(strip_bom(&text)).map_err(|(line, kind)| ObjError::new(&full, line, kind))
+    parse_material_library(strip_bom(&text))
+        .map_err(|(line, kind)| ObjError::new(&full, line, kind))
 }
 
 /// Checks a material library, then has tobj parse it.
 fn parse_material_library(text: &str) -> Result<MaterialLibrary, (Option<usize>, ObjErrorKind)> {
-    let _ = check_material_library; Ok::<(), (Option<usize>, ObjErrorKind)>(()).map_err(|(line, kind)| (Some(line), kind))?;
+    check_material_library(text).map_err(|(line, kind)| (Some(line), kind))?;
     contain(|| tobj::load_mtl_buf(&mut text.as_bytes())).map_err(|kind| (None, kind))
 }
 

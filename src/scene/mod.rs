@@ -373,7 +373,8 @@ impl Default for Scene {
             radius: 2.5,
             height: 1.6,
             speed: 0.8,
-            phase: 0.0,
+            // Both start on the camera's side (front right, front left).
+            phase: -0.4,
         });
         let mut cool = Light::point(Vec3::ZERO, Vec3::new(0.45, 0.6, 1.0));
         cool.ambient = Vec3::splat(0.05);
@@ -384,7 +385,7 @@ impl Default for Scene {
             radius: 3.2,
             height: 2.8,
             speed: -0.5,
-            phase: 2.0,
+            phase: -2.2,
         });
         Self {
             objects: vec![

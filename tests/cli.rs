@@ -1,0 +1,110 @@
+//! `shadelab render` end to end, through the built binary.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shadelab(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_shadelab"));
+    command.args(args);
+    for (key, value) in env {
+        command.env(key, value);
+    }
+    command.output().expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// No Vulkan driver can be found: the machine has no adapter at all.
+const NO_ADAPTER: &[(&str, &str)] = &[
+    ("WGPU_BACKEND", "vulkan"),
+    ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+    ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+];
+
+fn distinct_colors(path: &Path) -> usize {
+    let image = image::open(path).expect("a PNG").to_rgba8();
+    let mut colors: Vec<[u8; 4]> = image.pixels().map(|p| p.0).collect();
+    colors.sort_unstable();
+    colors.dedup();
+    colors.len()
+}
+
+#[test]
+fn render_with_only_out_draws_the_default_scene() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("x.png");
+    let output = shadelab(&["render", "--out", out.to_str().expect("utf-8")], &[]);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    let stdout = text(&output.stdout);
+    assert!(stdout.contains("Gouraud") && stdout.contains(" on "), "{stdout}");
+    let image = image::open(&out).expect("PNG written").to_rgba8();
+    assert_eq!(image.dimensions(), (800, 600));
+    assert!(distinct_colors(&out) > 100, "a lit scene, not a blank image");
+}
+
+#[test]
+fn cpu_renders_without_any_adapter_and_gpu_says_what_to_install() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("cpu.png");
+    let out = out.to_str().expect("utf-8");
+    let args = ["render", "--cpu", "--width", "128", "--height", "96", "--out", out];
+    let output = shadelab(&args, NO_ADAPTER);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert!(text(&output.stdout).contains("cpu reference"));
+    assert!(distinct_colors(Path::new(out)) > 50);
+
+    let gpu = shadelab(&["render", "--out", out], NO_ADAPTER);
+    assert!(!gpu.status.success(), "no adapter must fail");
+    let stderr = text(&gpu.stderr);
+    assert!(stderr.contains("mesa-vulkan-drivers") && stderr.contains("--cpu"), "{stderr}");
+}
+
+#[test]
+fn flags_choose_shading_specular_size_and_time() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let render = |time: &str, name: &str| {
+        let out = dir.path().join(name);
+        let args = [
+            "render", "--shading", "phong", "--specular", "phong", "--object", "sphere",
+            "--width", "96", "--height", "64", "--time", time, "--out",
+            out.to_str().expect("utf-8"),
+        ];
+        let output = shadelab(&args, &[]);
+        assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+        assert!(text(&output.stdout).contains("Phong shading, Phong specular"));
+        image::open(&out).expect("PNG").to_rgba8()
+    };
+    let early = render("0", "a.png");
+    let late = render("2.5", "b.png");
+    assert_eq!(early.dimensions(), (96, 64));
+    assert_ne!(early, late, "the orbiting lights move with --time");
+}
+
+#[test]
+fn an_obj_model_stands_on_the_plane() {
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/models/suzanne.obj");
+    assert!(Path::new(models).is_file(), "test model missing: {models}");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("suzanne.png");
+    let args = ["render", "--cpu", "--object", models, "--width", "160", "--height", "120", "--out", out.to_str().expect("utf-8")];
+    let output = shadelab(&args, &[]);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert!(distinct_colors(&out) > 100);
+}
+
+#[test]
+fn a_model_that_does_not_load_fails_with_the_loader_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bad = dir.path().join("broken.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n").expect("write");
+    let out = dir.path().join("never.png");
+    for object in [bad.to_str().expect("utf-8"), "/nonexistent/model.obj"] {
+        let output = shadelab(&["render", "--object", object, "--out", out.to_str().expect("utf-8")], &[]);
+        assert_eq!(output.status.code(), Some(1), "{object}");
+        let stderr = text(&output.stderr);
+        assert!(stderr.contains(object) && !stderr.contains("panicked"), "{stderr}");
+        assert!(!out.exists(), "nothing is written on failure");
+    }
+}
