@@ -10,7 +10,11 @@ use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::{MeshSource, Scene, ShadingMode, SpecularModel, Transform};
 
 #[derive(Debug, Parser)]
-#[command(name = "shadelab", version, about = "An editor for the Phong and Blinn-Phong lighting models")]
+#[command(
+    name = "shadelab",
+    version,
+    about = "An editor for the Phong and Blinn-Phong lighting models"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -25,7 +29,11 @@ pub enum Command {
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
     /// What stands on the plane: the lecture's cube, a sphere, a torus, or an OBJ file.
-    #[arg(long, default_value = "cube-on-plane", value_name = "cube-on-plane|sphere|torus|FILE.obj")]
+    #[arg(
+        long,
+        default_value = "cube-on-plane",
+        value_name = "cube-on-plane|sphere|torus|FILE.obj"
+    )]
     pub object: String,
     /// Where the lighting model is evaluated.
     #[arg(long, value_enum)]
@@ -168,7 +176,10 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
         let mut renderer = Renderer::new_headless()?;
         let target = renderer.create_target(args.width, args.height, TargetFormat::Rgba8)?;
         renderer.render(&scene, &meshes, args.time, &target)?;
-        (renderer.read_rgba8(&target)?, renderer.adapter_description())
+        (
+            renderer.read_rgba8(&target)?,
+            renderer.adapter_description(),
+        )
     };
     image.save(&args.out).map_err(|source| CliError::Write {
         path: args.out.clone(),

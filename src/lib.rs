@@ -4,9 +4,9 @@
 //! by the CPU [`reference`] renderer, both implementing `SPEC.md` through
 //! [`shading`] (Rust) and `shaders/lighting.wgsl` (WGSL).
 
+pub mod cli;
 pub mod mesh;
+pub mod reference;
+pub mod render;
 pub mod scene;
 pub mod shading;
-pub mod render;
-pub mod reference;
-pub mod cli;

@@ -4,7 +4,10 @@ use clap::Parser;
 use shadelab::cli::{self, Cli, Command};
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off")).init();
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"),
+    )
+    .init();
     match Cli::parse().command {
         Some(Command::Render(args)) => match cli::render(&args) {
             Ok(line) => {
@@ -17,7 +20,9 @@ fn main() -> ExitCode {
             }
         },
         None => {
-            eprintln!("shadelab: the editor window is not built yet; use `shadelab render --out FILE.png`");
+            eprintln!(
+                "shadelab: the editor window is not built yet; use `shadelab render --out FILE.png`"
+            );
             ExitCode::FAILURE
         }
     }

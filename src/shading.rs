@@ -33,8 +33,12 @@ pub struct ShadingLight {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightGeometry {
     /// `direction`: unit, the way the light travels.
-    Directional { direction: DVec3 },
-    Point { position: DVec3 },
+    Directional {
+        direction: DVec3,
+    },
+    Point {
+        position: DVec3,
+    },
     /// `direction`: unit, the way the spot shines.
     Spot {
         position: DVec3,
@@ -363,7 +367,10 @@ mod tests {
         // Off the mirror direction, Phong's lobe is the narrower one:
         // the angle between R and V is twice that between N and H.
         let v2 = DVec3::new(-0.5, 0.0, 1.0).normalize();
-        let (b, p) = (specular_blinn_phong(n, l, v2, 50.0), specular_phong(n, l, v2, 50.0));
+        let (b, p) = (
+            specular_blinn_phong(n, l, v2, 50.0),
+            specular_phong(n, l, v2, 50.0),
+        );
         assert!(p < b && p > 0.0, "phong {p} blinn {b}");
         let h = (l + v2).normalize();
         assert!((b - n.dot(h).powf(50.0)).abs() < EPS);
@@ -401,7 +408,10 @@ mod tests {
         let edge = cone_cosine(30.0);
         assert_eq!(spot_factor(cone_cosine(29.0), edge, edge, 1.0), 1.0);
         assert_eq!(spot_factor(cone_cosine(31.0), edge, edge, 1.0), 0.0);
-        assert_eq!(spot_factor(cone_cosine(29.0), cone_cosine(45.0), edge, 1.0), 1.0);
+        assert_eq!(
+            spot_factor(cone_cosine(29.0), cone_cosine(45.0), edge, 1.0),
+            1.0
+        );
     }
 
     #[test]
@@ -424,8 +434,19 @@ mod tests {
     fn back_facing_lights_add_only_ambient() {
         let mut light = point_light(DVec3::new(0.0, -1.0, 0.0));
         light.ambient = DVec3::splat(0.2);
-        let material = ShadingMaterial { ks: DVec3::ONE, s: 0.0, ..matte() };
-        let terms = shade(DVec3::ZERO, Some(DVec3::Y), DVec3::Y * 5.0, &material, &[light], SpecularModel::BlinnPhong);
+        let material = ShadingMaterial {
+            ks: DVec3::ONE,
+            s: 0.0,
+            ..matte()
+        };
+        let terms = shade(
+            DVec3::ZERO,
+            Some(DVec3::Y),
+            DVec3::Y * 5.0,
+            &material,
+            &[light],
+            SpecularModel::BlinnPhong,
+        );
         assert_eq!(terms.diffuse, DVec3::ZERO);
         // s = 0 would give spec = 1 everywhere, but N·L <= 0 gates it.
         assert_eq!(terms.specular, DVec3::ZERO);
@@ -436,8 +457,18 @@ mod tests {
     fn a_degenerate_normal_leaves_emissive_and_ambient() {
         let mut light = point_light(DVec3::Y);
         light.ambient = DVec3::splat(0.5);
-        let material = ShadingMaterial { ke: DVec3::new(0.0, 0.0, 0.3), ..matte() };
-        let terms = shade(DVec3::ZERO, unit_normal(DVec3::splat(1e-9)), DVec3::Y, &material, &[light], SpecularModel::Phong);
+        let material = ShadingMaterial {
+            ke: DVec3::new(0.0, 0.0, 0.3),
+            ..matte()
+        };
+        let terms = shade(
+            DVec3::ZERO,
+            unit_normal(DVec3::splat(1e-9)),
+            DVec3::Y,
+            &material,
+            &[light],
+            SpecularModel::Phong,
+        );
         assert_eq!(terms.sum(), DVec3::new(0.25, 0.25, 0.55));
     }
 
@@ -453,13 +484,23 @@ mod tests {
             ..matte()
         };
         let eye = DVec3::new(0.0, 3.0, 0.0);
-        let terms = shade(DVec3::ZERO, Some(DVec3::Y), eye, &material, &[light, light], SpecularModel::BlinnPhong);
+        let terms = shade(
+            DVec3::ZERO,
+            Some(DVec3::Y),
+            eye,
+            &material,
+            &[light, light],
+            SpecularModel::BlinnPhong,
+        );
         // d = 2, att = 1/(1 + 1 + 1) = 1/3, N·L = 1, N·H = 1.
         let att = 1.0 / 3.0;
         let per_light = material.ka * light.ambient
             + att * (material.kd * light.color + material.ks * light.color);
         let expected = material.ke + 2.0 * per_light;
-        assert!((terms.sum() - expected).abs().max_element() < EPS, "{terms:?}");
+        assert!(
+            (terms.sum() - expected).abs().max_element() < EPS,
+            "{terms:?}"
+        );
         assert!((saturate(DVec3::new(-1.0, 0.5, 7.0)) - DVec3::new(0.0, 0.5, 1.0)).length() < EPS);
     }
 
@@ -485,10 +526,19 @@ mod tests {
 
     #[test]
     fn vertex_colors_tint_ambient_and_diffuse_only() {
-        let material = Material { use_vertex_colors: true, ..Material::default() };
+        let material = Material {
+            use_vertex_colors: true,
+            ..Material::default()
+        };
         let tinted = ShadingMaterial::at(&material, DVec3::new(1.0, 0.5, 0.0));
-        assert_eq!(tinted.kd, material.diffuse.as_dvec3() * DVec3::new(1.0, 0.5, 0.0));
-        assert_eq!(tinted.ka, material.ambient.as_dvec3() * DVec3::new(1.0, 0.5, 0.0));
+        assert_eq!(
+            tinted.kd,
+            material.diffuse.as_dvec3() * DVec3::new(1.0, 0.5, 0.0)
+        );
+        assert_eq!(
+            tinted.ka,
+            material.ambient.as_dvec3() * DVec3::new(1.0, 0.5, 0.0)
+        );
         assert_eq!(tinted.ks, material.specular.as_dvec3());
         let plain = ShadingMaterial::at(&Material::default(), DVec3::ZERO);
         assert_eq!(plain.kd, Material::default().diffuse.as_dvec3());

@@ -38,10 +38,16 @@ fn render_with_only_out_draws_the_default_scene() {
     let output = shadelab(&["render", "--out", out.to_str().expect("utf-8")], &[]);
     assert!(output.status.success(), "stderr: {}", text(&output.stderr));
     let stdout = text(&output.stdout);
-    assert!(stdout.contains("Gouraud") && stdout.contains(" on "), "{stdout}");
+    assert!(
+        stdout.contains("Gouraud") && stdout.contains(" on "),
+        "{stdout}"
+    );
     let image = image::open(&out).expect("PNG written").to_rgba8();
     assert_eq!(image.dimensions(), (800, 600));
-    assert!(distinct_colors(&out) > 100, "a lit scene, not a blank image");
+    assert!(
+        distinct_colors(&out) > 100,
+        "a lit scene, not a blank image"
+    );
 }
 
 #[test]
@@ -49,7 +55,9 @@ fn cpu_renders_without_any_adapter_and_gpu_says_what_to_install() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("cpu.png");
     let out = out.to_str().expect("utf-8");
-    let args = ["render", "--cpu", "--width", "128", "--height", "96", "--out", out];
+    let args = [
+        "render", "--cpu", "--width", "128", "--height", "96", "--out", out,
+    ];
     let output = shadelab(&args, NO_ADAPTER);
     assert!(output.status.success(), "stderr: {}", text(&output.stderr));
     assert!(text(&output.stdout).contains("cpu reference"));
@@ -58,7 +66,10 @@ fn cpu_renders_without_any_adapter_and_gpu_says_what_to_install() {
     let gpu = shadelab(&["render", "--out", out], NO_ADAPTER);
     assert!(!gpu.status.success(), "no adapter must fail");
     let stderr = text(&gpu.stderr);
-    assert!(stderr.contains("mesa-vulkan-drivers") && stderr.contains("--cpu"), "{stderr}");
+    assert!(
+        stderr.contains("mesa-vulkan-drivers") && stderr.contains("--cpu"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -67,8 +78,20 @@ fn flags_choose_shading_specular_size_and_time() {
     let render = |time: &str, name: &str| {
         let out = dir.path().join(name);
         let args = [
-            "render", "--shading", "phong", "--specular", "phong", "--object", "sphere",
-            "--width", "96", "--height", "64", "--time", time, "--out",
+            "render",
+            "--shading",
+            "phong",
+            "--specular",
+            "phong",
+            "--object",
+            "sphere",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--time",
+            time,
+            "--out",
             out.to_str().expect("utf-8"),
         ];
         let output = shadelab(&args, &[]);
@@ -88,7 +111,18 @@ fn an_obj_model_stands_on_the_plane() {
     assert!(Path::new(models).is_file(), "test model missing: {models}");
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("suzanne.png");
-    let args = ["render", "--cpu", "--object", models, "--width", "160", "--height", "120", "--out", out.to_str().expect("utf-8")];
+    let args = [
+        "render",
+        "--cpu",
+        "--object",
+        models,
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ];
     let output = shadelab(&args, &[]);
     assert!(output.status.success(), "stderr: {}", text(&output.stderr));
     assert!(distinct_colors(&out) > 100);
@@ -101,10 +135,22 @@ fn a_model_that_does_not_load_fails_with_the_loader_error() {
     std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n").expect("write");
     let out = dir.path().join("never.png");
     for object in [bad.to_str().expect("utf-8"), "/nonexistent/model.obj"] {
-        let output = shadelab(&["render", "--object", object, "--out", out.to_str().expect("utf-8")], &[]);
+        let output = shadelab(
+            &[
+                "render",
+                "--object",
+                object,
+                "--out",
+                out.to_str().expect("utf-8"),
+            ],
+            &[],
+        );
         assert_eq!(output.status.code(), Some(1), "{object}");
         let stderr = text(&output.stderr);
-        assert!(stderr.contains(object) && !stderr.contains("panicked"), "{stderr}");
+        assert!(
+            stderr.contains(object) && !stderr.contains("panicked"),
+            "{stderr}"
+        );
         assert!(!out.exists(), "nothing is written on failure");
     }
 }

@@ -29,7 +29,13 @@ fn sphere_scene() -> Scene {
             ..Material::default()
         },
     };
-    let mut spot = Light::spot(Vec3::new(1.5, 4.0, 1.5), Vec3::new(-1.0, -2.5, -1.0), 12.0, 24.0, Vec3::new(1.0, 0.9, 0.7));
+    let mut spot = Light::spot(
+        Vec3::new(1.5, 4.0, 1.5),
+        Vec3::new(-1.0, -2.5, -1.0),
+        12.0,
+        24.0,
+        Vec3::new(1.0, 0.9, 0.7),
+    );
     spot.kl = 0.05;
     spot.kq = 0.01;
     spot.ambient = Vec3::splat(0.05);
@@ -107,18 +113,26 @@ fn float_readback_is_finite_everywhere() {
     let mut renderer = vulkan_renderer();
     for base in [Scene::default(), sphere_scene()] {
         for shading in ShadingMode::ALL {
-            let scene = Scene { shading, ..base.clone() };
+            let scene = Scene {
+                shading,
+                ..base.clone()
+            };
             let target = renderer
                 .create_target(SIZE, SIZE, TargetFormat::Rgba32Float)
                 .expect("float target on Vulkan");
-            renderer.render(&scene, &meshes(&scene), 0.0, &target).expect("render");
+            renderer
+                .render(&scene, &meshes(&scene), 0.0, &target)
+                .expect("render");
             let pixels = renderer.read_rgba32f(&target).expect("readback");
             assert_eq!(pixels.len(), (SIZE * SIZE) as usize);
             let bad = pixels
                 .iter()
                 .filter(|p| !p.is_finite() || p.min_element() < 0.0 || p.max_element() > 1.0)
                 .count();
-            assert_eq!(bad, 0, "{shading:?}: {bad} pixels non-finite or outside [0, 1]");
+            assert_eq!(
+                bad, 0,
+                "{shading:?}: {bad} pixels non-finite or outside [0, 1]"
+            );
         }
     }
 }
@@ -143,7 +157,11 @@ fn flat_shading_gives_each_triangle_one_color() {
         let first = *colors.entry(id).or_insert(pixel.0);
         assert_eq!(first, pixel.0, "triangle {id} has two colors (at {x},{y})");
     }
-    assert!(colors.len() > 100 && interior > 10_000, "{} triangles, {interior} pixels", colors.len());
+    assert!(
+        colors.len() > 100 && interior > 10_000,
+        "{} triangles, {interior} pixels",
+        colors.len()
+    );
 }
 
 /// A point light just above the middle of a two-triangle plane: Phong finds
@@ -153,7 +171,10 @@ fn phong_finds_a_highlight_that_gouraud_misses() {
     let mut scene = Scene {
         objects: vec![Object {
             name: "plane".into(),
-            mesh: MeshSource::Plane { size: 4.0, tessellation: 1 },
+            mesh: MeshSource::Plane {
+                size: 4.0,
+                tessellation: 1,
+            },
             transform: Transform::default(),
             material: Material {
                 ambient: Vec3::ZERO,
@@ -190,6 +211,12 @@ fn phong_finds_a_highlight_that_gouraud_misses() {
     let phong = brightness(ShadingMode::Phong);
     let gouraud = brightness(ShadingMode::Gouraud);
     println!("center: phong {phong}, gouraud {gouraud}");
-    assert!(phong >= 250, "Phong's highlight peak is at the center ({phong})");
-    assert!(gouraud < 100, "Gouraud only interpolates the dim corners ({gouraud})");
+    assert!(
+        phong >= 250,
+        "Phong's highlight peak is at the center ({phong})"
+    );
+    assert!(
+        gouraud < 100,
+        "Gouraud only interpolates the dim corners ({gouraud})"
+    );
 }

@@ -25,7 +25,11 @@ fn every_shader_parses_and_validates() {
     let mut failures = Vec::new();
     let mut checked = 0;
     for entry in std::fs::read_dir(dir).expect("shaders/ exists") {
-        let name = entry.expect("readable").file_name().to_string_lossy().into_owned();
+        let name = entry
+            .expect("readable")
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
         if !name.ends_with(".wgsl") {
             continue;
         }
@@ -38,8 +42,16 @@ fn every_shader_parses_and_validates() {
             failures.push(e);
         }
     }
-    assert!(checked >= 2, "expected lighting.wgsl and mesh.wgsl, checked {checked}");
-    assert!(failures.is_empty(), "{} shader(s) failed:\n{}", failures.len(), failures.join("\n\n"));
+    assert!(
+        checked >= 2,
+        "expected lighting.wgsl and mesh.wgsl, checked {checked}"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} shader(s) failed:\n{}",
+        failures.len(),
+        failures.join("\n\n")
+    );
 }
 
 /// `(size, [(member, offset)])` of a WGSL struct, from naga's layouter.
@@ -67,8 +79,10 @@ fn wgsl_structs_match_their_rust_twins() {
     let expect = |name: &str, size: usize, offsets: &[(&str, usize)]| {
         let (wgsl_size, wgsl_members) = wgsl_layout(&module, name);
         assert_eq!(wgsl_size as usize, size, "size of {name}");
-        let rust: Vec<(String, u32)> =
-            offsets.iter().map(|(n, o)| ((*n).to_owned(), *o as u32)).collect();
+        let rust: Vec<(String, u32)> = offsets
+            .iter()
+            .map(|(n, o)| ((*n).to_owned(), *o as u32))
+            .collect();
         assert_eq!(wgsl_members, rust, "members of {name}");
     };
     expect(
@@ -96,7 +110,10 @@ fn wgsl_structs_match_their_rust_twins() {
             ("ambient", offset_of!(GpuMaterial, ambient)),
             ("shininess", offset_of!(GpuMaterial, shininess)),
             ("diffuse", offset_of!(GpuMaterial, diffuse)),
-            ("use_vertex_colors", offset_of!(GpuMaterial, use_vertex_colors)),
+            (
+                "use_vertex_colors",
+                offset_of!(GpuMaterial, use_vertex_colors),
+            ),
             ("specular", offset_of!(GpuMaterial, specular)),
             ("_pad0", offset_of!(GpuMaterial, _pad0)),
             ("emissive", offset_of!(GpuMaterial, emissive)),
@@ -121,7 +138,10 @@ fn wgsl_structs_match_their_rust_twins() {
         size_of::<GpuObject>(),
         &[
             ("world_from_local", offset_of!(GpuObject, world_from_local)),
-            ("normal_from_local", offset_of!(GpuObject, normal_from_local)),
+            (
+                "normal_from_local",
+                offset_of!(GpuObject, normal_from_local),
+            ),
             ("material", offset_of!(GpuObject, material)),
         ],
     );

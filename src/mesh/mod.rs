@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-pub use obj::{ObjError, load_obj};
+pub use obj::{LoadedObj, ObjError, ObjErrorKind, ObjMaterial, load_obj};
 pub use procedural::{cube, plane, sphere, torus};
 
 use crate::scene::{MeshSource, Scene};
@@ -109,11 +109,13 @@ impl SceneMeshes {
             .iter()
             .enumerate()
             .map(|(index, object)| {
-                build_mesh(&object.mesh).map(Arc::new).map_err(|source| SceneMeshError {
-                    index,
-                    name: object.name.clone(),
-                    source,
-                })
+                build_mesh(&object.mesh)
+                    .map(Arc::new)
+                    .map_err(|source| SceneMeshError {
+                        index,
+                        name: object.name.clone(),
+                        source,
+                    })
             })
             .collect::<Result<_, _>>()
             .map(Self)
@@ -175,10 +177,7 @@ impl Mesh {
             });
         }
         let normals = match normals {
-            Some(normals) => normals
-                .into_iter()
-                .map(|n| n.normalize_or_zero())
-                .collect(),
+            Some(normals) => normals.into_iter().map(|n| n.normalize_or_zero()).collect(),
             None => smooth_normals(&positions, &triangles),
         };
         Ok(Self {

@@ -86,7 +86,11 @@ pub fn sphere(n: u32) -> Mesh {
             Vec3::Y * (2.0 * t - 1.0)
         } else {
             let (phi, theta) = (s.fract() * TAU, (1.0 - t) * PI);
-            Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin())
+            Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            )
         };
         (normal, normal)
     })

@@ -36,7 +36,10 @@ pub struct Hit {
 impl Bvh {
     pub fn new(triangles: Vec<[DVec3; 3]>) -> Self {
         let mut order: Vec<usize> = (0..triangles.len()).collect();
-        let centroids: Vec<DVec3> = triangles.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect();
+        let centroids: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| (t[0] + t[1] + t[2]) / 3.0)
+            .collect();
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_SIZE + 1);
         if !triangles.is_empty() {
             build(&mut nodes, &mut order, 0, &triangles, &centroids);
@@ -69,7 +72,8 @@ impl Bvh {
                 continue;
             }
             for &triangle in &self.order[node.start..node.start + node.count] {
-                if let Some((t, barycentric)) = intersect_triangle(&self.triangles[triangle], origin, dir)
+                if let Some((t, barycentric)) =
+                    intersect_triangle(&self.triangles[triangle], origin, dir)
                     && t >= t_min
                     && t <= limit
                 {
@@ -93,13 +97,12 @@ fn build(
     triangles: &[[DVec3; 3]],
     centroids: &[DVec3],
 ) {
-    let (min, max) = order.iter().fold(
-        (DVec3::INFINITY, DVec3::NEG_INFINITY),
-        |(lo, hi), &i| {
+    let (min, max) = order
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
             let [a, b, c] = triangles[i];
             (lo.min(a).min(b).min(c), hi.max(a).max(b).max(c))
-        },
-    );
+        });
     let index = nodes.len();
     nodes.push(Node {
         min,
@@ -119,7 +122,9 @@ fn build(
         2
     };
     let mid = order.len() / 2;
-    order.select_nth_unstable_by(mid, |&a, &b| centroids[a][axis].total_cmp(&centroids[b][axis]));
+    order.select_nth_unstable_by(mid, |&a, &b| {
+        centroids[a][axis].total_cmp(&centroids[b][axis])
+    });
     let (left, right) = order.split_at_mut(mid);
     build(nodes, left, offset, triangles, centroids);
     let right_index = nodes.len();
@@ -178,13 +183,19 @@ mod tests {
         // A deterministic soup of triangles facing +Z, at many depths.
         let mut seed = 12345u64;
         let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let triangles: Vec<[DVec3; 3]> = (0..500)
             .map(|_| {
                 let base = DVec3::new(next() * 10.0, next() * 10.0, -next() * 10.0);
-                [base, base + DVec3::new(1.0, 0.0, 0.0), base + DVec3::new(0.0, 1.0, 0.1)]
+                [
+                    base,
+                    base + DVec3::new(1.0, 0.0, 0.0),
+                    base + DVec3::new(0.0, 1.0, 0.1),
+                ]
             })
             .collect();
         let bvh = Bvh::new(triangles.clone());
@@ -194,7 +205,9 @@ mod tests {
                 let origin = DVec3::new(i as f64 * 0.27, j as f64 * 0.27, 5.0);
                 let dir = DVec3::new(0.01, -0.02, -1.0);
                 let expected = brute_force(&triangles, origin, dir);
-                let got = bvh.intersect(origin, dir, 0.0, f64::INFINITY).map(|h| (h.triangle, h.t));
+                let got = bvh
+                    .intersect(origin, dir, 0.0, f64::INFINITY)
+                    .map(|h| (h.triangle, h.t));
                 assert_eq!(got.map(|g| g.1), expected.map(|e| e.1), "ray {i},{j}");
                 hits += usize::from(got.is_some());
             }
@@ -211,7 +224,13 @@ mod tests {
             .expect("front face");
         assert_eq!(hit.t, 1.0);
         assert!((hit.barycentric - DVec3::new(0.5, 0.25, 0.25)).length() < 1e-12);
-        assert_eq!(bvh.intersect(DVec3::new(0.25, 0.25, -1.0), DVec3::Z, 0.0, 10.0), None);
-        assert_eq!(bvh.intersect(DVec3::new(0.25, 0.25, 1.0), -DVec3::Z, 0.0, 0.5), None);
+        assert_eq!(
+            bvh.intersect(DVec3::new(0.25, 0.25, -1.0), DVec3::Z, 0.0, 10.0),
+            None
+        );
+        assert_eq!(
+            bvh.intersect(DVec3::new(0.25, 0.25, 1.0), -DVec3::Z, 0.0, 0.5),
+            None
+        );
     }
 }

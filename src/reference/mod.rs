@@ -145,7 +145,15 @@ pub fn render(
     let model = scene.specular_model;
     let materials: Vec<&Material> = scene.objects.iter().map(|o| &o.material).collect();
     let lit = |p: DVec3, n: Option<DVec3>, material: &Material, color: DVec3| {
-        shade(p, n, eye, &ShadingMaterial::at(material, color), &lights, model).sum()
+        shade(
+            p,
+            n,
+            eye,
+            &ShadingMaterial::at(material, color),
+            &lights,
+            model,
+        )
+        .sum()
     };
 
     let triangles = world_triangles(scene, meshes);
@@ -153,7 +161,14 @@ pub fn render(
         ShadingMode::Flat => Precomputed::Flat(
             triangles
                 .par_iter()
-                .map(|t| saturate(lit(t.centroid, t.face_normal, materials[t.object], t.centroid_color)))
+                .map(|t| {
+                    saturate(lit(
+                        t.centroid,
+                        t.face_normal,
+                        materials[t.object],
+                        t.centroid_color,
+                    ))
+                })
                 .collect(),
         ),
         ShadingMode::Gouraud => Precomputed::Gouraud(
@@ -161,7 +176,12 @@ pub fn render(
                 .par_iter()
                 .map(|t| {
                     [0, 1, 2].map(|k| {
-                        saturate(lit(t.positions[k], t.normals[k], materials[t.object], t.colors[k]))
+                        saturate(lit(
+                            t.positions[k],
+                            t.normals[k],
+                            materials[t.object],
+                            t.colors[k],
+                        ))
                     })
                 })
                 .collect(),

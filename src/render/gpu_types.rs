@@ -6,7 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
 use crate::mesh::Corner;
-use crate::scene::{Material, MAX_LIGHTS, OutputEncoding, SpecularModel};
+use crate::scene::{MAX_LIGHTS, Material, OutputEncoding, SpecularModel};
 use crate::shading::{LightGeometry, ShadingLight};
 
 /// `LIGHT_KIND_*` in lighting.wgsl.
@@ -153,7 +153,11 @@ impl GpuObject {
 
 /// The matrix that carries normals: the inverse transpose of the linear part.
 pub fn normal_from_local(world_from_local: Mat4) -> Mat4 {
-    Mat4::from_mat3(glam::Mat3::from_mat4(world_from_local).inverse().transpose())
+    Mat4::from_mat3(
+        glam::Mat3::from_mat4(world_from_local)
+            .inverse()
+            .transpose(),
+    )
 }
 
 /// WGSL `VertexIn` (mesh.wgsl): one triangle corner of the unwelded stream.

@@ -356,11 +356,13 @@ impl Renderer {
             return i;
         }
         let vertices: Vec<GpuVertex> = mesh.corners().map(GpuVertex::from).collect();
-        let buffer = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mesh vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
+        let buffer = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mesh vertices"),
+                contents: bytemuck::cast_slice(&vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
         self.meshes.push(GpuMesh {
             mesh: Arc::clone(mesh),
             vertices: buffer,
@@ -392,8 +394,11 @@ impl Renderer {
                 meshes: meshes.0.len(),
             });
         }
-        self.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame_uniforms(scene, time, target)));
+        self.queue.write_buffer(
+            &self.frame_buffer,
+            0,
+            bytemuck::bytes_of(&frame_uniforms(scene, time, target)),
+        );
         if scene.objects.len() > self.object_capacity {
             self.object_capacity = scene.objects.len().next_power_of_two();
             (self.object_buffer, self.object_bind_group) = Self::object_storage(
@@ -415,11 +420,16 @@ impl Renderer {
         self.pipeline(scene.shading, target.format);
         let pipeline = &self.pipelines[&(scene.shading, target.format)];
 
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("render scene"),
-        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("render scene"),
+            });
         {
-            let bg = scene.background.clamp(glam::Vec3::ZERO, glam::Vec3::ONE).as_dvec3();
+            let bg = scene
+                .background
+                .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
+                .as_dvec3();
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene pass"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -465,17 +475,19 @@ impl Renderer {
     /// Copies the target's color into memory, row by row, tightly packed.
     fn read_bytes(&self, target: &RenderTarget) -> Result<Vec<u8>, RenderError> {
         let row = target.width * target.format.bytes_per_pixel();
-        let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: u64::from(padded_row) * u64::from(target.height),
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback"),
-        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
         encoder.copy_texture_to_buffer(
             target.color.as_image_copy(),
             wgpu::TexelCopyBufferInfo {

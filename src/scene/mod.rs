@@ -138,7 +138,12 @@ impl Default for Orbit {
 impl Orbit {
     pub fn position_at(&self, time: f32) -> Vec3 {
         let angle = self.phase + self.speed * time;
-        self.center + Vec3::new(self.radius * angle.cos(), self.height, -self.radius * angle.sin())
+        self.center
+            + Vec3::new(
+                self.radius * angle.cos(),
+                self.height,
+                -self.radius * angle.sin(),
+            )
     }
 }
 
@@ -194,7 +199,13 @@ impl Light {
         }
     }
 
-    pub fn spot(position: Vec3, direction: Vec3, inner_deg: f32, outer_deg: f32, color: Color) -> Self {
+    pub fn spot(
+        position: Vec3,
+        direction: Vec3,
+        inner_deg: f32,
+        outer_deg: f32,
+        color: Color,
+    ) -> Self {
         Self {
             kind: LightKind::Spot {
                 position,
@@ -253,7 +264,12 @@ impl Camera {
     pub fn eye(&self) -> Vec3 {
         let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
         self.target
-            + self.distance * Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos())
+            + self.distance
+                * Vec3::new(
+                    pitch.cos() * yaw.sin(),
+                    pitch.sin(),
+                    pitch.cos() * yaw.cos(),
+                )
     }
 
     pub fn view_from_world(&self) -> Mat4 {
@@ -330,7 +346,12 @@ impl Transform {
         let r = self.rotation_deg;
         Mat4::from_scale_rotation_translation(
             self.scale,
-            Quat::from_euler(EulerRot::XYZ, r.x.to_radians(), r.y.to_radians(), r.z.to_radians()),
+            Quat::from_euler(
+                EulerRot::XYZ,
+                r.x.to_radians(),
+                r.y.to_radians(),
+                r.z.to_radians(),
+            ),
             self.translation,
         )
     }

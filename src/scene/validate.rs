@@ -62,7 +62,11 @@ fn color(field: &str, c: Color) -> Check {
     if c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= MAX_COLOR {
         Ok(())
     } else {
-        fail(field, c, &format!("each channel must be a number from 0 to {MAX_COLOR:e}"))
+        fail(
+            field,
+            c,
+            &format!("each channel must be a number from 0 to {MAX_COLOR:e}"),
+        )
     }
 }
 
@@ -79,7 +83,11 @@ fn tessellation(field: &str, n: u32, min: u32) -> Check {
     if (min..=MAX_TESSELLATION).contains(&n) {
         Ok(())
     } else {
-        fail(field, n, &format!("must be a whole number from {min} to {MAX_TESSELLATION}"))
+        fail(
+            field,
+            n,
+            &format!("must be a whole number from {min} to {MAX_TESSELLATION}"),
+        )
     }
 }
 
@@ -89,7 +97,12 @@ impl Material {
         color(&format!("{at}.diffuse"), self.diffuse)?;
         color(&format!("{at}.specular"), self.specular)?;
         color(&format!("{at}.emissive"), self.emissive)?;
-        in_range(&format!("{at}.shininess"), self.shininess, 0.0, MAX_SHININESS)
+        in_range(
+            &format!("{at}.shininess"),
+            self.shininess,
+            0.0,
+            MAX_SHININESS,
+        )
     }
 }
 
@@ -98,7 +111,10 @@ impl MeshSource {
         match self {
             Self::Cube { tessellation: n } => tessellation(&format!("{at}.tessellation"), *n, 1),
             Self::Sphere { tessellation: n } => tessellation(&format!("{at}.tessellation"), *n, 2),
-            Self::Plane { size, tessellation: n } => {
+            Self::Plane {
+                size,
+                tessellation: n,
+            } => {
                 positive(&format!("{at}.size"), *size)?;
                 tessellation(&format!("{at}.tessellation"), *n, 1)
             }
@@ -134,7 +150,11 @@ impl Transform {
         if scale.is_finite() && scale.min_element() > 0.0 {
             Ok(())
         } else {
-            fail(&format!("{at}.scale"), scale, "each component must be a finite number above 0")
+            fail(
+                &format!("{at}.scale"),
+                scale,
+                "each component must be a finite number above 0",
+            )
         }
     }
 }
@@ -207,7 +227,11 @@ impl Camera {
         in_range("camera.fov_y_deg", self.fov_y_deg, 1.0, 170.0)?;
         positive("camera.near", self.near)?;
         if !(self.far.is_finite() && self.far > self.near) {
-            return fail("camera.far", self.far, "must be a finite number above camera.near");
+            return fail(
+                "camera.far",
+                self.far,
+                "must be a finite number above camera.near",
+            );
         }
         Ok(())
     }
@@ -284,8 +308,10 @@ mod tests {
         s.lights[0] = Light::spot(Vec3::Y, Vec3::ZERO, 10.0, 20.0, Vec3::ONE);
         assert_eq!(field_of(&s), "lights[0].kind.direction");
 
-        let mut s = Scene::default();
-        s.lights = vec![Light::point(Vec3::Y, Vec3::ONE); MAX_LIGHTS + 1];
+        let s = Scene {
+            lights: vec![Light::point(Vec3::Y, Vec3::ONE); MAX_LIGHTS + 1],
+            ..Scene::default()
+        };
         assert_eq!(field_of(&s), "lights");
 
         let mut s = Scene::default();

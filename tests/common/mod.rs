@@ -10,7 +10,9 @@ use shadelab::scene::Scene;
 /// adapter fails the test: a skipped GPU test would look like a pass.
 pub fn vulkan_renderer() -> Renderer {
     Renderer::new_headless_on(wgpu::Backends::VULKAN).unwrap_or_else(|e| {
-        panic!("GPU tests need a Vulkan adapter; on Debian `apt-get install mesa-vulkan-drivers`: {e}")
+        panic!(
+            "GPU tests need a Vulkan adapter; on Debian `apt-get install mesa-vulkan-drivers`: {e}"
+        )
     })
 }
 
