@@ -7,6 +7,11 @@ const SPECULAR_BLINN_PHONG: u32 = 0u;
 const SPECULAR_PHONG: u32 = 1u;
 const ENCODING_CLASSIC: u32 = 0u;
 const ENCODING_SRGB: u32 = 1u;
+const TERMS_FULL: u32 = 0u;
+const TERMS_EMISSIVE: u32 = 1u;
+const TERMS_AMBIENT: u32 = 2u;
+const TERMS_DIFFUSE: u32 = 3u;
+const TERMS_SPECULAR: u32 = 4u;
 
 // Twin of `GpuFrame` (src/render/gpu_types.rs).
 struct Frame {
@@ -15,7 +20,8 @@ struct Frame {
     light_count: u32,
     specular_model: u32,
     encoding: u32,
-    _pad: vec2<u32>,
+    terms: u32,
+    _pad: u32,
     lights: array<Light, MAX_LIGHTS>,
 }
 
@@ -63,7 +69,18 @@ fn shade(p: vec3<f32>, n: vec4<f32>, vertex_color: vec3<f32>) -> vec3<f32> {
     for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
         terms = shade_light(terms, frame.lights[i], p, n.xyz, n.w > 0.0, v, ka, kd, m.specular, m.shininess, phong_specular);
     }
-    return terms_sum(terms);
+    return terms_view(terms, frame.terms);
+}
+
+// What the image shows: the sum, or one term alone (twin of `Terms::view`).
+fn terms_view(t: Terms, view: u32) -> vec3<f32> {
+    switch view {
+        case TERMS_EMISSIVE: { return t.emissive; }
+        case TERMS_AMBIENT: { return t.ambient; }
+        case TERMS_DIFFUSE: { return t.diffuse; }
+        case TERMS_SPECULAR: { return t.specular; }
+        case TERMS_FULL, default: { return terms_sum(t); }
+    }
 }
 
 // Normal for a corner: the vertex normal, or the face normal where it is degenerate.

@@ -1,13 +1,14 @@
 //! The command line: `shadelab render` draws one frame headlessly.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::mesh::{SceneMeshError, SceneMeshes};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
-use crate::scene::{MeshSource, Scene, ShadingMode, SpecularModel, Transform};
+use crate::scene::subject::{SUBJECT, Subject, rest_on_plane, set_subject};
+use crate::scene::{Scene, ShadingMode, SpecularModel};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -103,61 +104,17 @@ pub enum CliError {
     },
 }
 
-/// Index of the object `--object` replaces in the default scene: the cube.
-const SUBJECT: usize = 1;
-
 /// The default scene with `object` standing on the plane, framed by the camera.
 pub fn scene_with_object(object: &str) -> Result<(Scene, SceneMeshes), SceneMeshError> {
     let mut scene = Scene::default();
-    let subject = &mut scene.objects[SUBJECT];
-    let framed = match object {
-        "cube-on-plane" | "cube" => false,
-        "sphere" => {
-            subject.name = "sphere".into();
-            subject.mesh = MeshSource::Sphere { tessellation: 32 };
-            subject.transform = Transform::at(glam::Vec3::Y);
-            false
-        }
-        "torus" => {
-            subject.name = "torus".into();
-            subject.mesh = MeshSource::Torus {
-                major_radius: 1.0,
-                minor_radius: 0.35,
-                tessellation: 32,
-            };
-            subject.transform = Transform::at(glam::Vec3::Y * 0.35);
-            false
-        }
-        path => {
-            subject.name = Path::new(path)
-                .file_stem()
-                .map_or_else(|| path.to_owned(), |s| s.to_string_lossy().into_owned());
-            subject.mesh = MeshSource::Obj { path: path.into() };
-            true
-        }
-    };
+    let subject = Subject::parse(object);
+    set_subject(&mut scene, &subject);
     let meshes = SceneMeshes::build(&scene)?;
-    if framed {
+    if let Subject::Obj(_) = subject {
         let (min, max) = meshes.0[SUBJECT].bounds();
-        let subject = &mut scene.objects[SUBJECT];
-        subject.transform = rest_on_plane(min, max);
-        let world = subject.transform.world_from_local();
-        let (min, max) = (world.transform_point3(min), world.transform_point3(max));
-        scene.camera.frame(min, max);
+        rest_on_plane(&mut scene, min, max);
     }
     Ok((scene, meshes))
-}
-
-/// Scales a model uniformly to 2 units across its largest extent and sets it
-/// on the plane (y = 0), centred.
-fn rest_on_plane(min: glam::Vec3, max: glam::Vec3) -> Transform {
-    let scale = 2.0 / (max - min).max_element().max(f32::MIN_POSITIVE);
-    let center = (min + max) * 0.5;
-    Transform {
-        translation: glam::Vec3::new(-center.x, -min.y, -center.z) * scale,
-        rotation_deg: glam::Vec3::ZERO,
-        scale: glam::Vec3::splat(scale),
-    }
 }
 
 /// Runs `shadelab render`; returns a line saying what was used.

@@ -9,7 +9,7 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::scene::{Light, LightKind, Material, SpecularModel};
+use crate::scene::{Light, LightKind, Material, SpecularModel, TermView};
 
 /// Below this distance a light is "at" the lit point (SPEC.md section 6).
 pub const LIGHT_AT_POINT: f64 = 1e-6;
@@ -135,6 +135,18 @@ pub struct Terms {
 impl Terms {
     pub fn sum(&self) -> DVec3 {
         self.emissive + self.ambient + self.diffuse + self.specular
+    }
+
+    /// What the image shows under `view`: the sum, or one term alone
+    /// (twin of `terms_view` in WGSL).
+    pub fn view(&self, view: TermView) -> DVec3 {
+        match view {
+            TermView::Full => self.sum(),
+            TermView::Emissive => self.emissive,
+            TermView::Ambient => self.ambient,
+            TermView::Diffuse => self.diffuse,
+            TermView::Specular => self.specular,
+        }
     }
 }
 

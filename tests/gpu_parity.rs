@@ -220,3 +220,24 @@ fn phong_finds_a_highlight_that_gouraud_misses() {
         "Gouraud only interpolates the dim corners ({gouraud})"
     );
 }
+
+/// Invalid values never reach either renderer: each is rejected by field.
+#[test]
+fn invalid_scenes_are_rejected_before_rendering() {
+    let mut renderer = vulkan_renderer();
+    let target = renderer
+        .create_target(8, 8, TargetFormat::Rgba8)
+        .expect("target");
+    let mut nan = Scene::default();
+    nan.objects[1].material.shininess = f32::NAN;
+    let mut no_attenuation = Scene::default();
+    (no_attenuation.lights[0].kc, no_attenuation.lights[0].kl, no_attenuation.lights[0].kq) = (0.0, 0.0, 0.0);
+    for (scene, field) in [(nan, "objects[1].material.shininess"), (no_attenuation, "lights[0].kc")] {
+        let meshes = meshes(&scene);
+        let gpu = renderer.render(&scene, &meshes, 0.0, &target).expect_err("GPU rejects");
+        assert!(gpu.to_string().contains(field), "{gpu}");
+        let cpu = shadelab::reference::render(&scene, &meshes, 0.0, 8, 8).expect_err("CPU rejects");
+        assert!(cpu.to_string().contains(field), "{cpu}");
+    }
+    assert!(renderer.create_target(0, 8, TargetFormat::Rgba8).is_err());
+}

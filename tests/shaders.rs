@@ -129,6 +129,7 @@ fn wgsl_structs_match_their_rust_twins() {
             ("light_count", offset_of!(GpuFrame, light_count)),
             ("specular_model", offset_of!(GpuFrame, specular_model)),
             ("encoding", offset_of!(GpuFrame, encoding)),
+            ("terms", offset_of!(GpuFrame, terms)),
             ("_pad", offset_of!(GpuFrame, _pad)),
             ("lights", offset_of!(GpuFrame, lights)),
         ],

@@ -6,7 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
 use crate::mesh::Corner;
-use crate::scene::{MAX_LIGHTS, Material, OutputEncoding, SpecularModel};
+use crate::scene::{MAX_LIGHTS, Material, OutputEncoding, SpecularModel, TermView};
 use crate::shading::{LightGeometry, ShadingLight};
 
 /// `LIGHT_KIND_*` in lighting.wgsl.
@@ -102,11 +102,20 @@ impl From<&Material> for GpuMaterial {
     }
 }
 
-/// `SPECULAR_*` and `ENCODING_*` in mesh.wgsl.
+/// `SPECULAR_*`, `TERMS_*` and `ENCODING_*` in mesh.wgsl.
 pub fn specular_model_code(model: SpecularModel) -> u32 {
     match model {
         SpecularModel::BlinnPhong => 0,
         SpecularModel::Phong => 1,
+    }
+}
+pub fn terms_code(view: TermView) -> u32 {
+    match view {
+        TermView::Full => 0,
+        TermView::Emissive => 1,
+        TermView::Ambient => 2,
+        TermView::Diffuse => 3,
+        TermView::Specular => 4,
     }
 }
 pub fn encoding_code(encoding: OutputEncoding) -> u32 {
@@ -125,7 +134,9 @@ pub struct GpuFrame {
     pub light_count: u32,
     pub specular_model: u32,
     pub encoding: u32,
-    pub _pad: [u32; 2],
+    /// `TERMS_*` in mesh.wgsl: which terms the image shows.
+    pub terms: u32,
+    pub _pad: u32,
     pub lights: [GpuLight; MAX_LIGHTS],
 }
 const _: () = assert!(size_of::<GpuFrame>() == 96 + 80 * MAX_LIGHTS);

@@ -14,7 +14,9 @@ use wgpu::util::DeviceExt;
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
 use crate::shading::ShadingLight;
-use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex, encoding_code, specular_model_code};
+use gpu_types::{
+    GpuFrame, GpuLight, GpuObject, GpuVertex, encoding_code, specular_model_code, terms_code,
+};
 
 /// Largest target side accepted, in pixels.
 pub const MAX_TARGET_SIZE: u32 = 8192;
@@ -566,7 +568,8 @@ fn frame_uniforms(scene: &Scene, time: f32, target: &RenderTarget) -> GpuFrame {
         light_count: light_count as u32,
         specular_model: specular_model_code(scene.specular_model),
         encoding: encoding_code(scene.encoding),
-        _pad: [0; 2],
+        terms: terms_code(scene.view),
+        _pad: 0,
         lights,
     }
 }

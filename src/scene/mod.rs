@@ -1,6 +1,7 @@
 //! What is drawn: plain data, no GPU objects. Validated against SPEC.md
 //! section 6 before it reaches a renderer.
 
+pub mod subject;
 mod validate;
 
 use std::path::PathBuf;
@@ -85,6 +86,29 @@ pub enum OutputEncoding {
     Classic,
     /// The clamped color treated as linear and encoded to sRGB.
     Srgb,
+}
+
+/// Which terms of the sum the image shows: all of them, or one alone (the
+/// lecture's "ambient + diffuse + specular = result" picture).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TermView {
+    #[default]
+    Full,
+    Emissive,
+    Ambient,
+    Diffuse,
+    Specular,
+}
+
+impl TermView {
+    pub const ALL: [Self; 5] = [
+        Self::Full,
+        Self::Emissive,
+        Self::Ambient,
+        Self::Diffuse,
+        Self::Specular,
+    ];
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -378,6 +402,8 @@ pub struct Scene {
     pub specular_model: SpecularModel,
     pub encoding: OutputEncoding,
     pub background: Color,
+    /// The terms shown: the full color or one term alone.
+    pub view: TermView,
 }
 
 impl Default for Scene {
@@ -444,6 +470,7 @@ impl Default for Scene {
             specular_model: SpecularModel::BlinnPhong,
             encoding: OutputEncoding::Classic,
             background: Vec3::new(0.08, 0.09, 0.11),
+            view: TermView::Full,
         }
     }
 }
