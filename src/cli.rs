@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use crate::app::{EditorApp, ScreenshotRequest};
 use crate::mesh::{SceneMeshError, SceneMeshes};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
@@ -19,6 +20,12 @@ use crate::scene::{Scene, ShadingMode, SpecularModel};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Editor: render some frames in the real window, save it to this PNG, and exit.
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot: Option<PathBuf>,
+    /// Editor: how many frames to render before the screenshot.
+    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    pub frames: u32,
 }
 
 #[derive(Debug, Subcommand)]
@@ -115,6 +122,29 @@ pub fn scene_with_object(object: &str) -> Result<(Scene, SceneMeshes), SceneMesh
         rest_on_plane(&mut scene, min, max);
     }
     Ok((scene, meshes))
+}
+
+/// Opens the editor window on `scene` (blocks until it closes).
+pub fn run_editor(scene: Scene, screenshot: Option<ScreenshotRequest>) -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("shadelab")
+            .with_inner_size([1280.0, 800.0])
+            .with_min_inner_size([480.0, 320.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "shadelab",
+        options,
+        Box::new(move |cc| {
+            let app = EditorApp::new(cc, scene);
+            Ok(Box::new(match screenshot {
+                Some(request) => app.with_screenshot(request),
+                None => app,
+            }))
+        }),
+    )
+    .map_err(|e| format!("cannot open the editor window: {e}"))
 }
 
 /// Runs `shadelab render`; returns a line saying what was used.

@@ -6,6 +6,7 @@
 
 pub mod cli;
 pub mod mesh;
+pub mod app;
 pub mod reference;
 pub mod render;
 pub mod scene;

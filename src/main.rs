@@ -1,28 +1,29 @@
 use std::process::ExitCode;
 
 use clap::Parser;
+use shadelab::app::ScreenshotRequest;
 use shadelab::cli::{self, Cli, Command};
+use shadelab::scene::Scene;
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"),
-    )
-    .init();
-    match Cli::parse().command {
-        Some(Command::Render(args)) => match cli::render(&args) {
-            Ok(line) => {
-                println!("{line}");
-                ExitCode::SUCCESS
-            }
-            Err(error) => {
-                eprintln!("shadelab: {error}");
-                ExitCode::FAILURE
-            }
-        },
+    // wgpu's GL backend logs failed EGL probes as errors; they are not ours.
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"))
+        .init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Some(Command::Render(args)) => cli::render(args).map(|line| println!("{line}")).map_err(|e| e.to_string()),
         None => {
-            eprintln!(
-                "shadelab: the editor window is not built yet; use `shadelab render --out FILE.png`"
-            );
+            let screenshot = cli.screenshot.clone().map(|path| ScreenshotRequest {
+                path,
+                frames: cli.frames,
+            });
+            cli::run_editor(Scene::default(), screenshot)
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("shadelab: {error}");
             ExitCode::FAILURE
         }
     }

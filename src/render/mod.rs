@@ -474,6 +474,14 @@ impl Renderer {
         Ok(())
     }
 
+    /// Blocks until the GPU has finished all submitted work (frame timing).
+    pub fn wait_idle(&self) -> Result<(), RenderError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(drop)
+            .map_err(|e| RenderError::Readback(e.to_string()))
+    }
+
     /// Copies the target's color into memory, row by row, tightly packed.
     fn read_bytes(&self, target: &RenderTarget) -> Result<Vec<u8>, RenderError> {
         let row = target.width * target.format.bytes_per_pixel();

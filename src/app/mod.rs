@@ -1,0 +1,356 @@
+//! The editor: an eframe window with the live viewport beside panels holding
+//! every scene parameter. The viewport is the [`Renderer`]'s offscreen
+//! target, shown as an egui image: the pixels `shadelab render` writes.
+
+pub mod history;
+mod panels;
+mod viewport;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use egui::epaint::mutex::RwLock;
+
+use crate::mesh::{Mesh, SceneMeshes, build_mesh};
+use crate::render::Renderer;
+use crate::scene::subject::{SUBJECT, rest_on_plane};
+use crate::scene::{MeshSource, Scene};
+use history::History;
+use viewport::Viewport;
+
+/// How many built meshes are kept for reuse (switching shapes back and forth).
+const MESH_CACHE: usize = 16;
+
+/// A request to save the window as a PNG after some frames, then close.
+pub struct ScreenshotRequest {
+    pub path: PathBuf,
+    pub frames: u32,
+}
+
+/// Counters for the status bar and the tests.
+#[derive(Clone, Debug, Default)]
+pub struct Stats {
+    /// Viewport images rendered since start.
+    pub rendered_frames: u64,
+    /// GPU time of the last viewport render, submit to completion.
+    pub last_render_ms: f32,
+}
+
+pub struct EditorApp {
+    pub scene: Scene,
+    meshes: Option<SceneMeshes>,
+    mesh_cache: Vec<(MeshSource, Arc<Mesh>)>,
+    renderer: Option<Renderer>,
+    /// egui's renderer, where the viewport's texture is registered.
+    egui_renderer: Option<Arc<RwLock<egui_wgpu::Renderer>>>,
+    viewport: Option<Viewport>,
+    history: History,
+    /// Messages shown in the window until dismissed, newest last.
+    pub errors: Vec<String>,
+    pub playing: bool,
+    /// Animation time in seconds.
+    pub time: f32,
+    pub stats: Stats,
+    /// Which object the material panel edits.
+    pub selected_object: usize,
+    /// The OBJ path typed in the scene panel.
+    obj_path: String,
+    /// The scene and time last rendered, and the target size: rendering
+    /// happens only when one of them changed.
+    last_rendered: Option<(Scene, f32, [u32; 2])>,
+    screenshot: Option<ScreenshotRequest>,
+}
+
+impl EditorApp {
+    /// The editor on `scene`, rendering with eframe's wgpu device.
+    pub fn new(cc: &eframe::CreationContext<'_>, scene: Scene) -> Self {
+        let mut errors = Vec::new();
+        let renderer = match cc.wgpu_render_state.as_ref() {
+            Some(state) => {
+                let float_targets = state
+                    .adapter
+                    .get_texture_format_features(wgpu::TextureFormat::Rgba32Float)
+                    .allowed_usages
+                    .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+                Some(Renderer::from_device(
+                    state.device.clone(),
+                    state.queue.clone(),
+                    state.adapter.get_info(),
+                    float_targets,
+                ))
+            }
+            None => {
+                errors.push(
+                    "no wgpu device: the viewport cannot render. Install a Vulkan driver \
+                     (apt-get install mesa-vulkan-drivers)."
+                        .to_owned(),
+                );
+                None
+            }
+        };
+        let mut app = Self {
+            scene,
+            meshes: None,
+            mesh_cache: Vec::new(),
+            renderer,
+            egui_renderer: cc.wgpu_render_state.as_ref().map(|s| Arc::clone(&s.renderer)),
+            viewport: None,
+            history: History::default(),
+            errors,
+            playing: false,
+            time: 0.0,
+            stats: Stats::default(),
+            selected_object: SUBJECT,
+            obj_path: String::new(),
+            last_rendered: None,
+            screenshot: None,
+        };
+        app.sync_meshes(&Scene::default());
+        app
+    }
+
+    /// Saves the window to `request.path` after `request.frames` frames, then closes it.
+    pub fn with_screenshot(mut self, request: ScreenshotRequest) -> Self {
+        self.screenshot = Some(request);
+        self
+    }
+
+    pub fn adapter_description(&self) -> Option<String> {
+        self.renderer.as_ref().map(Renderer::adapter_description)
+    }
+
+    /// The viewport's last image, read back from the GPU.
+    pub fn viewport_image(&self) -> Option<image::RgbaImage> {
+        let (renderer, viewport) = (self.renderer.as_ref()?, self.viewport.as_ref()?);
+        renderer.read_rgba8(&viewport.target).ok()
+    }
+
+    pub fn meshes(&self) -> Option<&SceneMeshes> {
+        self.meshes.as_ref()
+    }
+
+    fn mesh_for(&mut self, source: &MeshSource) -> Result<Arc<Mesh>, String> {
+        if let Some((_, mesh)) = self.mesh_cache.iter().find(|(s, _)| s == source) {
+            return Ok(Arc::clone(mesh));
+        }
+        let mesh = Arc::new(build_mesh(source).map_err(|e| e.to_string())?);
+        if self.mesh_cache.len() >= MESH_CACHE {
+            self.mesh_cache.remove(0);
+        }
+        self.mesh_cache.push((source.clone(), Arc::clone(&mesh)));
+        Ok(mesh)
+    }
+
+    /// Builds meshes for sources that changed. A mesh that fails to build
+    /// is reported and its object keeps the source it had in `before`, so
+    /// nothing is lost and the scene stays drawable. A newly loaded model is
+    /// set on the plane and framed.
+    fn sync_meshes(&mut self, before: &Scene) {
+        let sources: Vec<MeshSource> = self.scene.objects.iter().map(|o| o.mesh.clone()).collect();
+        let mut meshes = Vec::with_capacity(sources.len());
+        for (index, source) in sources.iter().enumerate() {
+            let known = self.mesh_cache.iter().any(|(s, _)| s == source);
+            match self.mesh_for(source) {
+                Ok(mesh) => {
+                    if !known && index == SUBJECT && matches!(source, MeshSource::Obj { .. }) {
+                        let (min, max) = mesh.bounds();
+                        rest_on_plane(&mut self.scene, min, max);
+                    }
+                    meshes.push(mesh);
+                }
+                Err(error) => {
+                    self.errors.push(error);
+                    let fallback = before.objects.get(index).map(|o| o.clone());
+                    match fallback.and_then(|o| self.mesh_for(&o.mesh).ok().map(|m| (o, m))) {
+                        Some((object, mesh)) => {
+                            self.scene.objects[index] = object;
+                            meshes.push(mesh);
+                        }
+                        None => {
+                            self.meshes = None;
+                            return;
+                        }
+                    }
+                }
+            }
+        }
+        self.meshes = Some(SceneMeshes(meshes));
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        // Typing in a field owns the keyboard: space is a character there.
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let (space, undo, redo, play) = ctx.input_mut(|i| {
+            let redo = i.consume_key(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z)
+                || i.consume_key(egui::Modifiers::COMMAND, egui::Key::Y);
+            (
+                i.consume_key(egui::Modifiers::NONE, egui::Key::Space),
+                i.consume_key(egui::Modifiers::COMMAND, egui::Key::Z),
+                redo,
+                i.consume_key(egui::Modifiers::NONE, egui::Key::P),
+            )
+        });
+        if space {
+            self.scene.shading = self.scene.shading.next();
+        }
+        if undo {
+            self.undo();
+        }
+        if redo {
+            self.redo();
+        }
+        if play {
+            self.playing = !self.playing;
+        }
+    }
+
+    pub fn undo(&mut self) {
+        self.history.undo(&mut self.scene);
+    }
+
+    pub fn redo(&mut self) {
+        self.history.redo(&mut self.scene);
+    }
+
+    fn error_bar(&mut self, ui: &mut egui::Ui) {
+        if self.errors.is_empty() {
+            return;
+        }
+        egui::Panel::top("errors").show(ui, |ui| {
+            let mut dismiss = None;
+            for (i, error) in self.errors.iter().enumerate() {
+                ui.horizontal(|ui| {
+                    if ui.small_button("✕").on_hover_text("Dismiss").clicked() {
+                        dismiss = Some(i);
+                    }
+                    ui.colored_label(ui.visuals().error_fg_color, error);
+                });
+            }
+            if let Some(i) = dismiss {
+                self.errors.remove(i);
+            }
+        });
+    }
+
+    fn status_bar(&self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                let adapter = self.adapter_description().unwrap_or_else(|| "no adapter".into());
+                let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
+                let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
+                ui.label(format!("{:.1} ms", self.stats.last_render_ms))
+                    .on_hover_text("GPU time of the last viewport render, submit to completion");
+                ui.separator();
+                ui.label(adapter).on_hover_text("wgpu adapter and backend");
+                ui.separator();
+                ui.label(format!("{triangles} triangles"));
+                ui.separator();
+                ui.label(format!("{lights} active lights"));
+                ui.separator();
+                ui.label(format!("{:?} shading", self.scene.shading));
+                ui.separator();
+                ui.label(panels::specular_name(self.scene.specular_model));
+                ui.separator();
+                ui.label(format!("t = {:.2} s", self.time));
+            });
+        });
+    }
+
+    fn take_screenshot_when_due(&mut self, ctx: &egui::Context) {
+        let Some(request) = &mut self.screenshot else {
+            return;
+        };
+        ctx.request_repaint();
+        if request.frames > 0 {
+            request.frames -= 1;
+            return;
+        }
+        let path = request.path.clone();
+        self.screenshot = None;
+        let ctx2 = ctx.clone();
+        ctx.request_screenshot(move |image| {
+            let [w, h] = image.size;
+            let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let saved = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+                .ok_or_else(|| "the screenshot has the wrong size".to_owned())
+                .and_then(|img| img.save(&path).map_err(|e| e.to_string()));
+            match saved {
+                Ok(()) => println!("saved {}", path.display()),
+                Err(e) => eprintln!("shadelab: cannot save {}: {e}", path.display()),
+            }
+            ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
+        });
+    }
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let before = self.scene.clone();
+        self.shortcuts(&ctx);
+        self.error_bar(ui);
+        self.status_bar(ui);
+        panels::side_panel(self, ui);
+        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+
+        if self.scene.objects.iter().map(|o| &o.mesh).ne(before.objects.iter().map(|o| &o.mesh)) {
+            self.sync_meshes(&before);
+        }
+        let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
+        self.history.track(&before, &self.scene, gesture);
+        if self.playing {
+            self.time += ctx.input(|i| i.stable_dt).min(0.1);
+            ctx.request_repaint();
+        } else if self.scene != before {
+            // The change shows in the next frame.
+            ctx.request_repaint();
+        }
+        self.take_screenshot_when_due(&ctx);
+    }
+}
+
+impl EditorApp {
+    /// Renders the viewport when the scene, the time or its size changed.
+    fn render_if_changed(&mut self, size: [u32; 2]) {
+        let (Some(renderer), Some(egui_renderer), Some(meshes)) = (
+            self.renderer.as_mut(),
+            self.egui_renderer.as_ref(),
+            self.meshes.as_ref(),
+        ) else {
+            return;
+        };
+        let key = (self.scene.clone(), self.time, size);
+        if self.last_rendered.as_ref() == Some(&key) {
+            return;
+        }
+        let viewport = match Viewport::ensure(self.viewport.take(), renderer, egui_renderer, size) {
+            Ok(viewport) => viewport,
+            Err(e) => {
+                self.errors.push(e.to_string());
+                return;
+            }
+        };
+        let started = Instant::now();
+        let result = renderer
+            .render(&self.scene, meshes, self.time, &viewport.target)
+            .and_then(|()| renderer.wait_idle());
+        self.viewport = Some(viewport);
+        match result {
+            Ok(()) => {
+                self.stats.rendered_frames += 1;
+                self.stats.last_render_ms = started.elapsed().as_secs_f32() * 1e3;
+                renderer.retain_meshes(meshes);
+            }
+            Err(e) => {
+                let message = e.to_string();
+                if !self.errors.contains(&message) {
+                    self.errors.push(message);
+                }
+            }
+        }
+        self.last_rendered = Some(key);
+    }
+}
