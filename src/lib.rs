@@ -4,9 +4,9 @@
 //! by the CPU [`reference`] renderer, both implementing `SPEC.md` through
 //! [`shading`] (Rust) and `shaders/lighting.wgsl` (WGSL).
 
+pub mod app;
 pub mod cli;
 pub mod mesh;
-pub mod app;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -7,11 +7,15 @@ use shadelab::scene::Scene;
 
 fn main() -> ExitCode {
     // wgpu's GL backend logs failed EGL probes as errors; they are not ours.
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"))
-        .init();
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"),
+    )
+    .init();
     let cli = Cli::parse();
     let result = match &cli.command {
-        Some(Command::Render(args)) => cli::render(args).map(|line| println!("{line}")).map_err(|e| e.to_string()),
+        Some(Command::Render(args)) => cli::render(args)
+            .map(|line| println!("{line}"))
+            .map_err(|e| e.to_string()),
         None => {
             let screenshot = cli.screenshot.clone().map(|path| ScreenshotRequest {
                 path,

@@ -231,10 +231,19 @@ fn invalid_scenes_are_rejected_before_rendering() {
     let mut nan = Scene::default();
     nan.objects[1].material.shininess = f32::NAN;
     let mut no_attenuation = Scene::default();
-    (no_attenuation.lights[0].kc, no_attenuation.lights[0].kl, no_attenuation.lights[0].kq) = (0.0, 0.0, 0.0);
-    for (scene, field) in [(nan, "objects[1].material.shininess"), (no_attenuation, "lights[0].kc")] {
+    (
+        no_attenuation.lights[0].kc,
+        no_attenuation.lights[0].kl,
+        no_attenuation.lights[0].kq,
+    ) = (0.0, 0.0, 0.0);
+    for (scene, field) in [
+        (nan, "objects[1].material.shininess"),
+        (no_attenuation, "lights[0].kc"),
+    ] {
         let meshes = meshes(&scene);
-        let gpu = renderer.render(&scene, &meshes, 0.0, &target).expect_err("GPU rejects");
+        let gpu = renderer
+            .render(&scene, &meshes, 0.0, &target)
+            .expect_err("GPU rejects");
         assert!(gpu.to_string().contains(field), "{gpu}");
         let cpu = shadelab::reference::render(&scene, &meshes, 0.0, 8, 8).expect_err("CPU rejects");
         assert!(cpu.to_string().contains(field), "{cpu}");

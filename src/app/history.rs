@@ -60,7 +60,8 @@ impl History {
         let Some(previous) = self.undo.pop() else {
             return false;
         };
-        self.redo.push(std::mem::replace(scene, with_camera(previous, scene)));
+        self.redo
+            .push(std::mem::replace(scene, with_camera(previous, scene)));
         true
     }
 
@@ -69,7 +70,8 @@ impl History {
         let Some(next) = self.redo.pop() else {
             return false;
         };
-        self.undo.push(std::mem::replace(scene, with_camera(next, scene)));
+        self.undo
+            .push(std::mem::replace(scene, with_camera(next, scene)));
         true
     }
 }
@@ -118,7 +120,10 @@ mod tests {
         history.track(&before, &scene, false);
         let yaw = scene.camera.yaw_deg;
         assert!(history.undo(&mut scene));
-        assert_eq!((scene.objects[1].material.shininess, scene.camera.yaw_deg), (10.0, yaw));
+        assert_eq!(
+            (scene.objects[1].material.shininess, scene.camera.yaw_deg),
+            (10.0, yaw)
+        );
         assert!(!history.can_undo());
     }
 

@@ -37,8 +37,17 @@ pub struct Stats {
     pub last_render_ms: f32,
 }
 
+#[derive(Clone, Copy, Debug)]
+enum HistoryRequest {
+    Undo,
+    Redo,
+}
+
 pub struct EditorApp {
     pub scene: Scene,
+    history_request: Option<HistoryRequest>,
+    /// The mesh sources `meshes` was built from.
+    synced_sources: Vec<MeshSource>,
     meshes: Option<SceneMeshes>,
     mesh_cache: Vec<(MeshSource, Arc<Mesh>)>,
     renderer: Option<Renderer>,
@@ -91,10 +100,15 @@ impl EditorApp {
         };
         let mut app = Self {
             scene,
+            history_request: None,
+            synced_sources: Vec::new(),
             meshes: None,
             mesh_cache: Vec::new(),
             renderer,
-            egui_renderer: cc.wgpu_render_state.as_ref().map(|s| Arc::clone(&s.renderer)),
+            egui_renderer: cc
+                .wgpu_render_state
+                .as_ref()
+                .map(|s| Arc::clone(&s.renderer)),
             viewport: None,
             history: History::default(),
             errors,
@@ -147,7 +161,10 @@ impl EditorApp {
     /// nothing is lost and the scene stays drawable. A newly loaded model is
     /// set on the plane and framed.
     fn sync_meshes(&mut self, before: &Scene) {
-        let sources: Vec<MeshSource> = self.scene.objects.iter().map(|o| o.mesh.clone()).collect();
+        let sources = self.mesh_sources();
+        if sources == self.synced_sources && self.meshes.is_some() {
+            return;
+        }
         let mut meshes = Vec::with_capacity(sources.len());
         for (index, source) in sources.iter().enumerate() {
             let known = self.mesh_cache.iter().any(|(s, _)| s == source);
@@ -176,16 +193,23 @@ impl EditorApp {
             }
         }
         self.meshes = Some(SceneMeshes(meshes));
+        self.synced_sources = self.mesh_sources();
+    }
+
+    fn mesh_sources(&self) -> Vec<MeshSource> {
+        self.scene.objects.iter().map(|o| o.mesh.clone()).collect()
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
         // Typing in a field owns the keyboard: space is a character there.
-        if ctx.egui_wants_keyboard_input() {
+        if ctx.text_edit_focused() {
             return;
         }
         let (space, undo, redo, play) = ctx.input_mut(|i| {
-            let redo = i.consume_key(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z)
-                || i.consume_key(egui::Modifiers::COMMAND, egui::Key::Y);
+            let redo = i.consume_key(
+                egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+                egui::Key::Z,
+            ) || i.consume_key(egui::Modifiers::COMMAND, egui::Key::Y);
             (
                 i.consume_key(egui::Modifiers::NONE, egui::Key::Space),
                 i.consume_key(egui::Modifiers::COMMAND, egui::Key::Z),
@@ -197,22 +221,40 @@ impl EditorApp {
             self.scene.shading = self.scene.shading.next();
         }
         if undo {
-            self.undo();
+            self.request_undo();
         }
         if redo {
-            self.redo();
+            self.request_redo();
         }
         if play {
             self.playing = !self.playing;
         }
     }
 
-    pub fn undo(&mut self) {
-        self.history.undo(&mut self.scene);
+    /// Undo or redo now. Called outside the frame's edit tracking, so the
+    /// step itself is not recorded as an edit.
+    fn apply_history(&mut self) {
+        match self.history_request.take() {
+            Some(HistoryRequest::Undo) => self.history.undo(&mut self.scene),
+            Some(HistoryRequest::Redo) => self.history.redo(&mut self.scene),
+            None => false,
+        };
     }
 
-    pub fn redo(&mut self) {
-        self.history.redo(&mut self.scene);
+    pub fn request_undo(&mut self) {
+        self.history_request = Some(HistoryRequest::Undo);
+    }
+
+    pub fn request_redo(&mut self) {
+        self.history_request = Some(HistoryRequest::Redo);
+    }
+
+    pub fn can_undo(&self) -> bool {
+        self.history.can_undo()
+    }
+
+    pub fn can_redo(&self) -> bool {
+        self.history.can_redo()
     }
 
     fn error_bar(&mut self, ui: &mut egui::Ui) {
@@ -238,7 +280,9 @@ impl EditorApp {
     fn status_bar(&self, ui: &mut egui::Ui) {
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
-                let adapter = self.adapter_description().unwrap_or_else(|| "no adapter".into());
+                let adapter = self
+                    .adapter_description()
+                    .unwrap_or_else(|| "no adapter".into());
                 let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
                 let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
                 ui.label(format!("{:.1} ms", self.stats.last_render_ms))
@@ -289,18 +333,23 @@ impl EditorApp {
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        let before = self.scene.clone();
         self.shortcuts(&ctx);
+        self.apply_history();
+        let before = self.scene.clone();
         self.error_bar(ui);
         self.status_bar(ui);
         panels::side_panel(self, ui);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
 
-        if self.scene.objects.iter().map(|o| &o.mesh).ne(before.objects.iter().map(|o| &o.mesh)) {
-            self.sync_meshes(&before);
-        }
+        self.sync_meshes(&before);
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
         self.history.track(&before, &self.scene, gesture);
+        if self.history_request.is_some() {
+            // An Undo or Redo button: applied after tracking, shown next frame.
+            self.apply_history();
+            self.sync_meshes(&before);
+            ctx.request_repaint();
+        }
         if self.playing {
             self.time += ctx.input(|i| i.stable_dt).min(0.1);
             ctx.request_repaint();

@@ -31,8 +31,12 @@ fn shading_name(mode: ShadingMode) -> &'static str {
 
 fn shading_tooltip(mode: ShadingMode) -> &'static str {
     match mode {
-        ShadingMode::Flat => "Flat — one color per triangle, lit at its centroid with its face normal",
-        ShadingMode::Gouraud => "Gouraud — lit at each vertex, clamped, colors interpolated across the triangle",
+        ShadingMode::Flat => {
+            "Flat — one color per triangle, lit at its centroid with its face normal"
+        }
+        ShadingMode::Gouraud => {
+            "Gouraud — lit at each vertex, clamped, colors interpolated across the triangle"
+        }
         ShadingMode::Phong => "Phong — position and normal interpolated, lit at every pixel",
     }
 }
@@ -98,7 +102,15 @@ fn vec3_row(ui: &mut egui::Ui, label: &str, v: &mut Vec3, speed: f32, tooltip: &
     });
 }
 
-fn number(ui: &mut egui::Ui, label: &str, value: &mut f32, range: std::ops::RangeInclusive<f32>, speed: f32, suffix: &str, tooltip: &str) {
+fn number(
+    ui: &mut egui::Ui,
+    label: &str,
+    value: &mut f32,
+    range: std::ops::RangeInclusive<f32>,
+    speed: f32,
+    suffix: &str,
+    tooltip: &str,
+) {
     ui.horizontal(|ui| {
         ui.label(label).on_hover_text(tooltip);
         ui.add(
@@ -113,10 +125,30 @@ fn number(ui: &mut egui::Ui, label: &str, value: &mut f32, range: std::ops::Rang
 }
 
 pub fn material_ui(ui: &mut egui::Ui, m: &mut Material) {
-    color_row(ui, "Ambient Ka", &mut m.ambient, "Ka — ambient color, in Σ Ka⊙A (not attenuated)");
-    color_row(ui, "Diffuse Kd", &mut m.diffuse, "Kd — diffuse color, in att·spot·Kd⊙C·max(0, N·L)");
-    color_row(ui, "Specular Ks", &mut m.specular, "Ks — specular color, in att·spot·Ks⊙C·spec");
-    color_row(ui, "Emissive Ke", &mut m.emissive, "Ke — emissive color, added once: color = Ke + Σ …");
+    color_row(
+        ui,
+        "Ambient Ka",
+        &mut m.ambient,
+        "Ka — ambient color, in Σ Ka⊙A (not attenuated)",
+    );
+    color_row(
+        ui,
+        "Diffuse Kd",
+        &mut m.diffuse,
+        "Kd — diffuse color, in att·spot·Kd⊙C·max(0, N·L)",
+    );
+    color_row(
+        ui,
+        "Specular Ks",
+        &mut m.specular,
+        "Ks — specular color, in att·spot·Ks⊙C·spec",
+    );
+    color_row(
+        ui,
+        "Emissive Ke",
+        &mut m.emissive,
+        "Ke — emissive color, added once: color = Ke + Σ …",
+    );
     ui.add(
         egui::Slider::new(&mut m.shininess, 0.0..=MAX_SHININESS_SLIDER)
             .logarithmic(true)
@@ -148,7 +180,11 @@ fn set_kind(light: &mut Light, kind: &str) {
         LightKind::Directional { direction } | LightKind::Spot { direction, .. } => direction,
         LightKind::Point { position } => -position,
     };
-    let direction = if direction.length_squared() > 1e-12 { direction } else { -Vec3::Y };
+    let direction = if direction.length_squared() > 1e-12 {
+        direction
+    } else {
+        -Vec3::Y
+    };
     light.kind = match kind {
         "directional" => {
             light.orbit = None;
@@ -166,7 +202,8 @@ fn set_kind(light: &mut Light, kind: &str) {
 }
 
 fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
-    ui.checkbox(&mut light.enabled, "Enabled").on_hover_text("A disabled light adds nothing, not even ambient");
+    ui.checkbox(&mut light.enabled, "Enabled")
+        .on_hover_text("A disabled light adds nothing, not even ambient");
     ui.horizontal(|ui| {
         ui.label("Kind").on_hover_text("Directional: L = -D, no attenuation; point: L = normalize(Q - P); spot: a point light with a cone");
         let current = light_kind_name(&light.kind);
@@ -176,41 +213,130 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
             }
         }
     });
-    color_row(ui, "Color C", &mut light.color, "C — light color (diffuse and specular intensity), in Kd⊙C and Ks⊙C");
-    color_row(ui, "Ambient A", &mut light.ambient, "A — light ambient color, in Ka⊙A");
+    color_row(
+        ui,
+        "Color C",
+        &mut light.color,
+        "C — light color (diffuse and specular intensity), in Kd⊙C and Ks⊙C",
+    );
+    color_row(
+        ui,
+        "Ambient A",
+        &mut light.ambient,
+        "A — light ambient color, in Ka⊙A",
+    );
     match &mut light.kind {
         LightKind::Directional { direction } => {
-            vec3_row(ui, "Direction D", direction, 0.01, "D — the way the light travels; L = normalize(-D)");
+            vec3_row(
+                ui,
+                "Direction D",
+                direction,
+                0.01,
+                "D — the way the light travels; L = normalize(-D)",
+            );
         }
         LightKind::Point { position } => {
             if light.orbit.is_none() {
-                vec3_row(ui, "Position Q", position, 0.05, "Q — light position; L = normalize(Q - P), d = |Q - P|");
+                vec3_row(
+                    ui,
+                    "Position Q",
+                    position,
+                    0.05,
+                    "Q — light position; L = normalize(Q - P), d = |Q - P|",
+                );
             }
         }
-        LightKind::Spot { position, direction, inner_deg, outer_deg, falloff } => {
+        LightKind::Spot {
+            position,
+            direction,
+            inner_deg,
+            outer_deg,
+            falloff,
+        } => {
             if light.orbit.is_none() {
-                vec3_row(ui, "Position Q", position, 0.05, "Q — light position; L = normalize(Q - P), d = |Q - P|");
+                vec3_row(
+                    ui,
+                    "Position Q",
+                    position,
+                    0.05,
+                    "Q — light position; L = normalize(Q - P), d = |Q - P|",
+                );
             }
-            vec3_row(ui, "Axis D", direction, 0.01, "D — the way the spot shines; cosα = -L·normalize(D)");
+            vec3_row(
+                ui,
+                "Axis D",
+                direction,
+                0.01,
+                "D — the way the spot shines; cosα = -L·normalize(D)",
+            );
             let cone = "spot = clamp((cosα - cos θout) / (cos θin - cos θout), 0, 1)^f";
-            ui.add(egui::Slider::new(inner_deg, 0.0..=90.0).suffix("°").text("Inner angle θin"))
-                .on_hover_text(format!("θin — full light inside this half-angle; {cone}"));
-            ui.add(egui::Slider::new(outer_deg, 0.0..=90.0).suffix("°").text("Outer angle θout"))
-                .on_hover_text(format!("θout — no light outside this half-angle (θin ≥ θout: a hard edge); {cone}"));
-            number(ui, "Falloff f", falloff, 0.0..=1e3, 0.05, "", &format!("f — falloff exponent, in {cone}"));
+            ui.add(
+                egui::Slider::new(inner_deg, 0.0..=90.0)
+                    .suffix("°")
+                    .text("Inner angle θin"),
+            )
+            .on_hover_text(format!("θin — full light inside this half-angle; {cone}"));
+            ui.add(
+                egui::Slider::new(outer_deg, 0.0..=90.0)
+                    .suffix("°")
+                    .text("Outer angle θout"),
+            )
+            .on_hover_text(format!(
+                "θout — no light outside this half-angle (θin ≥ θout: a hard edge); {cone}"
+            ));
+            number(
+                ui,
+                "Falloff f",
+                falloff,
+                0.0..=1e3,
+                0.05,
+                "",
+                &format!("f — falloff exponent, in {cone}"),
+            );
         }
     }
     if !matches!(light.kind, LightKind::Directional { .. }) {
         let att = "att = 1/(kc + kl·d + kq·d²)";
-        number(ui, "kc", &mut light.kc, 0.0..=MAX_VALUE, 0.01, "", &format!("kc — constant attenuation, in {att}"));
-        number(ui, "kl", &mut light.kl, 0.0..=MAX_VALUE, 0.005, "", &format!("kl — linear attenuation, in {att}"));
-        number(ui, "kq", &mut light.kq, 0.0..=MAX_VALUE, 0.001, "", &format!("kq — quadratic attenuation, in {att}"));
+        number(
+            ui,
+            "kc",
+            &mut light.kc,
+            0.0..=MAX_VALUE,
+            0.01,
+            "",
+            &format!("kc — constant attenuation, in {att}"),
+        );
+        number(
+            ui,
+            "kl",
+            &mut light.kl,
+            0.0..=MAX_VALUE,
+            0.005,
+            "",
+            &format!("kl — linear attenuation, in {att}"),
+        );
+        number(
+            ui,
+            "kq",
+            &mut light.kq,
+            0.0..=MAX_VALUE,
+            0.001,
+            "",
+            &format!("kq — quadratic attenuation, in {att}"),
+        );
         if light.kc == 0.0 && light.kl == 0.0 && light.kq == 0.0 {
-            ui.colored_label(ui.visuals().warn_fg_color, "kc, kl and kq cannot all be 0; kc is set back to 1");
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                "kc, kl and kq cannot all be 0; kc is set back to 1",
+            );
             light.kc = 1.0;
         }
         let mut orbiting = light.orbit.is_some();
-        if ui.checkbox(&mut orbiting, "Orbit").on_hover_text("Moves the light on a circle around a center over time (Play)").changed() {
+        if ui
+            .checkbox(&mut orbiting, "Orbit")
+            .on_hover_text("Moves the light on a circle around a center over time (Play)")
+            .changed()
+        {
             light.orbit = orbiting.then(|| {
                 let p = light.position_at(0.0).unwrap_or(Vec3::Y);
                 Orbit {
@@ -222,10 +348,42 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
             });
         }
         if let Some(orbit) = &mut light.orbit {
-            number(ui, "Speed", &mut orbit.speed, -1e3..=1e3, 0.01, " rad/s", "Angular speed; positive is counter-clockwise seen from above");
-            number(ui, "Radius", &mut orbit.radius, 0.0..=MAX_VALUE, 0.05, "", "Distance from the orbit's center, in the horizontal plane");
-            number(ui, "Height", &mut orbit.height, -MAX_VALUE..=MAX_VALUE, 0.05, "", "Height above the orbit's center");
-            number(ui, "Phase", &mut orbit.phase, -1e6..=1e6, 0.01, " rad", "Angle at time 0");
+            number(
+                ui,
+                "Speed",
+                &mut orbit.speed,
+                -1e3..=1e3,
+                0.01,
+                " rad/s",
+                "Angular speed; positive is counter-clockwise seen from above",
+            );
+            number(
+                ui,
+                "Radius",
+                &mut orbit.radius,
+                0.0..=MAX_VALUE,
+                0.05,
+                "",
+                "Distance from the orbit's center, in the horizontal plane",
+            );
+            number(
+                ui,
+                "Height",
+                &mut orbit.height,
+                -MAX_VALUE..=MAX_VALUE,
+                0.05,
+                "",
+                "Height above the orbit's center",
+            );
+            number(
+                ui,
+                "Phase",
+                &mut orbit.phase,
+                -1e6..=1e6,
+                0.01,
+                " rad",
+                "Angle at time 0",
+            );
         }
     }
 }
@@ -257,10 +415,18 @@ fn lights_ui(ui: &mut egui::Ui, scene: &mut Scene) {
             .show(ui, |ui| {
                 light_ui(ui, light);
                 ui.horizontal(|ui| {
-                    if ui.button(format!("Duplicate light {}", i + 1)).on_hover_text("Adds a copy of this light").clicked() {
+                    if ui
+                        .button(format!("Duplicate light {}", i + 1))
+                        .on_hover_text("Adds a copy of this light")
+                        .clicked()
+                    {
                         duplicate = Some(i);
                     }
-                    if ui.button(format!("Remove light {}", i + 1)).on_hover_text("Deletes this light (Ctrl+Z brings it back)").clicked() {
+                    if ui
+                        .button(format!("Remove light {}", i + 1))
+                        .on_hover_text("Deletes this light (Ctrl+Z brings it back)")
+                        .clicked()
+                    {
                         remove = Some(i);
                     }
                 });
@@ -293,7 +459,11 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         ui.label("Object").on_hover_text("What stands on the plane");
         for subject in [Subject::Cube, Subject::Sphere, Subject::Torus] {
             let selected = current.as_ref() == Some(&subject);
-            if ui.selectable_label(selected, subject_name(&Some(subject.clone()))).clicked() && !selected {
+            if ui
+                .selectable_label(selected, subject_name(&Some(subject.clone())))
+                .clicked()
+                && !selected
+            {
                 set_subject(&mut app.scene, &subject);
             }
         }
@@ -304,9 +474,15 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
                 .hint_text("path/to/model.obj")
                 .desired_width(180.0),
         );
-        field.on_hover_text("A Wavefront OBJ file to put on the plane, scaled to 2 units and framed");
+        field.on_hover_text(
+            "A Wavefront OBJ file to put on the plane, scaled to 2 units and framed",
+        );
         let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
-        if (ui.button("Load OBJ").on_hover_text("Loads the model typed on the left").clicked() || enter)
+        if (ui
+            .button("Load OBJ")
+            .on_hover_text("Loads the model typed on the left")
+            .clicked()
+            || enter)
             && !app.obj_path.trim().is_empty()
         {
             set_subject(&mut app.scene, &Subject::Obj(app.obj_path.trim().into()));
@@ -316,16 +492,25 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         let tooltip = "Subdivisions: more triangles approximate the surface better, and cost more";
         match &mut object.mesh {
             MeshSource::Cube { tessellation } | MeshSource::Plane { tessellation, .. } => {
-                ui.add(egui::Slider::new(tessellation, 1..=128).text(format!("{} tessellation", object.name)))
-                    .on_hover_text(tooltip);
+                ui.add(
+                    egui::Slider::new(tessellation, 1..=128)
+                        .text(format!("{} tessellation", object.name)),
+                )
+                .on_hover_text(tooltip);
             }
             MeshSource::Sphere { tessellation } => {
-                ui.add(egui::Slider::new(tessellation, 2..=256).text(format!("{} tessellation", object.name)))
-                    .on_hover_text(tooltip);
+                ui.add(
+                    egui::Slider::new(tessellation, 2..=256)
+                        .text(format!("{} tessellation", object.name)),
+                )
+                .on_hover_text(tooltip);
             }
             MeshSource::Torus { tessellation, .. } => {
-                ui.add(egui::Slider::new(tessellation, 3..=256).text(format!("{} tessellation", object.name)))
-                    .on_hover_text(tooltip);
+                ui.add(
+                    egui::Slider::new(tessellation, 3..=256)
+                        .text(format!("{} tessellation", object.name)),
+                )
+                .on_hover_text(tooltip);
             }
             MeshSource::Obj { path } => {
                 ui.label(format!("{}: {}", object.name, path.display()));
@@ -337,26 +522,71 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
 fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     ui.horizontal_wrapped(|ui| {
         for view in TermView::ALL {
-            ui.selectable_value(&mut scene.view, view, term_name(view)).on_hover_text(term_tooltip(view));
+            ui.selectable_value(&mut scene.view, view, term_name(view))
+                .on_hover_text(term_tooltip(view));
         }
     });
     ui.horizontal(|ui| {
-        ui.label("Output").on_hover_text("How the clamped color is written");
+        ui.label("Output")
+            .on_hover_text("How the clamped color is written");
         ui.selectable_value(&mut scene.encoding, OutputEncoding::Classic, "Classic")
-            .on_hover_text("Written as it is, as OpenGL's and Direct3D 9's fixed-function pipelines did");
+            .on_hover_text(
+                "Written as it is, as OpenGL's and Direct3D 9's fixed-function pipelines did",
+            );
         ui.selectable_value(&mut scene.encoding, OutputEncoding::Srgb, "sRGB")
             .on_hover_text("Treated as linear and encoded to sRGB on write");
     });
-    color_row(ui, "Background", &mut scene.background, "The color where no object is");
+    color_row(
+        ui,
+        "Background",
+        &mut scene.background,
+        "The color where no object is",
+    );
 }
 
 fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     let camera = &mut scene.camera;
-    number(ui, "Yaw", &mut camera.yaw_deg, -1e6..=1e6, 0.5, "°", "Rotation about +Y; drag in the viewport or use ←/→");
-    number(ui, "Pitch", &mut camera.pitch_deg, -89.0..=89.0, 0.5, "°", "Elevation above the target; drag in the viewport or use ↑/↓");
-    number(ui, "Distance", &mut camera.distance, 1e-3..=1e5, 0.05, "", "From the eye to the target; the mouse wheel or Page Up/Down");
-    number(ui, "Field of view", &mut camera.fov_y_deg, 1.0..=170.0, 0.5, "°", "Vertical field of view");
-    if ui.button("Reset camera").on_hover_text("Back to the default view (Home)").clicked() {
+    number(
+        ui,
+        "Yaw",
+        &mut camera.yaw_deg,
+        -1e6..=1e6,
+        0.5,
+        "°",
+        "Rotation about +Y; drag in the viewport or use ←/→",
+    );
+    number(
+        ui,
+        "Pitch",
+        &mut camera.pitch_deg,
+        -89.0..=89.0,
+        0.5,
+        "°",
+        "Elevation above the target; drag in the viewport or use ↑/↓",
+    );
+    number(
+        ui,
+        "Distance",
+        &mut camera.distance,
+        1e-3..=1e5,
+        0.05,
+        "",
+        "From the eye to the target; the mouse wheel or Page Up/Down",
+    );
+    number(
+        ui,
+        "Field of view",
+        &mut camera.fov_y_deg,
+        1.0..=170.0,
+        0.5,
+        "°",
+        "Vertical field of view",
+    );
+    if ui
+        .button("Reset camera")
+        .on_hover_text("Back to the default view (Home)")
+        .clicked()
+    {
         scene.camera = Scene::default().camera;
     }
 }
@@ -364,12 +594,20 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
 fn animation_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     ui.horizontal(|ui| {
         let label = if app.playing { "Pause" } else { "Play" };
-        if ui.button(label).on_hover_text("Moves the orbiting lights (P)").clicked() {
+        if ui
+            .button(label)
+            .on_hover_text("Moves the orbiting lights (P)")
+            .clicked()
+        {
             app.playing = !app.playing;
         }
         let end = app.time.max(60.0);
-        ui.add(egui::Slider::new(&mut app.time, 0.0..=end).suffix(" s").text("Time"))
-            .on_hover_text("Animation time: where the orbiting lights are");
+        ui.add(
+            egui::Slider::new(&mut app.time, 0.0..=end)
+                .suffix(" s")
+                .text("Time"),
+        )
+        .on_hover_text("Animation time: where the orbiting lights are");
     });
 }
 
@@ -380,49 +618,89 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.horizontal(|ui| {
-                    if ui.add_enabled(app.history.can_undo(), egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
-                        app.undo();
+                    if ui
+                        .add_enabled(app.can_undo(), egui::Button::new("Undo"))
+                        .on_hover_text("Ctrl+Z")
+                        .clicked()
+                    {
+                        app.request_undo();
                     }
-                    if ui.add_enabled(app.history.can_redo(), egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
-                        app.redo();
+                    if ui
+                        .add_enabled(app.can_redo(), egui::Button::new("Redo"))
+                        .on_hover_text("Ctrl+Shift+Z")
+                        .clicked()
+                    {
+                        app.request_redo();
                     }
                 });
-                egui::CollapsingHeader::new("Shading").default_open(true).show(ui, |ui| {
-                    ui.horizontal(|ui| {
-                        for mode in ShadingMode::ALL {
-                            ui.selectable_value(&mut app.scene.shading, mode, shading_name(mode))
-                                .on_hover_text(format!("{} (Space cycles the modes)", shading_tooltip(mode)));
-                        }
-                    });
-                    ui.horizontal(|ui| {
-                        ui.label("Specular").on_hover_text("The lighting model's specular term");
-                        ui.selectable_value(&mut app.scene.specular_model, SpecularModel::BlinnPhong, "Blinn-Phong")
-                            .on_hover_text("spec = max(0, N·H)^s, H = normalize(L + V)");
-                        ui.selectable_value(&mut app.scene.specular_model, SpecularModel::Phong, "Phong")
-                            .on_hover_text("spec = max(0, R·V)^s, R = 2(N·L)N - L");
-                    });
-                });
-                egui::CollapsingHeader::new("Material").default_open(true).show(ui, |ui| {
-                    let names: Vec<String> = app.scene.objects.iter().map(|o| o.name.clone()).collect();
-                    app.selected_object = app.selected_object.min(names.len().saturating_sub(1));
-                    egui::ComboBox::from_label("Object to edit")
-                        .selected_text(names.get(app.selected_object).cloned().unwrap_or_default())
-                        .show_ui(ui, |ui| {
-                            for (i, name) in names.iter().enumerate() {
-                                ui.selectable_value(&mut app.selected_object, i, name);
+                egui::CollapsingHeader::new("Shading")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        ui.horizontal(|ui| {
+                            for mode in ShadingMode::ALL {
+                                ui.selectable_value(
+                                    &mut app.scene.shading,
+                                    mode,
+                                    shading_name(mode),
+                                )
+                                .on_hover_text(format!(
+                                    "{} (Space cycles the modes)",
+                                    shading_tooltip(mode)
+                                ));
                             }
                         });
-                    if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                        material_ui(ui, &mut object.material);
-                    }
-                });
-                egui::CollapsingHeader::new("Lights").default_open(true).show(ui, |ui| {
-                    lights_ui(ui, &mut app.scene);
-                });
-                egui::CollapsingHeader::new("Scene").default_open(true).show(ui, |ui| scene_ui(ui, app));
-                egui::CollapsingHeader::new("View").default_open(true).show(ui, |ui| view_ui(ui, &mut app.scene));
+                        ui.horizontal(|ui| {
+                            ui.label("Specular")
+                                .on_hover_text("The lighting model's specular term");
+                            ui.selectable_value(
+                                &mut app.scene.specular_model,
+                                SpecularModel::BlinnPhong,
+                                "Blinn-Phong",
+                            )
+                            .on_hover_text("spec = max(0, N·H)^s, H = normalize(L + V)");
+                            ui.selectable_value(
+                                &mut app.scene.specular_model,
+                                SpecularModel::Phong,
+                                "Phong",
+                            )
+                            .on_hover_text("spec = max(0, R·V)^s, R = 2(N·L)N - L");
+                        });
+                    });
+                egui::CollapsingHeader::new("Material")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        let names: Vec<String> =
+                            app.scene.objects.iter().map(|o| o.name.clone()).collect();
+                        app.selected_object =
+                            app.selected_object.min(names.len().saturating_sub(1));
+                        egui::ComboBox::from_label("Object to edit")
+                            .selected_text(
+                                names.get(app.selected_object).cloned().unwrap_or_default(),
+                            )
+                            .show_ui(ui, |ui| {
+                                for (i, name) in names.iter().enumerate() {
+                                    ui.selectable_value(&mut app.selected_object, i, name);
+                                }
+                            });
+                        if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
+                            material_ui(ui, &mut object.material);
+                        }
+                    });
+                egui::CollapsingHeader::new("Lights")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        lights_ui(ui, &mut app.scene);
+                    });
+                egui::CollapsingHeader::new("Scene")
+                    .default_open(true)
+                    .show(ui, |ui| scene_ui(ui, app));
+                egui::CollapsingHeader::new("View")
+                    .default_open(true)
+                    .show(ui, |ui| view_ui(ui, &mut app.scene));
                 egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));
-                egui::CollapsingHeader::new("Animation").default_open(true).show(ui, |ui| animation_ui(ui, app));
+                egui::CollapsingHeader::new("Animation")
+                    .default_open(true)
+                    .show(ui, |ui| animation_ui(ui, app));
             });
         });
 }

@@ -56,7 +56,11 @@ impl Viewport {
 /// The physical pixel size for a panel of `points` at `pixels_per_point`,
 /// clamped to what a target may be; `None` when there is nothing to draw.
 pub fn physical_size(points: egui::Vec2, pixels_per_point: f32) -> Option<[u32; 2]> {
-    let px = |v: f32| (v * pixels_per_point).round().clamp(0.0, MAX_TARGET_SIZE as f32) as u32;
+    let px = |v: f32| {
+        (v * pixels_per_point)
+            .round()
+            .clamp(0.0, MAX_TARGET_SIZE as f32) as u32
+    };
     let size = [px(points.x), px(points.y)];
     (size[0] > 0 && size[1] > 0).then_some(size)
 }
@@ -69,7 +73,8 @@ fn camera_input(camera: &mut Camera, response: &egui::Response, ui: &egui::Ui) {
     let delta = response.drag_delta();
     if response.dragged_by(egui::PointerButton::Primary) && !pan {
         camera.yaw_deg -= delta.x * ORBIT_PER_POINT;
-        camera.pitch_deg = (camera.pitch_deg + delta.y * ORBIT_PER_POINT).clamp(-MAX_PITCH, MAX_PITCH);
+        camera.pitch_deg =
+            (camera.pitch_deg + delta.y * ORBIT_PER_POINT).clamp(-MAX_PITCH, MAX_PITCH);
     } else if response.dragged_by(egui::PointerButton::Secondary)
         || response.dragged_by(egui::PointerButton::Middle)
         || (response.dragged_by(egui::PointerButton::Primary) && pan)
@@ -87,7 +92,7 @@ fn camera_input(camera: &mut Camera, response: &egui::Response, ui: &egui::Ui) {
             camera.distance = (camera.distance * (-scroll * 0.002).exp()).clamp(1e-3, 1e5);
         }
     }
-    if response.hovered() && !ui.ctx().egui_wants_keyboard_input() {
+    if response.hovered() && !ui.ctx().text_edit_focused() {
         ui.input(|i| {
             use egui::Key;
             let pressed = |k| i.key_pressed(k);
@@ -143,8 +148,14 @@ mod tests {
 
     #[test]
     fn sizes_are_physical_and_guarded() {
-        assert_eq!(physical_size(egui::vec2(400.0, 300.0), 2.0), Some([800, 600]));
+        assert_eq!(
+            physical_size(egui::vec2(400.0, 300.0), 2.0),
+            Some([800, 600])
+        );
         assert_eq!(physical_size(egui::vec2(0.0, 300.0), 1.0), None);
-        assert_eq!(physical_size(egui::vec2(1e6, 10.0), 1.0), Some([MAX_TARGET_SIZE, 10]));
+        assert_eq!(
+            physical_size(egui::vec2(1e6, 10.0), 1.0),
+            Some([MAX_TARGET_SIZE, 10])
+        );
     }
 }

@@ -411,55 +411,49 @@ impl Default for Scene {
     /// large plane, two point lights of different colors orbiting it at
     /// different heights and speeds; Blinn-Phong, Gouraud.
     fn default() -> Self {
-        let mut warm = Light::point(Vec3::ZERO, Vec3::new(1.0, 0.85, 0.6));
-        warm.ambient = Vec3::splat(0.05);
-        warm.kl = 0.05;
-        warm.kq = 0.02;
-        warm.orbit = Some(Orbit {
-            center: Vec3::ZERO,
-            radius: 2.5,
-            height: 1.6,
-            speed: 0.8,
-            // Both start on the camera's side (front right, front left).
-            phase: -0.4,
-        });
-        let mut cool = Light::point(Vec3::ZERO, Vec3::new(0.45, 0.6, 1.0));
-        cool.ambient = Vec3::splat(0.05);
-        cool.kl = 0.05;
-        cool.kq = 0.02;
-        cool.orbit = Some(Orbit {
-            center: Vec3::ZERO,
-            radius: 3.2,
-            height: 2.8,
-            speed: -0.5,
-            phase: -2.2,
-        });
+        let orbiting = |color, radius, height, speed, phase| {
+            let mut light = Light::point(Vec3::ZERO, color);
+            light.ambient = Vec3::splat(0.08);
+            light.kl = 0.02;
+            light.kq = 0.01;
+            light.orbit = Some(Orbit {
+                center: Vec3::ZERO,
+                radius,
+                height,
+                speed,
+                phase,
+            });
+            light
+        };
+        // Both start on the camera's side (front right, front left).
+        let warm = orbiting(Vec3::new(1.0, 0.8, 0.5), 2.2, 1.8, 0.8, -0.4);
+        let cool = orbiting(Vec3::new(0.4, 0.6, 1.0), 3.0, 2.5, -0.5, -2.2);
         Self {
             objects: vec![
                 Object {
                     name: "plane".into(),
                     mesh: MeshSource::Plane {
                         size: 12.0,
-                        tessellation: 24,
+                        tessellation: 32,
                     },
                     transform: Transform::default(),
                     material: Material {
-                        ambient: Vec3::splat(0.3),
-                        diffuse: Vec3::new(0.55, 0.55, 0.5),
-                        specular: Vec3::splat(0.3),
-                        shininess: 16.0,
+                        ambient: Vec3::splat(0.25),
+                        diffuse: Vec3::new(0.6, 0.6, 0.55),
+                        specular: Vec3::splat(0.4),
+                        shininess: 24.0,
                         ..Material::default()
                     },
                 },
                 Object {
                     name: "cube".into(),
-                    mesh: MeshSource::Cube { tessellation: 4 },
+                    mesh: MeshSource::Cube { tessellation: 8 },
                     transform: Transform::at(Vec3::new(0.0, 0.5, 0.0)),
                     material: Material {
-                        ambient: Vec3::new(0.6, 0.15, 0.1),
-                        diffuse: Vec3::new(0.8, 0.2, 0.15),
-                        specular: Vec3::splat(0.8),
-                        shininess: 48.0,
+                        ambient: Vec3::new(0.35, 0.2, 0.12),
+                        diffuse: Vec3::new(0.9, 0.55, 0.3),
+                        specular: Vec3::splat(0.9),
+                        shininess: 32.0,
                         ..Material::default()
                     },
                 },

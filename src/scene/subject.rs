@@ -111,15 +111,28 @@ mod tests {
         let mut scene = Scene::default();
         set_subject(&mut scene, &Subject::parse("teapot.obj"));
         assert_eq!(Subject::of(&scene), Some(Subject::Obj("teapot.obj".into())));
-        rest_on_plane(&mut scene, Vec3::new(-10.0, 5.0, -2.0), Vec3::new(10.0, 9.0, 2.0));
+        rest_on_plane(
+            &mut scene,
+            Vec3::new(-10.0, 5.0, -2.0),
+            Vec3::new(10.0, 9.0, 2.0),
+        );
         let world = scene.objects[SUBJECT].transform.world_from_local();
         let low = world.transform_point3(Vec3::new(0.0, 5.0, 0.0));
         let wide = world.transform_point3(Vec3::new(10.0, 7.0, 0.0));
-        assert!(low.abs().max_element() < 1e-6, "bottom centre at the origin: {low}");
-        assert!((wide.x - 1.0).abs() < 1e-6, "20 units across become 2: {wide}");
+        assert!(
+            low.abs().max_element() < 1e-6,
+            "bottom centre at the origin: {low}"
+        );
+        assert!(
+            (wide.x - 1.0).abs() < 1e-6,
+            "20 units across become 2: {wide}"
+        );
         // 4 units tall become 0.4: the camera looks at the middle.
         let target = scene.camera.target;
-        assert!((target - Vec3::new(0.0, 0.2, 0.0)).length() < 1e-6, "{target}");
+        assert!(
+            (target - Vec3::new(0.0, 0.2, 0.0)).length() < 1e-6,
+            "{target}"
+        );
     }
 
     #[test]

@@ -1,0 +1,236 @@
+//! The editor driven through its accessibility tree (egui_kittest on lavapipe).
+
+use egui::{Key, Modifiers, Pos2};
+use egui_kittest::kittest::{NodeT, Queryable, by};
+use egui_kittest::{Harness, SnapshotOptions};
+use glam::Vec3;
+use shadelab::app::EditorApp;
+use shadelab::scene::{
+    Camera, Light, MAX_LIGHTS, Material, MeshSource, Object, Scene, ShadingMode, Transform,
+};
+
+fn editor(scene: Scene) -> Harness<'static, EditorApp> {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(move |cc| EditorApp::new(cc, scene));
+    harness.run();
+    assert!(
+        harness.state().adapter_description().is_some(),
+        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
+    );
+    harness
+}
+
+fn viewport(harness: &Harness<'_, EditorApp>) -> image::RgbaImage {
+    harness
+        .state()
+        .viewport_image()
+        .expect("the viewport has rendered")
+}
+
+/// Drags the pointer from `from` to `to` in several moves, one gesture.
+fn drag(harness: &mut Harness<'_, EditorApp>, from: Pos2, to: Pos2) {
+    harness.hover_at(from);
+    harness.step();
+    harness.drag_at(from);
+    harness.step();
+    for i in 1..=8 {
+        harness.hover_at(from + (to - from) * (i as f32 / 8.0));
+        harness.step();
+    }
+    harness.drop_at(to);
+    harness.run();
+}
+
+/// A unit sphere alone on black, lit by one directional light from +X,
+/// seen from +Z: its left half has N·L < 0.
+fn sphere_scene(shininess: f32) -> Scene {
+    Scene {
+        objects: vec![Object {
+            name: "sphere".into(),
+            mesh: MeshSource::Sphere { tessellation: 48 },
+            transform: Transform::default(),
+            material: Material {
+                ambient: Vec3::splat(0.2),
+                diffuse: Vec3::splat(0.5),
+                specular: Vec3::ONE,
+                emissive: Vec3::ZERO,
+                shininess,
+                use_vertex_colors: false,
+            },
+        }],
+        lights: vec![{
+            let mut light = Light::directional(Vec3::new(-1.0, 0.0, 0.0), Vec3::ONE);
+            light.ambient = Vec3::splat(0.3);
+            light
+        }],
+        camera: Camera {
+            target: Vec3::ZERO,
+            yaw_deg: 0.0,
+            pitch_deg: 0.0,
+            distance: 4.0,
+            ..Camera::default()
+        },
+        shading: ShadingMode::Phong,
+        background: Vec3::ZERO,
+        ..Scene::default()
+    }
+}
+
+fn bright_pixels(image: &image::RgbaImage) -> usize {
+    image.pixels().filter(|p| p.0[0] > 200).count()
+}
+
+#[test]
+fn space_cycles_the_shading_modes_and_the_viewport_follows() {
+    let mut harness = editor(Scene::default());
+    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    let mut previous = viewport(&harness);
+    for expected in [ShadingMode::Phong, ShadingMode::Flat, ShadingMode::Gouraud] {
+        harness.key_press(Key::Space);
+        harness.run();
+        assert_eq!(harness.state().scene.shading, expected);
+        let image = viewport(&harness);
+        assert_ne!(image, previous, "{expected:?} must look different");
+        previous = image;
+    }
+}
+
+#[test]
+fn space_types_into_a_field_instead_of_cycling() {
+    let mut harness = editor(Scene::default());
+    let field = || by().role(egui::accesskit::Role::TextInput);
+    harness.get(field()).scroll_to_me();
+    harness.run();
+    harness.get(field()).click();
+    harness.run();
+    harness.key_press(Key::Space);
+    harness.get(field()).type_text("a b");
+    harness.run();
+    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    assert_eq!(harness.get(field()).value().as_deref(), Some("a b"));
+}
+
+#[test]
+fn dragging_shininess_shrinks_the_highlight_and_one_undo_restores_it() {
+    let mut harness = editor(sphere_scene(4.0));
+    let wide = bright_pixels(&viewport(&harness));
+    let slider = harness
+        .get(
+            by().label("Shininess s")
+                .role(egui::accesskit::Role::Slider),
+        )
+        .rect();
+    drag(
+        &mut harness,
+        slider.left_center() + egui::vec2(2.0, 0.0),
+        slider.right_center(),
+    );
+    let shininess = harness.state().scene.objects[0].material.shininess;
+    assert!(shininess > 1000.0, "dragged to the right end: {shininess}");
+    let narrow = bright_pixels(&viewport(&harness));
+    assert!(
+        narrow * 4 < wide,
+        "the highlight shrinks: {wide} -> {narrow} bright pixels"
+    );
+
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    harness.run();
+    assert_eq!(
+        harness.state().scene.objects[0].material.shininess,
+        4.0,
+        "one undo undoes the whole drag"
+    );
+    assert_eq!(bright_pixels(&viewport(&harness)), wide);
+    harness.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    harness.run();
+    assert_eq!(
+        harness.state().scene.objects[0].material.shininess,
+        shininess,
+        "redo"
+    );
+}
+
+#[test]
+fn adding_lights_stops_at_the_maximum_and_removing_works() {
+    let mut harness = editor(Scene::default());
+    for _ in 0..MAX_LIGHTS + 3 {
+        harness.get_by_label("Add light").click();
+        harness.run();
+    }
+    assert_eq!(harness.state().scene.lights.len(), MAX_LIGHTS);
+    assert!(
+        harness
+            .get_by_label("Add light")
+            .accesskit_node()
+            .is_disabled()
+    );
+
+    let second = harness.state().scene.lights[1].clone();
+    harness.get_by_label("Remove light 1").click();
+    harness.run();
+    assert_eq!(harness.state().scene.lights.len(), MAX_LIGHTS - 1);
+    assert_eq!(harness.state().scene.lights[0], second);
+    assert!(
+        !harness
+            .get_by_label("Add light")
+            .accesskit_node()
+            .is_disabled()
+    );
+}
+
+#[test]
+fn specular_only_is_black_where_n_dot_l_is_not_positive() {
+    let mut harness = editor(sphere_scene(16.0));
+    harness.get_by_label("Specular only").click();
+    harness.run();
+    let image = viewport(&harness);
+    let (w, h) = image.dimensions();
+    // Screen x left of the centre is world x < 0 on the sphere: N·L = N.x < 0.
+    let margin = w / 100 + 2;
+    let lit_left = (0..h)
+        .flat_map(|y| (0..w / 2 - margin).map(move |x| (x, y)))
+        .filter(|&(x, y)| image.get_pixel(x, y).0[..3] != [0, 0, 0])
+        .count();
+    assert_eq!(lit_left, 0, "no specular where N·L <= 0");
+    let highlight = image.pixels().filter(|p| p.0[0] > 128).count();
+    assert!(
+        highlight > 50,
+        "the highlight is there on the lit side ({highlight} pixels)"
+    );
+}
+
+#[test]
+fn an_idle_editor_renders_no_frames_and_a_playing_one_does() {
+    let mut harness = editor(Scene::default());
+    let settled = harness.state().stats.rendered_frames;
+    assert!(settled >= 1);
+    harness.run_steps(30);
+    assert_eq!(
+        harness.state().stats.rendered_frames,
+        settled,
+        "paused, no input: no frames"
+    );
+
+    harness.key_press(Key::P);
+    harness.run_steps(10);
+    assert!(harness.state().playing);
+    let playing = harness.state().stats.rendered_frames - settled;
+    assert!(
+        playing >= 9,
+        "playing renders every frame ({playing} of 10)"
+    );
+}
+
+#[test]
+fn the_window_matches_its_snapshot() {
+    let mut harness = editor(Scene::default());
+    // The frame time changes from run to run.
+    let timing = harness.get(by().label_contains(" ms")).rect();
+    harness.mask(timing);
+    harness.snapshot_options(
+        "editor_default",
+        &SnapshotOptions::new().threshold(0.6).max_failed_pixels(0),
+    );
+}
