@@ -32,6 +32,12 @@ pub struct Cli {
 pub enum Command {
     /// Render one frame headlessly to a PNG.
     Render(RenderArgs),
+    /// Measure GPU frame times per shading mode and the CPU reference's time.
+    Bench {
+        /// Fewer frames: about half the time.
+        #[arg(long)]
+        quick: bool,
+    },
 }
 
 #[derive(Debug, clap::Args)]

@@ -5,6 +5,7 @@
 //! [`shading`] (Rust) and `shaders/lighting.wgsl` (WGSL).
 
 pub mod app;
+pub mod bench;
 pub mod cli;
 pub mod mesh;
 pub mod reference;

@@ -8,7 +8,7 @@ use shadelab::scene::Scene;
 fn main() -> ExitCode {
     // wgpu's GL backend logs failed EGL probes as errors; they are not ours.
     env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off"),
+        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles=off,egui_wgpu=error"),
     )
     .init();
     let cli = Cli::parse();
@@ -16,6 +16,9 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render(args)
             .map(|line| println!("{line}"))
             .map_err(|e| e.to_string()),
+        Some(Command::Bench { quick }) => {
+            shadelab::bench::run(*quick).map(|report| print!("{report}"))
+        }
         None => {
             let screenshot = cli.screenshot.clone().map(|path| ScreenshotRequest {
                 path,
