@@ -150,7 +150,13 @@ pub fn run_editor(scene: Scene, screenshot: Option<ScreenshotRequest>) -> Result
             }))
         }),
     )
-    .map_err(|e| format!("cannot open the editor window: {e}"))
+    .map_err(|e| {
+        format!(
+            "cannot open the editor window: {e}. The editor needs a GPU adapter: install a \
+             Vulkan driver (apt-get install mesa-vulkan-drivers for the software one); \
+             `shadelab render --cpu` renders without any"
+        )
+    })
 }
 
 /// Runs `shadelab render`; returns a line saying what was used.

@@ -250,3 +250,21 @@ fn invalid_scenes_are_rejected_before_rendering() {
     }
     assert!(renderer.create_target(0, 8, TargetFormat::Rgba8).is_err());
 }
+
+/// A GPU error is reported as an error, not a panic (wgpu's default).
+#[test]
+fn device_errors_are_collected_not_panicked() {
+    let renderer = vulkan_renderer();
+    // A mappable buffer may not also be a vertex buffer: a validation error.
+    let _invalid = renderer.device().create_buffer(&wgpu::BufferDescriptor {
+        label: Some("deliberately invalid"),
+        size: 16,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::VERTEX,
+        mapped_at_creation: false,
+    });
+    renderer.wait_idle().expect("poll");
+    let errors = renderer.take_gpu_errors();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(errors[0].contains("deliberately invalid"), "{errors:?}");
+    assert!(renderer.take_gpu_errors().is_empty(), "taken once");
+}

@@ -16,7 +16,9 @@ impl Drop for Xvfb {
 
 fn start_xvfb() -> (Xvfb, String) {
     // A display number of our own, so parallel runs do not collide.
-    let display = format!(":{}", 100 + std::process::id() % 800);
+    static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let display = format!(":{}", 100 + (std::process::id() * 4 + n) % 800);
     let child = Command::new("Xvfb")
         .args([
             display.as_str(),
@@ -94,5 +96,25 @@ fn screenshot_of_the_real_window_shows_the_viewport() {
         viewport.len() > 200,
         "the viewport shows a lit scene: {} shades",
         viewport.len()
+    );
+}
+
+#[test]
+fn without_an_adapter_the_editor_says_what_to_install() {
+    let (_xvfb, display) = start_xvfb();
+    let output = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["--screenshot", "/nonexistent/never.png", "--frames", "2"])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .expect("the editor starts");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("mesa-vulkan-drivers") && !stderr.contains("panicked"),
+        "{stderr}"
     );
 }

@@ -6,7 +6,7 @@ pub mod gpu_types;
 pub mod shaders;
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::Vec4;
 use wgpu::util::DeviceExt;
@@ -42,6 +42,8 @@ pub enum RenderError {
     UnsupportedFormat(wgpu::TextureFormat),
     #[error("reading the image back failed: {0}")]
     Readback(String),
+    #[error("the GPU reported: {0}")]
+    Gpu(String),
 }
 
 /// The pixel formats a target can have.
@@ -102,6 +104,8 @@ pub struct Renderer {
     object_buffer: wgpu::Buffer,
     object_bind_group: wgpu::BindGroup,
     meshes: Vec<GpuMesh>,
+    /// Validation and out-of-memory errors the device reported, not yet taken.
+    gpu_errors: Arc<Mutex<Vec<String>>>,
 }
 
 impl Renderer {
@@ -145,6 +149,15 @@ impl Renderer {
         adapter_info: wgpu::AdapterInfo,
         float_targets: bool,
     ) -> Self {
+        // wgpu's default handler panics; a frame that meets an error must not.
+        let gpu_errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = Arc::clone(&gpu_errors);
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            log::error!("wgpu: {error}");
+            if let Ok(mut errors) = sink.lock() {
+                errors.push(error.to_string());
+            }
+        }));
         let source = shaders::compose("mesh.wgsl").expect("mesh.wgsl and its uses ship in SOURCES");
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("mesh.wgsl"),
@@ -206,6 +219,26 @@ impl Renderer {
             object_buffer,
             object_bind_group,
             meshes: Vec::new(),
+            gpu_errors,
+        }
+    }
+
+    /// The errors the device reported since the last call (shader,
+    /// validation, out of memory), oldest first.
+    pub fn take_gpu_errors(&self) -> Vec<String> {
+        self.gpu_errors
+            .lock()
+            .map(|mut errors| std::mem::take(&mut *errors))
+            .unwrap_or_default()
+    }
+
+    /// `Err` with the device's errors, if it reported any.
+    fn check_gpu_errors(&self) -> Result<(), RenderError> {
+        let errors = self.take_gpu_errors();
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(RenderError::Gpu(errors.join("; ")))
         }
     }
 
@@ -471,7 +504,7 @@ impl Renderer {
             }
         }
         self.queue.submit([encoder.finish()]);
-        Ok(())
+        self.check_gpu_errors()
     }
 
     /// Blocks until the GPU has finished all submitted work (frame timing).
