@@ -234,3 +234,68 @@ fn the_window_matches_its_snapshot() {
         &SnapshotOptions::new().threshold(0.6).max_failed_pixels(0),
     );
 }
+
+#[test]
+fn a_model_that_fails_to_load_is_reported_and_the_scene_kept() {
+    let mut harness = editor(Scene::default());
+    let field = || by().role(egui::accesskit::Role::TextInput);
+    harness.get(field()).scroll_to_me();
+    harness.run();
+    harness.get(field()).click();
+    harness.run();
+    harness.get(field()).type_text("/nonexistent/model.obj");
+    harness.run();
+    harness.get_by_label("Load OBJ").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.scene, Scene::default(), "the scene is kept");
+    assert!(
+        app.errors
+            .iter()
+            .any(|e| e.contains("/nonexistent/model.obj") && e.contains("no such file")),
+        "{:?}",
+        app.errors
+    );
+    harness
+        .get_by_label_contains("/nonexistent/model.obj")
+        .rect(); // shown in the window
+
+    let suzanne = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/models/suzanne.obj");
+    harness.get(field()).click();
+    harness.run();
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    harness.get(field()).type_text(suzanne);
+    harness.run();
+    harness.get_by_label("Load OBJ").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.meshes().expect("meshes").0[1].triangle_count(), 968);
+    assert_ne!(
+        app.scene.camera,
+        Scene::default().camera,
+        "framed on the model"
+    );
+}
+
+/// Every character the editor's labels and tooltips use has a glyph in
+/// egui's fonts (a missing one is drawn as a box, or panics in tests).
+#[test]
+fn every_character_of_the_ui_has_a_glyph() {
+    let sources = [
+        include_str!("../src/app/mod.rs"),
+        include_str!("../src/app/panels.rs"),
+        include_str!("../src/app/viewport.rs"),
+    ];
+    let text: String = sources
+        .iter()
+        .flat_map(|s| s.chars())
+        .filter(|c| !c.is_ascii())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert!(text.contains('Σ'), "the sources were read: {text}");
+    let mut harness = Harness::builder().build_ui(move |ui| {
+        ui.label(&text);
+    });
+    harness.run();
+}

@@ -265,7 +265,7 @@ impl EditorApp {
             let mut dismiss = None;
             for (i, error) in self.errors.iter().enumerate() {
                 ui.horizontal(|ui| {
-                    if ui.small_button("✕").on_hover_text("Dismiss").clicked() {
+                    if ui.small_button("Dismiss").clicked() {
                         dismiss = Some(i);
                     }
                     ui.colored_label(ui.visuals().error_fg_color, error);

@@ -53,11 +53,11 @@ fn term_name(view: TermView) -> &'static str {
 
 fn term_tooltip(view: TermView) -> &'static str {
     match view {
-        TermView::Full => "Ke + Σ [Ka⊙A + att·spot·(Kd⊙C·max(0,N·L) + Ks⊙C·spec)]",
+        TermView::Full => "Ke + Σ [Ka×A + att·spot·(Kd×C·max(0,N·L) + Ks×C·spec)]",
         TermView::Emissive => "Ke — added once, not per light",
-        TermView::Ambient => "Σ Ka⊙A — neither attenuated nor coned",
-        TermView::Diffuse => "Σ att·spot·Kd⊙C·max(0, N·L)",
-        TermView::Specular => "Σ att·spot·Ks⊙C·spec, zero where N·L ≤ 0",
+        TermView::Ambient => "Σ Ka×A — neither attenuated nor coned",
+        TermView::Diffuse => "Σ att·spot·Kd×C·max(0, N·L)",
+        TermView::Specular => "Σ att·spot·Ks×C·spec, zero where N·L ≤ 0",
     }
 }
 
@@ -129,19 +129,19 @@ pub fn material_ui(ui: &mut egui::Ui, m: &mut Material) {
         ui,
         "Ambient Ka",
         &mut m.ambient,
-        "Ka — ambient color, in Σ Ka⊙A (not attenuated)",
+        "Ka — ambient color, in Σ Ka×A (not attenuated)",
     );
     color_row(
         ui,
         "Diffuse Kd",
         &mut m.diffuse,
-        "Kd — diffuse color, in att·spot·Kd⊙C·max(0, N·L)",
+        "Kd — diffuse color, in att·spot·Kd×C·max(0, N·L)",
     );
     color_row(
         ui,
         "Specular Ks",
         &mut m.specular,
-        "Ks — specular color, in att·spot·Ks⊙C·spec",
+        "Ks — specular color, in att·spot·Ks×C·spec",
     );
     color_row(
         ui,
@@ -162,7 +162,7 @@ pub fn material_ui(ui: &mut egui::Ui, m: &mut Material) {
     );
     m.shininess = m.shininess.clamp(0.0, MAX_VALUE);
     ui.checkbox(&mut m.use_vertex_colors, "Use vertex colors")
-        .on_hover_text("Kd and Ka are multiplied by the mesh's per-vertex color c: Kd⊙c, Ka⊙c");
+        .on_hover_text("Kd and Ka are multiplied by the mesh's per-vertex color c: Kd×c, Ka×c");
 }
 
 fn light_kind_name(kind: &LightKind) -> &'static str {
@@ -217,13 +217,13 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
         ui,
         "Color C",
         &mut light.color,
-        "C — light color (diffuse and specular intensity), in Kd⊙C and Ks⊙C",
+        "C — light color (diffuse and specular intensity), in Kd×C and Ks×C",
     );
     color_row(
         ui,
         "Ambient A",
         &mut light.ambient,
-        "A — light ambient color, in Ka⊙A",
+        "A — light ambient color, in Ka×A",
     );
     match &mut light.kind {
         LightKind::Directional { direction } => {
@@ -469,20 +469,21 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         }
     });
     ui.horizontal(|ui| {
-        let field = ui.add(
-            egui::TextEdit::singleline(&mut app.obj_path)
-                .hint_text("path/to/model.obj")
-                .desired_width(180.0),
-        );
-        field.on_hover_text(
-            "A Wavefront OBJ file to put on the plane, scaled to 2 units and framed",
-        );
-        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
+        let field = ui
+            .add(
+                egui::TextEdit::singleline(&mut app.obj_path)
+                    .hint_text("path/to/model.obj")
+                    .desired_width(180.0),
+            )
+            .on_hover_text(
+                "A Wavefront OBJ file to put on the plane, scaled to 2 units and framed",
+            );
+        let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
         if (ui
             .button("Load OBJ")
             .on_hover_text("Loads the model typed on the left")
             .clicked()
-            || enter)
+            || entered)
             && !app.obj_path.trim().is_empty()
         {
             set_subject(&mut app.scene, &Subject::Obj(app.obj_path.trim().into()));
@@ -553,7 +554,7 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
         -1e6..=1e6,
         0.5,
         "°",
-        "Rotation about +Y; drag in the viewport or use ←/→",
+        "Rotation about +Y; drag in the viewport or use Left/Right",
     );
     number(
         ui,
@@ -562,7 +563,7 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
         -89.0..=89.0,
         0.5,
         "°",
-        "Elevation above the target; drag in the viewport or use ↑/↓",
+        "Elevation above the target; drag in the viewport or use Up/Down",
     );
     number(
         ui,
