@@ -1,6 +1,6 @@
 //! The command line: `shadelab render` draws one frame headlessly.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -8,6 +8,7 @@ use crate::app::{EditorApp, ScreenshotRequest};
 use crate::mesh::{SceneMeshError, SceneMeshes};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
+use crate::scene::preset::{Preset, PresetError, load_preset};
 use crate::scene::subject::{SUBJECT, Subject, rest_on_plane, set_subject};
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 
@@ -26,6 +27,9 @@ pub struct Cli {
     /// Editor: how many frames to render before the screenshot.
     #[arg(long, default_value_t = 5, requires = "screenshot")]
     pub frames: u32,
+    /// Editor: open this preset (TOML, or a PNG exported by shadelab).
+    #[arg(long, value_name = "FILE")]
+    pub preset: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -42,13 +46,14 @@ pub enum Command {
 
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
-    /// What stands on the plane: the lecture's cube, a sphere, a torus, or an OBJ file.
-    #[arg(
-        long,
-        default_value = "cube-on-plane",
-        value_name = "cube-on-plane|sphere|torus|FILE.obj"
-    )]
-    pub object: String,
+    /// The scene to render: a preset (TOML, or a PNG exported by shadelab);
+    /// a material preset is put on the default scene's cube.
+    #[arg(long, value_name = "FILE")]
+    pub preset: Option<PathBuf>,
+    /// What stands on the plane: the lecture's cube, a sphere, a torus, or an
+    /// OBJ file (default: what the scene has).
+    #[arg(long, value_name = "cube-on-plane|sphere|torus|FILE.obj")]
+    pub object: Option<String>,
     /// Where the lighting model is evaluated.
     #[arg(long, value_enum)]
     pub shading: Option<ShadingArg>,
@@ -105,6 +110,8 @@ impl From<SpecularArg> for SpecularModel {
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
     #[error(transparent)]
+    Preset(#[from] PresetError),
+    #[error(transparent)]
     Mesh(#[from] SceneMeshError),
     #[error(transparent)]
     Render(#[from] RenderError),
@@ -117,21 +124,52 @@ pub enum CliError {
     },
 }
 
-/// The default scene with `object` standing on the plane, framed by the camera.
-pub fn scene_with_object(object: &str) -> Result<(Scene, SceneMeshes), SceneMeshError> {
-    let mut scene = Scene::default();
-    let subject = Subject::parse(object);
-    set_subject(&mut scene, &subject);
+/// The scene a preset file describes: a scene as it is, a material on the
+/// default scene's subject.
+pub fn scene_from_preset(path: &Path) -> Result<Scene, PresetError> {
+    Ok(match load_preset(path)? {
+        Preset::Scene(scene) => scene,
+        Preset::Material(material) => {
+            let mut scene = Scene::default();
+            scene.objects[SUBJECT].material = material;
+            scene
+        }
+    })
+}
+
+/// `scene` with `object` (if given) standing on the plane, framed by the
+/// camera, and its meshes.
+pub fn with_object(
+    mut scene: Scene,
+    object: Option<&str>,
+) -> Result<(Scene, SceneMeshes), SceneMeshError> {
+    let subject = object.map(Subject::parse);
+    if let Some(subject) = &subject {
+        set_subject(&mut scene, subject);
+    }
     let meshes = SceneMeshes::build(&scene)?;
-    if let Subject::Obj(_) = subject {
+    if let Some(Subject::Obj(_)) = subject {
         let (min, max) = meshes.0[SUBJECT].bounds();
         rest_on_plane(&mut scene, min, max);
     }
     Ok((scene, meshes))
 }
 
+/// Where the editor keeps its recent files: `$XDG_CONFIG_HOME/shadelab/recent.txt`,
+/// or under `~/.config`.
+fn recent_files_store() -> Option<PathBuf> {
+    let config = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".config")))?;
+    Some(config.join("shadelab").join("recent.txt"))
+}
+
 /// Opens the editor window on `scene` (blocks until it closes).
-pub fn run_editor(scene: Scene, screenshot: Option<ScreenshotRequest>) -> Result<(), String> {
+/// A preset that does not load is reported in the window, on the default scene.
+pub fn run_editor(
+    preset: Option<PathBuf>,
+    screenshot: Option<ScreenshotRequest>,
+) -> Result<(), String> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("shadelab")
@@ -143,7 +181,13 @@ pub fn run_editor(scene: Scene, screenshot: Option<ScreenshotRequest>) -> Result
         "shadelab",
         options,
         Box::new(move |cc| {
-            let app = EditorApp::new(cc, scene);
+            let mut app = EditorApp::new(cc, Scene::default());
+            if let Some(store) = recent_files_store() {
+                app = app.with_recent_files(store);
+            }
+            if let Some(path) = &preset {
+                app.open_preset(path);
+            }
             Ok(Box::new(match screenshot {
                 Some(request) => app.with_screenshot(request),
                 None => app,
@@ -161,7 +205,11 @@ pub fn run_editor(scene: Scene, screenshot: Option<ScreenshotRequest>) -> Result
 
 /// Runs `shadelab render`; returns a line saying what was used.
 pub fn render(args: &RenderArgs) -> Result<String, CliError> {
-    let (mut scene, meshes) = scene_with_object(&args.object)?;
+    let base = match &args.preset {
+        Some(path) => scene_from_preset(path)?,
+        None => Scene::default(),
+    };
+    let (mut scene, meshes) = with_object(base, args.object.as_deref())?;
     if let Some(shading) = args.shading {
         scene.shading = shading.into();
     }

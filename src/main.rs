@@ -3,7 +3,6 @@ use std::process::ExitCode;
 use clap::Parser;
 use shadelab::app::ScreenshotRequest;
 use shadelab::cli::{self, Cli, Command};
-use shadelab::scene::Scene;
 
 fn main() -> ExitCode {
     // wgpu's GL backend logs failed EGL probes as errors; they are not ours.
@@ -24,7 +23,7 @@ fn main() -> ExitCode {
                 path,
                 frames: cli.frames,
             });
-            cli::run_editor(Scene::default(), screenshot)
+            cli::run_editor(cli.preset.clone(), screenshot)
         }
     };
     match result {

@@ -2,6 +2,7 @@
 //! every scene parameter. The viewport is the [`Renderer`]'s offscreen
 //! target, shown as an egui image: the pixels `shadelab render` writes.
 
+mod files;
 pub mod history;
 mod panels;
 mod viewport;
@@ -16,6 +17,8 @@ use crate::mesh::{Mesh, SceneMeshes, build_mesh};
 use crate::render::Renderer;
 use crate::scene::subject::{SUBJECT, rest_on_plane};
 use crate::scene::{MeshSource, Scene};
+pub use files::FileAction;
+use files::FileDialog;
 use history::History;
 use viewport::Viewport;
 
@@ -69,6 +72,14 @@ pub struct EditorApp {
     /// happens only when one of them changed.
     last_rendered: Option<(Scene, f32, [u32; 2])>,
     screenshot: Option<ScreenshotRequest>,
+    /// The preset file the scene was opened from or saved to.
+    pub current_file: Option<PathBuf>,
+    /// The scene as that file holds it, to tell unsaved changes.
+    saved_scene: Option<Scene>,
+    /// Recently opened or saved files, newest first, and where they are kept.
+    pub recent: Vec<PathBuf>,
+    recent_store: Option<PathBuf>,
+    pub file_dialog: Option<FileDialog>,
 }
 
 impl EditorApp {
@@ -119,6 +130,11 @@ impl EditorApp {
             obj_path: String::new(),
             last_rendered: None,
             screenshot: None,
+            current_file: None,
+            saved_scene: None,
+            recent: Vec::new(),
+            recent_store: None,
+            file_dialog: None,
         };
         app.sync_meshes(&Scene::default());
         app
@@ -178,7 +194,7 @@ impl EditorApp {
                 }
                 Err(error) => {
                     self.errors.push(error);
-                    let fallback = before.objects.get(index).map(|o| o.clone());
+                    let fallback = before.objects.get(index).cloned();
                     match fallback.and_then(|o| self.mesh_for(&o.mesh).ok().map(|m| (o, m))) {
                         Some((object, mesh)) => {
                             self.scene.objects[index] = object;
@@ -336,10 +352,14 @@ impl eframe::App for EditorApp {
         self.shortcuts(&ctx);
         self.apply_history();
         let before = self.scene.clone();
+        self.file_shortcuts(&ctx);
+        self.dropped_files(&ctx);
+        self.menu_bar(ui);
         self.error_bar(ui);
         self.status_bar(ui);
         panels::side_panel(self, ui);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        self.file_dialog_ui(&ctx);
 
         self.sync_meshes(&before);
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();

@@ -634,6 +634,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                         app.request_redo();
                     }
                 });
+                egui::CollapsingHeader::new("Presets").show(ui, |ui| app.presets_ui(ui));
                 egui::CollapsingHeader::new("Shading")
                     .default_open(true)
                     .show(ui, |ui| {

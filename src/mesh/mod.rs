@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-pub use obj::{LoadedObj, ObjError, ObjErrorKind, ObjMaterial, load_obj};
+pub use obj::{LoadedObj, ObjError, ObjErrorKind, ObjMaterial, load_obj, parse_mtl};
 pub use procedural::{cube, plane, sphere, torus};
 
 use crate::scene::{MeshSource, Scene};

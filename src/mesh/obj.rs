@@ -78,6 +78,22 @@ pub struct ObjMaterial {
     pub emissive: Option<Vec3>,
     /// `Ns`
     pub shininess: Option<f32>,
+    /// `illum`
+    pub illumination: Option<u8>,
+}
+
+impl From<tobj::Material> for ObjMaterial {
+    fn from(m: tobj::Material) -> Self {
+        Self {
+            name: m.name,
+            ambient: m.ambient.map(Vec3::from),
+            diffuse: m.diffuse.map(Vec3::from),
+            specular: m.specular.map(Vec3::from),
+            emissive: m.emissive.map(Vec3::from),
+            shininess: m.shininess,
+            illumination: m.illumination_model,
+        }
+    }
 }
 
 /// Why an OBJ (or one of its material libraries) could not be read.
@@ -257,14 +273,7 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
         materials: materials
             .unwrap_or_default()
             .into_iter()
-            .map(|m| ObjMaterial {
-                name: m.name,
-                ambient: m.ambient.map(Vec3::from),
-                diffuse: m.diffuse.map(Vec3::from),
-                specular: m.specular.map(Vec3::from),
-                emissive: m.emissive.map(Vec3::from),
-                shininess: m.shininess,
-            })
+            .map(ObjMaterial::from)
             .collect(),
         warnings,
         skipped_points: scan.skipped_points,
@@ -587,6 +596,14 @@ fn load_material_library(
     let text = read_text(&full, MAX_MTL_BYTES)?;
     parse_material_library(strip_bom(&text))
         .map_err(|(line, kind)| ObjError::new(&full, line, kind))
+}
+
+/// Reads a material library's text (from `path`, named in errors) by the
+/// same checks and parser as an OBJ's `mtllib`: its materials in file order.
+pub fn parse_mtl(path: &Path, text: &str) -> Result<Vec<ObjMaterial>, ObjError> {
+    let (materials, _) = parse_material_library(strip_bom(text))
+        .map_err(|(line, kind)| ObjError::new(path, line, kind))?;
+    Ok(materials.into_iter().map(ObjMaterial::from).collect())
 }
 
 /// Checks a material library, then has tobj parse it.

@@ -1,6 +1,8 @@
 //! What is drawn: plain data, no GPU objects. Validated against SPEC.md
 //! section 6 before it reaches a renderer.
 
+pub mod mtl;
+pub mod preset;
 pub mod subject;
 mod validate;
 

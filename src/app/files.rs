@@ -1,0 +1,451 @@
+//! Files: opening and saving presets (File menu, Ctrl+O / Ctrl+S, drag and
+//! drop, `--preset`), the built-in library, recent files, MTL import and
+//! export, and PNG screenshots that carry their scene.
+
+use std::path::{Path, PathBuf};
+
+use super::EditorApp;
+use crate::scene::Scene;
+use crate::scene::mtl::{load_mtl, save_mtl};
+use crate::scene::preset::{
+    Preset, builtin_presets, load_preset, save_png_with_preset, save_preset,
+};
+use crate::scene::subject::{Subject, set_subject};
+
+/// How many recent files the Presets panel lists.
+const RECENT: usize = 8;
+
+/// What a file dialog is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileAction {
+    OpenPreset,
+    SavePresetAs,
+    ImportMtl,
+    ExportMtl,
+    ExportPng,
+}
+
+impl FileAction {
+    fn title(self) -> &'static str {
+        match self {
+            Self::OpenPreset => "Open a preset or a PNG made by shadelab",
+            Self::SavePresetAs => "Save the scene as a preset",
+            Self::ImportMtl => "Import a Wavefront MTL material",
+            Self::ExportMtl => "Export the material as Wavefront MTL",
+            Self::ExportPng => "Export the viewport as PNG (the scene is embedded)",
+        }
+    }
+
+    fn extensions(self) -> &'static [&'static str] {
+        match self {
+            Self::OpenPreset => &["toml", "png"],
+            Self::SavePresetAs => &["toml"],
+            Self::ImportMtl | Self::ExportMtl => &["mtl"],
+            Self::ExportPng => &["png"],
+        }
+    }
+
+    fn saves(self) -> bool {
+        matches!(self, Self::SavePresetAs | Self::ExportMtl | Self::ExportPng)
+    }
+}
+
+/// The in-window file dialog: a typed path, the folder's matching files,
+/// and the system's dialog where one is available.
+pub struct FileDialog {
+    pub action: FileAction,
+    pub path: String,
+}
+
+/// The system file dialog (xdg-desktop-portal); `None` when cancelled or
+/// when no portal answers, in which case the typed path remains.
+fn native_dialog(action: FileAction, start: &Path) -> Option<PathBuf> {
+    let dialog = rfd::FileDialog::new()
+        .set_title(action.title())
+        .add_filter(action.extensions().join(", "), action.extensions())
+        .set_directory(start);
+    if action.saves() {
+        dialog.save_file()
+    } else {
+        dialog.pick_file()
+    }
+}
+
+impl EditorApp {
+    pub fn open_dialog(&mut self, action: FileAction) {
+        let path = match (&self.current_file, action) {
+            (Some(file), FileAction::OpenPreset | FileAction::SavePresetAs) => {
+                file.display().to_string()
+            }
+            _ => String::new(),
+        };
+        self.file_dialog = Some(FileDialog { action, path });
+    }
+
+    /// Opens a preset (TOML, or a PNG made by shadelab): a scene replaces the
+    /// scene, a material goes to the selected object. Errors are shown and
+    /// change nothing.
+    pub fn open_preset(&mut self, path: &Path) {
+        match load_preset(path) {
+            Ok(Preset::Scene(scene)) => {
+                self.scene = scene;
+                self.selected_object = self
+                    .selected_object
+                    .min(self.scene.objects.len().saturating_sub(1));
+                self.current_file =
+                    (path.extension().is_some_and(|e| e == "toml")).then(|| path.to_owned());
+                self.saved_scene = self.current_file.as_ref().map(|_| self.scene.clone());
+                self.remember(path);
+            }
+            Ok(Preset::Material(material)) => {
+                self.apply_material(material);
+                self.remember(path);
+            }
+            Err(error) => self.errors.push(error.to_string()),
+        }
+    }
+
+    /// Puts a material on the selected object, leaving the lights alone.
+    pub fn apply_material(&mut self, material: crate::scene::Material) {
+        if let Some(object) = self.scene.objects.get_mut(self.selected_object) {
+            object.material = material;
+        }
+    }
+
+    /// Saves to the current file, or asks where when there is none.
+    pub fn save(&mut self) {
+        match self.current_file.clone() {
+            Some(path) => self.save_as(&path),
+            None => self.open_dialog(FileAction::SavePresetAs),
+        }
+    }
+
+    /// Saves the scene atomically (the previous file is kept as FILE.bak).
+    pub fn save_as(&mut self, path: &Path) {
+        match save_preset(path, &Preset::Scene(self.scene.clone())) {
+            Ok(()) => {
+                self.current_file = Some(path.to_owned());
+                self.saved_scene = Some(self.scene.clone());
+                self.remember(path);
+            }
+            Err(error) => self.errors.push(error.to_string()),
+        }
+    }
+
+    /// Whether the scene differs from the file it was opened from or saved to.
+    pub fn unsaved(&self) -> bool {
+        self.saved_scene.as_ref() != Some(&self.scene)
+    }
+
+    fn remember(&mut self, path: &Path) {
+        let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
+        self.recent.retain(|p| *p != path);
+        self.recent.insert(0, path);
+        self.recent.truncate(RECENT);
+        if let Some(store) = &self.recent_store {
+            let text: String = self
+                .recent
+                .iter()
+                .map(|p| format!("{}\n", p.display()))
+                .collect();
+            let written = store
+                .parent()
+                .map_or(Ok(()), std::fs::create_dir_all)
+                .and_then(|()| std::fs::write(store, text));
+            if let Err(error) = written {
+                log::warn!(
+                    "cannot keep the recent files in {}: {error}",
+                    store.display()
+                );
+            }
+        }
+    }
+
+    /// Keeps the recent-files list in `store` (one path a line).
+    pub fn with_recent_files(mut self, store: PathBuf) -> Self {
+        self.recent = std::fs::read_to_string(&store)
+            .map(|text| {
+                text.lines()
+                    .filter(|l| !l.is_empty())
+                    .map(PathBuf::from)
+                    .take(RECENT)
+                    .collect()
+            })
+            .unwrap_or_default();
+        self.recent_store = Some(store);
+        self
+    }
+
+    fn run_file_action(&mut self, action: FileAction, path: &Path) {
+        match action {
+            FileAction::OpenPreset => self.open_preset(path),
+            FileAction::SavePresetAs => self.save_as(path),
+            FileAction::ImportMtl => match load_mtl(path) {
+                Ok(materials) => match materials.into_iter().next() {
+                    Some(named) => self.apply_material(named.material),
+                    None => self.errors.push(format!(
+                        "{}: no newmtl material in the file",
+                        path.display()
+                    )),
+                },
+                Err(error) => self.errors.push(error.to_string()),
+            },
+            FileAction::ExportMtl => {
+                let Some(object) = self.scene.objects.get(self.selected_object) else {
+                    return;
+                };
+                if let Err(error) = save_mtl(path, &object.name, &object.material) {
+                    self.errors.push(error.to_string());
+                }
+            }
+            FileAction::ExportPng => match self.viewport_image() {
+                Some(image) => {
+                    if let Err(error) =
+                        save_png_with_preset(path, &image, &Preset::Scene(self.scene.clone()))
+                    {
+                        self.errors.push(error.to_string());
+                    }
+                }
+                None => self
+                    .errors
+                    .push("the viewport has not rendered yet".to_owned()),
+            },
+        }
+    }
+
+    /// Files dropped on the window: models go on the plane, MTL materials
+    /// onto the selected object, anything else is opened as a preset.
+    pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_owned())
+                .collect()
+        });
+        for path in dropped {
+            match path
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase)
+                .as_deref()
+            {
+                Some("obj") => set_subject(&mut self.scene, &Subject::Obj(path)),
+                Some("mtl") => self.run_file_action(FileAction::ImportMtl, &path),
+                _ => self.open_preset(&path),
+            }
+        }
+    }
+
+    pub(super) fn file_shortcuts(&mut self, ctx: &egui::Context) {
+        let (open, save_as, save) = ctx.input_mut(|i| {
+            (
+                i.consume_key(egui::Modifiers::COMMAND, egui::Key::O),
+                i.consume_key(
+                    egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+                    egui::Key::S,
+                ),
+                i.consume_key(egui::Modifiers::COMMAND, egui::Key::S),
+            )
+        });
+        if open {
+            self.open_dialog(FileAction::OpenPreset);
+        }
+        if save_as {
+            self.open_dialog(FileAction::SavePresetAs);
+        } else if save {
+            self.save();
+        }
+    }
+
+    pub(super) fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("menu").show(ui, |ui| {
+            egui::MenuBar::new().ui(ui, |ui| {
+                ui.menu_button("File", |ui| {
+                    let entries = [
+                        ("Open preset…", "Ctrl+O", FileAction::OpenPreset),
+                        ("Save as…", "Ctrl+Shift+S", FileAction::SavePresetAs),
+                        ("Import MTL material…", "", FileAction::ImportMtl),
+                        ("Export material as MTL…", "", FileAction::ExportMtl),
+                        ("Export PNG with the scene…", "", FileAction::ExportPng),
+                    ];
+                    if ui
+                        .add(egui::Button::new("Save").shortcut_text("Ctrl+S"))
+                        .clicked()
+                    {
+                        self.save();
+                    }
+                    for (label, shortcut, action) in entries {
+                        if ui
+                            .add(egui::Button::new(label).shortcut_text(shortcut))
+                            .on_hover_text(action.title())
+                            .clicked()
+                        {
+                            self.open_dialog(action);
+                        }
+                    }
+                    ui.separator();
+                    if ui.button("Quit").clicked() {
+                        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                });
+                let name = self
+                    .current_file
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map_or_else(
+                        || "unsaved scene".to_owned(),
+                        |n| n.to_string_lossy().into_owned(),
+                    );
+                let marker = if self.unsaved() { " (modified)" } else { "" };
+                ui.label(format!("{name}{marker}"));
+            });
+        });
+    }
+
+    pub(super) fn file_dialog_ui(&mut self, ctx: &egui::Context) {
+        let Some(dialog) = &mut self.file_dialog else {
+            return;
+        };
+        let action = dialog.action;
+        let mut chosen = None;
+        let mut close = false;
+        let modal = egui::Modal::new(egui::Id::unique("file dialog")).show(ctx, |ui| {
+            ui.heading(action.title());
+            ui.horizontal(|ui| {
+                let label = ui.label("Path");
+                let field = ui
+                    .add(egui::TextEdit::singleline(&mut dialog.path).desired_width(420.0))
+                    .labelled_by(label.id);
+                if field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                    chosen = Some(PathBuf::from(dialog.path.trim()));
+                }
+            });
+            let typed = PathBuf::from(dialog.path.trim());
+            let folder = if typed.is_dir() {
+                typed.clone()
+            } else {
+                typed
+                    .parent()
+                    .filter(|p| p.is_dir())
+                    .map_or_else(|| PathBuf::from("."), Path::to_owned)
+            };
+            ui.label(format!("In {}:", folder.display()));
+            egui::ScrollArea::vertical()
+                .max_height(220.0)
+                .show(ui, |ui| {
+                    let mut entries: Vec<PathBuf> = std::fs::read_dir(&folder)
+                        .map(|dir| dir.filter_map(|e| e.ok().map(|e| e.path())).collect())
+                        .unwrap_or_default();
+                    entries.sort();
+                    if let Some(parent) = folder.parent()
+                        && ui.selectable_label(false, "..").clicked()
+                    {
+                        dialog.path = format!("{}/", parent.display());
+                    }
+                    for entry in entries {
+                        let name = entry
+                            .file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                            .unwrap_or_default();
+                        if entry.is_dir() {
+                            if ui.selectable_label(false, format!("{name}/")).clicked() {
+                                dialog.path = format!("{}/", entry.display());
+                            }
+                        } else if entry.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                            action
+                                .extensions()
+                                .contains(&e.to_ascii_lowercase().as_str())
+                        }) && ui.selectable_label(false, &name).clicked()
+                        {
+                            dialog.path = entry.display().to_string();
+                        }
+                    }
+                });
+            ui.horizontal(|ui| {
+                let verb = if action.saves() { "Save" } else { "Open" };
+                if ui.button(verb).clicked() && !dialog.path.trim().is_empty() {
+                    chosen = Some(PathBuf::from(dialog.path.trim()));
+                }
+                if ui
+                    .button("System dialog…")
+                    .on_hover_text("The desktop's own file dialog, where one runs")
+                    .clicked()
+                {
+                    match native_dialog(action, &folder) {
+                        Some(path) => chosen = Some(path),
+                        None => {
+                            log::info!("no path from the system dialog; the typed path remains")
+                        }
+                    }
+                }
+                if ui.button("Cancel").clicked() {
+                    close = true;
+                }
+            });
+        });
+        if modal.should_close() {
+            close = true;
+        }
+        if let Some(path) = chosen {
+            self.file_dialog = None;
+            self.run_file_action(action, &path);
+        } else if close {
+            self.file_dialog = None;
+        }
+    }
+
+    pub(super) fn presets_ui(&mut self, ui: &mut egui::Ui) {
+        let target = self
+            .scene
+            .objects
+            .get(self.selected_object)
+            .map(|o| o.name.clone())
+            .unwrap_or_default();
+        ui.label("Built-in")
+            .on_hover_text("The lecture's scene and the classic fixed-function material table");
+        ui.horizontal_wrapped(|ui| {
+            for (name, preset) in builtin_presets() {
+                let tooltip = match &preset {
+                    Preset::Scene(_) => "Replaces the whole scene".to_owned(),
+                    Preset::Material(_) => {
+                        format!("Applies this material to {target}; the lights stay")
+                    }
+                };
+                if ui.button(name).on_hover_text(tooltip).clicked() {
+                    match preset {
+                        Preset::Scene(scene) => self.scene = scene,
+                        Preset::Material(material) => self.apply_material(material),
+                    }
+                }
+            }
+        });
+        if !self.recent.is_empty() {
+            ui.label("Recent");
+            let mut open = None;
+            for path in &self.recent {
+                let name = path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if ui
+                    .link(name)
+                    .on_hover_text(path.display().to_string())
+                    .clicked()
+                {
+                    open = Some(path.clone());
+                }
+            }
+            if let Some(path) = open {
+                self.open_preset(&path);
+            }
+        }
+        if ui
+            .button("Default scene")
+            .on_hover_text("Back to the lecture's scene (Ctrl+Z undoes it)")
+            .clicked()
+        {
+            self.scene = Scene::default();
+        }
+    }
+}

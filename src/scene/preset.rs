@@ -1,0 +1,1110 @@
+//! Presets: a whole [`Scene`] or one [`Material`] as a TOML file, read and
+//! written so that no preset is ever lost or half-loaded. The format is
+//! documented for users in `docs/presets.md`.
+//!
+//! - The `[shadelab]` table (`kind`, `version`) is written last: a copy cut
+//!   short anywhere lacks it, and is refused rather than loaded in part.
+//! - Missing fields take the serde defaults of the scene model; unknown ones
+//!   are errors (`deny_unknown_fields`); every value is validated.
+//! - Every error found in a file carries its `line:column`: TOML and field
+//!   errors from toml's spans, validation errors by mapping the field path
+//!   (`lights[1].kc`) back to where that value, or its nearest enclosing
+//!   table, is written.
+//! - Saves are atomic and keep the previous file as `FILE.bak`.
+//! - A PNG screenshot can carry a preset in an `iTXt` chunk.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufRead, BufReader, Cursor, Read, Seek, SeekFrom, Write};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue, Deserializer, ValueDeserializer};
+
+use super::{Material, Scene, ValidationError};
+
+/// The format version this shadelab reads and writes.
+pub const VERSION: i64 = 1;
+/// Largest preset (or MTL) text read; real ones are a few KiB.
+pub const MAX_PRESET_BYTES: u64 = 16 << 20;
+/// The keyword of the PNG text chunk that holds an embedded preset.
+pub const PNG_KEYWORD: &str = "shadelab-preset";
+
+/// The table that says what a file holds and in which version.
+const HEADER: &str = "shadelab";
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
+
+/// What a preset file holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Preset {
+    Scene(Scene),
+    /// A material alone, to apply to an object without touching the lights.
+    Material(Material),
+}
+
+impl Preset {
+    /// `scene` or `material`, as the file's `kind` says it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Scene(_) => "scene",
+            Self::Material(_) => "material",
+        }
+    }
+
+    /// The checks of SPEC.md section 6; a material's fields are named
+    /// `material.…` as in its file.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        match self {
+            Self::Scene(scene) => scene.validate(),
+            Self::Material(material) => material.validate("material"),
+        }
+    }
+}
+
+/// Where in a file an error is: 1-based line, and column in characters
+/// where one is known.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Position {
+    pub line: usize,
+    pub column: Option<usize>,
+}
+
+impl Position {
+    /// The position of byte `offset` of `text`.
+    pub(crate) fn of(text: &str, offset: usize) -> Self {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &text[..offset];
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Self {
+            line: before.bytes().filter(|&b| b == b'\n').count() + 1,
+            column: Some(before[line_start..].chars().count() + 1),
+        }
+    }
+
+    pub(crate) fn line(line: usize) -> Self {
+        Self { line, column: None }
+    }
+}
+
+/// Why a preset (or MTL file) could not be read or saved.
+///
+/// Displays as `path:line:column: what`, `path:line: what` or, when no
+/// place in the file is to blame (a missing file, a failed write), `path: what`.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {kind}", location(.path, *.position))]
+pub struct PresetError {
+    path: PathBuf,
+    position: Option<Position>,
+    kind: PresetErrorKind,
+}
+
+impl PresetError {
+    pub(crate) fn new(path: &Path, position: Option<Position>, kind: PresetErrorKind) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            position,
+            kind,
+        }
+    }
+
+    /// An error at byte `offset` of `text`, the file at `path`.
+    fn at(path: &Path, text: &str, offset: usize, kind: PresetErrorKind) -> Self {
+        Self::new(path, Some(Position::of(text, offset)), kind)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The 1-based line at fault, where one is.
+    pub fn line(&self) -> Option<usize> {
+        self.position.map(|p| p.line)
+    }
+
+    /// The 1-based column (in characters) at fault, where one is.
+    pub fn column(&self) -> Option<usize> {
+        self.position.and_then(|p| p.column)
+    }
+
+    pub fn kind(&self) -> &PresetErrorKind {
+        &self.kind
+    }
+}
+
+fn location(path: &Path, position: Option<Position>) -> String {
+    match position {
+        Some(Position {
+            line,
+            column: Some(column),
+        }) => format!("{}:{line}:{column}", path.display()),
+        Some(Position { line, column: None }) => format!("{}:{line}", path.display()),
+        None => path.display().to_string(),
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PresetErrorKind {
+    #[error("no such file")]
+    NotFound,
+    #[error("it is a directory, not a file")]
+    IsDirectory,
+    #[error("not a regular file")]
+    NotRegularFile,
+    #[error("the file is over the {} MiB limit", .limit >> 20)]
+    TooLarge { limit: u64 },
+    #[error("cannot read the file: {0}")]
+    Read(io::Error),
+    #[error("not UTF-8 text (a binary file?)")]
+    InvalidUtf8,
+    #[error(
+        "the file is empty: a preset ends with a [shadelab] table holding `kind` and `version`"
+    )]
+    Empty,
+    #[error("{0}")]
+    Syntax(String),
+    #[error(
+        "no [shadelab] table: this is not a shadelab preset, or the file was cut short \
+         (shadelab writes [shadelab] last)"
+    )]
+    MissingHeader,
+    #[error("[shadelab] must be a table holding `kind` and `version`")]
+    HeaderNotTable,
+    #[error("[shadelab] has no `version` (this shadelab reads version {VERSION})")]
+    MissingVersion,
+    #[error(
+        "`version` must be a whole number, and this shadelab reads version {VERSION}: found {0}"
+    )]
+    BadVersion(String),
+    #[error(
+        "made by a newer shadelab: preset version {0}, but this shadelab reads version {VERSION} \
+         (update shadelab to open it)"
+    )]
+    NewerVersion(i64),
+    #[error("[shadelab] has no `kind`: \"scene\" or \"material\"")]
+    MissingKind,
+    #[error("`kind` must be \"scene\" or \"material\", not {0}")]
+    BadKind(String),
+    #[error(
+        "unknown field `{0}` in [shadelab], which holds only `kind` and `version` \
+         (top-level settings go before the first [table])"
+    )]
+    UnknownHeaderField(String),
+    #[error("the scene preset holds nothing but its [shadelab] table")]
+    EmptyScene,
+    /// A field the scene model rejects: unknown, missing, or of the wrong type.
+    #[error("{0}")]
+    Field(String),
+    #[error("{0}")]
+    Invalid(ValidationError),
+    #[error("the PNG holds no shadelab preset (no `{PNG_KEYWORD}` text chunk)")]
+    NoPresetInPng,
+    #[error("not a readable PNG: {0}")]
+    Png(String),
+    #[error("the preset cannot be written as TOML: {0}")]
+    Serialize(String),
+    #[error("cannot save the file: {0}")]
+    Write(io::Error),
+    #[error("cannot keep the previous version as {}: {source}", .backup.display())]
+    Backup { backup: PathBuf, source: io::Error },
+    /// A statement of an MTL file that the OBJ loader's checks reject.
+    #[error("{0}")]
+    Mtl(String),
+    #[error("no `newmtl` material in the file")]
+    NoMaterials,
+}
+
+/// Reads a preset from text; `origin` names it in errors.
+pub fn parse_preset(text: &str, origin: &Path) -> Result<Preset, PresetError> {
+    // An editor's byte order mark is no part of the TOML.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let at = |offset: usize, kind| PresetError::at(origin, text, offset, kind);
+    let document = DeTable::parse(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let mut message = e.message().trim().to_owned();
+        // toml's messages do not quote what they are about ("duplicate key").
+        if let Some(quoted) = text.get(span.clone())
+            && !quoted.trim().is_empty()
+            && quoted.len() <= 40
+            && !quoted.contains('\n')
+        {
+            message = format!("{message}: `{quoted}`");
+        }
+        at(span.start, PresetErrorKind::Syntax(message))
+    })?;
+    let document_span = document.span();
+    let mut root = document.into_inner();
+    if root.is_empty() {
+        return Err(at(0, PresetErrorKind::Empty));
+    }
+    let locations = Locations::of(&root);
+    let Some(header) = root.remove(HEADER) else {
+        // Where it should be: after the last thing in the file.
+        return Err(at(text.trim_end().len(), PresetErrorKind::MissingHeader));
+    };
+    let header_span = header.span();
+    let kind = read_header(header, text).map_err(|(span, kind)| at(span.start, kind))?;
+    let body = Spanned::new(document_span, root);
+    let preset = match kind {
+        Kind::Scene if body.get_ref().is_empty() => {
+            return Err(at(header_span.start, PresetErrorKind::EmptyScene));
+        }
+        Kind::Scene => Scene::deserialize(Deserializer::from(body)).map(Preset::Scene),
+        Kind::Material => MaterialFile::deserialize(Deserializer::from(body))
+            .map(|f| Preset::Material(f.material)),
+    }
+    .map_err(|e| {
+        let (offset, message) = locations.describe(&e);
+        at(offset, PresetErrorKind::Field(message))
+    })?;
+    preset.validate().map_err(|e| {
+        // A value the file leaves out takes its default, which can clash
+        // with one it sets: then the nearest enclosing table is to blame.
+        let offset = locations.span_of(&e.field).map_or(0, |s| s.start);
+        at(offset, PresetErrorKind::Invalid(e))
+    })?;
+    Ok(preset)
+}
+
+/// Reads a preset from a file's bytes: TOML text, or a PNG with an embedded
+/// preset. `origin` names it in errors.
+pub fn parse_preset_bytes(bytes: &[u8], origin: &Path) -> Result<Preset, PresetError> {
+    if bytes.starts_with(&PNG_SIGNATURE) {
+        let text = embedded_preset(Cursor::new(bytes), origin)?;
+        return parse_preset(&text, origin);
+    }
+    parse_preset(&utf8(bytes, origin)?, origin)
+}
+
+/// Reads a preset file: TOML, or a PNG saved with [`save_png_with_preset`].
+/// Only regular files are read, TOML ones up to [`MAX_PRESET_BYTES`].
+pub fn load_preset(path: &Path) -> Result<Preset, PresetError> {
+    let mut file = open_regular(path)?;
+    let read_error = |e| PresetError::new(path, None, PresetErrorKind::Read(e));
+    let mut signature = Vec::with_capacity(PNG_SIGNATURE.len());
+    (&mut file)
+        .take(PNG_SIGNATURE.len() as u64)
+        .read_to_end(&mut signature)
+        .map_err(read_error)?;
+    if signature == PNG_SIGNATURE {
+        // Read as a stream: a screenshot may be large, its text chunk is not.
+        file.seek(SeekFrom::Start(0)).map_err(read_error)?;
+        let text = embedded_preset(BufReader::new(file), path)?;
+        return parse_preset(&text, path);
+    }
+    let bytes = read_capped(file, signature, MAX_PRESET_BYTES, path)?;
+    parse_preset(&utf8(&bytes, path)?, path)
+}
+
+/// The preset as TOML, `[shadelab]` last. Every `f32` is written so that it
+/// reads back as exactly the same `f32`, even the one value whose shortest
+/// decimal would not.
+///
+/// Fails only where TOML cannot hold a value: a path that is not UTF-8.
+pub fn to_toml(preset: &Preset) -> Result<String, toml::ser::Error> {
+    let mut table = match preset {
+        Preset::Scene(scene) => toml::Table::try_from(scene),
+        Preset::Material(material) => toml::Table::try_from(MaterialFileRef { material }),
+    }?;
+    for (_, value) in table.iter_mut() {
+        tidy_floats(value);
+    }
+    let header = Header {
+        kind: preset.kind(),
+        version: VERSION,
+    };
+    table.insert(HEADER.to_owned(), toml::Value::try_from(header)?);
+    let body = toml::to_string(&table)?;
+    Ok(format!(
+        "# A shadelab preset ({}). [shadelab] comes last, so that a copy cut short\n\
+         # is refused instead of loading in part.\n\n{body}",
+        preset.kind()
+    ))
+}
+
+/// Validates `preset` and saves it to `path` atomically, keeping the file it
+/// replaces as `PATH.bak`: see docs/presets.md, "Saving".
+pub fn save_preset(path: &Path, preset: &Preset) -> Result<(), PresetError> {
+    let text = checked_toml(path, preset)?;
+    write_atomically(path, text.as_bytes())
+}
+
+/// Saves `image` as a PNG at `path` with `preset` (validated first) in an
+/// `iTXt` chunk named [`PNG_KEYWORD`], atomically like [`save_preset`].
+pub fn save_png_with_preset(
+    path: &Path,
+    image: &image::RgbaImage,
+    preset: &Preset,
+) -> Result<(), PresetError> {
+    let text = checked_toml(path, preset)?;
+    let png_error =
+        |e: png::EncodingError| PresetError::new(path, None, PresetErrorKind::Png(e.to_string()));
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, image.width(), image.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder
+        .add_itxt_chunk(PNG_KEYWORD.to_owned(), text)
+        .map_err(png_error)?;
+    let mut writer = encoder.write_header().map_err(png_error)?;
+    writer.write_image_data(image.as_raw()).map_err(png_error)?;
+    writer.finish().map_err(png_error)?;
+    write_atomically(path, &bytes)
+}
+
+/// The presets shipped in `presets/`: the lecture's scene, then the classic
+/// fixed-function material table (see `presets/README.md` for its source).
+pub fn builtin_presets() -> Vec<(&'static str, Preset)> {
+    BUILTIN
+        .iter()
+        .map(|&(name, file, text)| {
+            let origin = Path::new("presets").join(file);
+            // Compiled in and loaded by the tests: a failure is a build defect.
+            let preset = parse_preset(text, &origin)
+                .unwrap_or_else(|e| panic!("built-in preset {name} does not load: {e}"));
+            (name, preset)
+        })
+        .collect()
+}
+
+macro_rules! builtin {
+    ($name:literal, $file:literal) => {
+        ($name, $file, include_str!(concat!("../../presets/", $file)))
+    };
+}
+
+/// Display name, file name in `presets/`, contents.
+const BUILTIN: [(&str, &str, &str); 25] = [
+    builtin!("Lecture scene", "lecture-scene.toml"),
+    builtin!("Emerald", "emerald.toml"),
+    builtin!("Jade", "jade.toml"),
+    builtin!("Obsidian", "obsidian.toml"),
+    builtin!("Pearl", "pearl.toml"),
+    builtin!("Ruby", "ruby.toml"),
+    builtin!("Turquoise", "turquoise.toml"),
+    builtin!("Brass", "brass.toml"),
+    builtin!("Bronze", "bronze.toml"),
+    builtin!("Chrome", "chrome.toml"),
+    builtin!("Copper", "copper.toml"),
+    builtin!("Gold", "gold.toml"),
+    builtin!("Silver", "silver.toml"),
+    builtin!("Black plastic", "black-plastic.toml"),
+    builtin!("Cyan plastic", "cyan-plastic.toml"),
+    builtin!("Green plastic", "green-plastic.toml"),
+    builtin!("Red plastic", "red-plastic.toml"),
+    builtin!("White plastic", "white-plastic.toml"),
+    builtin!("Yellow plastic", "yellow-plastic.toml"),
+    builtin!("Black rubber", "black-rubber.toml"),
+    builtin!("Cyan rubber", "cyan-rubber.toml"),
+    builtin!("Green rubber", "green-rubber.toml"),
+    builtin!("Red rubber", "red-rubber.toml"),
+    builtin!("White rubber", "white-rubber.toml"),
+    builtin!("Yellow rubber", "yellow-rubber.toml"),
+];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialFile {
+    material: Material,
+}
+
+#[derive(Serialize)]
+struct MaterialFileRef<'a> {
+    material: &'a Material,
+}
+
+#[derive(Serialize)]
+struct Header {
+    kind: &'static str,
+    version: i64,
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Scene,
+    Material,
+}
+
+/// Checks the `[shadelab]` table: `version` first, since a newer shadelab may
+/// have changed everything else, then `kind`, then that nothing else is there.
+fn read_header(
+    header: Spanned<DeValue<'_>>,
+    text: &str,
+) -> Result<Kind, (Range<usize>, PresetErrorKind)> {
+    let written = |span: &Range<usize>| text.get(span.clone()).unwrap_or_default().to_owned();
+    let span = header.span();
+    let DeValue::Table(mut table) = header.into_inner() else {
+        return Err((span, PresetErrorKind::HeaderNotTable));
+    };
+    let version = table
+        .remove("version")
+        .ok_or((span.clone(), PresetErrorKind::MissingVersion))?;
+    let version_span = version.span();
+    match i64::deserialize(ValueDeserializer::from(version)) {
+        Ok(VERSION) => {}
+        Ok(newer) if newer > VERSION => {
+            return Err((version_span, PresetErrorKind::NewerVersion(newer)));
+        }
+        _ => {
+            let found = written(&version_span);
+            return Err((version_span, PresetErrorKind::BadVersion(found)));
+        }
+    }
+    let kind = table
+        .remove("kind")
+        .ok_or((span, PresetErrorKind::MissingKind))?;
+    let kind_span = kind.span();
+    let kind = match kind.get_ref().as_str() {
+        Some("scene") => Kind::Scene,
+        Some("material") => Kind::Material,
+        _ => {
+            let found = written(&kind_span);
+            return Err((kind_span, PresetErrorKind::BadKind(found)));
+        }
+    };
+    if let Some((key, _)) = table.iter().next() {
+        return Err((
+            key.span(),
+            PresetErrorKind::UnknownHeaderField(key.get_ref().to_string()),
+        ));
+    }
+    Ok(kind)
+}
+
+/// Where each value of a document is written, by the path that validation
+/// uses for it (`lights[1].kind.outer_deg`).
+struct Locations(Vec<Location>);
+
+struct Location {
+    path: String,
+    /// The key (for an element of an array of tables, its `[[header]]`).
+    key: Range<usize>,
+    value: Range<usize>,
+}
+
+impl Locations {
+    fn of(root: &DeTable<'_>) -> Self {
+        let mut locations = Self(Vec::new());
+        for (key, value) in root.iter() {
+            locations.walk(key.get_ref().to_string(), key.span(), value);
+        }
+        locations
+    }
+
+    fn walk(&mut self, path: String, key: Range<usize>, value: &Spanned<DeValue<'_>>) {
+        match value.get_ref() {
+            DeValue::Table(table) => {
+                for (k, v) in table.iter() {
+                    self.walk(format!("{path}.{}", k.get_ref()), k.span(), v);
+                }
+            }
+            DeValue::Array(array) => {
+                for (i, v) in array.iter().enumerate() {
+                    self.walk(format!("{path}[{i}]"), v.span(), v);
+                }
+            }
+            _ => {}
+        }
+        self.0.push(Location {
+            path,
+            key,
+            value: value.span(),
+        });
+    }
+
+    /// The key of `path`, or of the nearest enclosing value the file has.
+    fn span_of(&self, path: &str) -> Option<Range<usize>> {
+        let mut path = path;
+        loop {
+            if let Some(found) = self.0.iter().find(|l| l.path == path) {
+                return Some(found.key.clone());
+            }
+            path = &path[..path.rfind(['.', '['])?];
+        }
+    }
+
+    /// Where a deserialization error is, and its message prefixed with the
+    /// path of the value it is about.
+    fn describe(&self, error: &toml::de::Error) -> (usize, String) {
+        let message = error.message().trim();
+        let Some(span) = error.span() else {
+            return (0, message.to_owned());
+        };
+        // The key the error's span points at, else the innermost value.
+        let found = self.0.iter().find(|l| l.key == span).or_else(|| {
+            self.0
+                .iter()
+                .filter(|l| contains(&l.value, &span))
+                .min_by_key(|l| l.value.len())
+        });
+        let Some(found) = found else {
+            return (span.start, message.to_owned());
+        };
+        if let Some(name) = unknown_field(message) {
+            // Inside a tagged enum (a light's `kind`, an object's `mesh`) the
+            // span is the whole table: look for the field in it.
+            let field = if found.path == name || found.path.ends_with(&format!(".{name}")) {
+                Some(found)
+            } else {
+                let inner = format!("{}.{name}", found.path);
+                self.0.iter().find(|l| l.path == inner)
+            };
+            if let Some(field) = field {
+                let named = message.replacen(&format!("`{name}`"), &format!("`{}`", field.path), 1);
+                return (field.key.start, named);
+            }
+        }
+        (span.start, format!("{}: {message}", found.path))
+    }
+}
+
+fn contains(outer: &Range<usize>, inner: &Range<usize>) -> bool {
+    outer.start <= inner.start && inner.end <= outer.end
+}
+
+/// The field named by serde's "unknown field `x`, expected …".
+fn unknown_field(message: &str) -> Option<&str> {
+    let rest = message.strip_prefix("unknown field `")?;
+    Some(&rest[..rest.find('`')?])
+}
+
+/// Rewrites every float (all `f32` in the scene model, widened exactly) as
+/// the shortest decimal that reads back as the same `f32`. toml writes an
+/// `f32`'s own shortest decimal, but reads it as `f64` and then narrows it,
+/// and that double rounding lands on a neighbouring `f32` for one pair of
+/// values (±7.038531e-26, by a check of every `f32`); for those the exact
+/// `f64` is kept.
+fn tidy_floats(value: &mut toml::Value) {
+    match value {
+        toml::Value::Float(x) => {
+            let single = *x as f32;
+            if let Ok(short) = single.to_string().parse::<f64>()
+                && short as f32 == single
+            {
+                *x = short;
+            }
+        }
+        toml::Value::Array(array) => array.iter_mut().for_each(tidy_floats),
+        toml::Value::Table(table) => table.iter_mut().for_each(|(_, v)| tidy_floats(v)),
+        _ => {}
+    }
+}
+
+fn checked_toml(path: &Path, preset: &Preset) -> Result<String, PresetError> {
+    preset
+        .validate()
+        .map_err(|e| PresetError::new(path, None, PresetErrorKind::Invalid(e)))?;
+    to_toml(preset)
+        .map_err(|e| PresetError::new(path, None, PresetErrorKind::Serialize(e.to_string())))
+}
+
+/// The text of a preset embedded in a PNG: from the chunks before the image
+/// data, or, should another tool have moved it, from those after.
+fn embedded_preset(reader: impl BufRead + Seek, origin: &Path) -> Result<String, PresetError> {
+    let png_error =
+        |e: png::DecodingError| PresetError::new(origin, None, PresetErrorKind::Png(e.to_string()));
+    let mut reader = png::Decoder::new(reader).read_info().map_err(png_error)?;
+    if let Some(text) = find_text_chunk(reader.info()) {
+        return text.map_err(png_error);
+    }
+    reader.finish().map_err(png_error)?;
+    find_text_chunk(reader.info())
+        .ok_or_else(|| PresetError::new(origin, None, PresetErrorKind::NoPresetInPng))?
+        .map_err(png_error)
+}
+
+fn find_text_chunk(info: &png::Info<'_>) -> Option<Result<String, png::DecodingError>> {
+    if let Some(chunk) = info.utf8_text.iter().find(|c| c.keyword == PNG_KEYWORD) {
+        return Some(chunk.get_text());
+    }
+    info.uncompressed_latin1_text
+        .iter()
+        .find(|c| c.keyword == PNG_KEYWORD)
+        .map(|c| Ok(c.text.clone()))
+}
+
+/// The bytes as UTF-8, or an error naming the line of the first bad byte.
+pub(crate) fn utf8(bytes: &[u8], origin: &Path) -> Result<String, PresetError> {
+    String::from_utf8(bytes.to_vec()).map_err(|e| {
+        let valid = &bytes[..e.utf8_error().valid_up_to()];
+        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
+        PresetError::new(
+            origin,
+            Some(Position::line(line)),
+            PresetErrorKind::InvalidUtf8,
+        )
+    })
+}
+
+/// Opens `path` for reading if it is a regular file. Checked before opening:
+/// opening a FIFO blocks, and a device never ends.
+fn open_regular(path: &Path) -> Result<File, PresetError> {
+    let error = |kind| PresetError::new(path, None, kind);
+    let io_error = |e: io::Error| {
+        error(match e.kind() {
+            io::ErrorKind::NotFound => PresetErrorKind::NotFound,
+            _ => PresetErrorKind::Read(e),
+        })
+    };
+    let metadata = fs::metadata(path).map_err(io_error)?;
+    if metadata.is_dir() {
+        return Err(error(PresetErrorKind::IsDirectory));
+    }
+    if !metadata.is_file() {
+        return Err(error(PresetErrorKind::NotRegularFile));
+    }
+    File::open(path).map_err(io_error)
+}
+
+/// Reads a whole regular text file of at most `limit` bytes.
+pub(crate) fn read_text(path: &Path, limit: u64) -> Result<String, PresetError> {
+    let bytes = read_capped(open_regular(path)?, Vec::new(), limit, path)?;
+    utf8(&bytes, path)
+}
+
+/// Appends the rest of `file` to `bytes`, which must stay within `limit`.
+fn read_capped(
+    file: File,
+    mut bytes: Vec<u8>,
+    limit: u64,
+    path: &Path,
+) -> Result<Vec<u8>, PresetError> {
+    // Read one byte past the limit rather than trust the size checked before:
+    // the file may have grown since.
+    file.take((limit + 1).saturating_sub(bytes.len() as u64))
+        .read_to_end(&mut bytes)
+        .map_err(|e| PresetError::new(path, None, PresetErrorKind::Read(e)))?;
+    if bytes.len() as u64 > limit {
+        return Err(PresetError::new(
+            path,
+            None,
+            PresetErrorKind::TooLarge { limit },
+        ));
+    }
+    Ok(bytes)
+}
+
+/// Tells apart the temporary files of saves running at once in one process.
+static TEMPORARY_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Replaces the file at `path` with `bytes` so that, whenever the process
+/// dies, `path` holds either the old contents or the new ones, whole:
+///
+/// 1. write a temporary file in the same folder (a rename across file
+///    systems would not be atomic), flush it and sync it to disk;
+/// 2. if `path` exists, hard-link it (or, where links are not supported,
+///    copy it) to a temporary name and rename that over `PATH.bak`, so the
+///    backup too is always a whole file;
+/// 3. rename the temporary file over `path`, then sync the folder so the
+///    renames themselves are on disk.
+///
+/// The old file is never opened for writing. A symbolic link at `path` is
+/// followed, so the link stays and its target is replaced.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PresetError> {
+    let fail = |e| PresetError::new(path, None, PresetErrorKind::Write(e));
+    let target = match fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => fs::canonicalize(path).map_err(fail)?,
+        _ => path.to_path_buf(),
+    };
+    let existing = match fs::metadata(&target) {
+        Ok(m) if m.is_dir() => {
+            return Err(PresetError::new(path, None, PresetErrorKind::IsDirectory));
+        }
+        Ok(m) if !m.is_file() => {
+            return Err(PresetError::new(
+                path,
+                None,
+                PresetErrorKind::NotRegularFile,
+            ));
+        }
+        Ok(m) => Some(m),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+        Err(e) => return Err(fail(e)),
+    };
+    let folder = match target.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => folder,
+        _ => Path::new("."),
+    };
+    let name = target
+        .file_name()
+        .ok_or_else(|| fail(io::Error::new(io::ErrorKind::InvalidInput, "no file name")))?;
+
+    let (mut temporary, mut file) = Temporary::create(folder, name).map_err(fail)?;
+    file.write_all(bytes).map_err(fail)?;
+    file.flush().map_err(fail)?;
+    if let Some(metadata) = &existing {
+        // A new file gets default permissions; keep the old file's.
+        fs::set_permissions(&temporary.path, metadata.permissions()).map_err(fail)?;
+    }
+    file.sync_all().map_err(fail)?;
+    drop(file);
+
+    if existing.is_some() {
+        let mut backup = name.to_os_string();
+        backup.push(".bak");
+        let backup = folder.join(backup);
+        keep_backup(&target, folder, name, &backup).map_err(|source| {
+            PresetError::new(path, None, PresetErrorKind::Backup { backup, source })
+        })?;
+    }
+    fs::rename(&temporary.path, &target).map_err(fail)?;
+    temporary.renamed = true;
+    sync_folder(folder).map_err(fail)
+}
+
+/// Puts a whole copy of `target` at `backup`: a hard link (no copying, and
+/// the old file is never touched again) or, where the file system has no
+/// links, a synced copy; made under a temporary name and renamed into place.
+fn keep_backup(
+    target: &Path,
+    folder: &Path,
+    name: &std::ffi::OsStr,
+    backup: &Path,
+) -> io::Result<()> {
+    let mut copy = loop {
+        let path = temporary_path(folder, name);
+        match fs::hard_link(target, &path) {
+            Ok(()) => break Temporary::at(path),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+            Err(_) => {
+                let (copy, _) = Temporary::create(folder, name)?;
+                fs::copy(target, &copy.path)?;
+                File::open(&copy.path)?.sync_all()?;
+                break copy;
+            }
+        }
+    };
+    fs::rename(&copy.path, backup)?;
+    copy.renamed = true;
+    Ok(())
+}
+
+#[cfg(unix)]
+fn sync_folder(folder: &Path) -> io::Result<()> {
+    File::open(folder)?.sync_all()
+}
+
+/// Folders cannot be opened for syncing here; the rename is still atomic.
+#[cfg(not(unix))]
+fn sync_folder(_folder: &Path) -> io::Result<()> {
+    Ok(())
+}
+
+/// `.NAME.PID-N.tmp` in `folder`: hidden, next to the target.
+fn temporary_path(folder: &Path, name: &std::ffi::OsStr) -> PathBuf {
+    let mut temporary = std::ffi::OsString::from(".");
+    temporary.push(name);
+    temporary.push(format!(
+        ".{}-{}.tmp",
+        std::process::id(),
+        TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    folder.join(temporary)
+}
+
+/// A temporary file, removed on drop unless renamed away (on an error, and
+/// on unwinding). A process that is killed leaves it behind.
+struct Temporary {
+    path: PathBuf,
+    renamed: bool,
+}
+
+impl Temporary {
+    fn at(path: PathBuf) -> Self {
+        Self {
+            path,
+            renamed: false,
+        }
+    }
+
+    /// Creates a new temporary file, never reusing an existing one.
+    fn create(folder: &Path, name: &std::ffi::OsStr) -> io::Result<(Self, File)> {
+        loop {
+            let path = temporary_path(folder, name);
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(file) => return Ok((Self::at(path), file)),
+                // Left by a killed process that had the same id.
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(e),
+            }
+        }
+    }
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        if !self.renamed {
+            // Nothing to report to: the save has already failed.
+            let _ = fs::remove_file(&self.path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::scene::{Light, LightKind, ShadingMode};
+
+    const SCENE: &str = "\n[shadelab]\nkind = \"scene\"\nversion = 1\n";
+    const MATERIAL: &str = "\n[shadelab]\nkind = \"material\"\nversion = 1\n";
+
+    fn parse(text: &str) -> Result<Preset, PresetError> {
+        parse_preset(text, Path::new("p.toml"))
+    }
+
+    fn error(text: &str) -> String {
+        let error = parse(text).expect_err("must be refused");
+        assert!(
+            error.line().is_some() && error.column().is_some(),
+            "{error}"
+        );
+        error.to_string()
+    }
+
+    #[test]
+    fn empty_files_and_files_without_a_header_are_refused() {
+        let empty = "p.toml:1:1: the file is empty: a preset ends with a [shadelab] table \
+                     holding `kind` and `version`";
+        assert_eq!(error(""), empty);
+        assert_eq!(error("  \n# only a comment\n\n"), empty);
+        let message = error("shading = \"flat\"\n\n");
+        assert!(
+            message.starts_with("p.toml:1:17: no [shadelab] table"),
+            "{message}"
+        );
+        assert_eq!(
+            error("[shadelab]\nkind = \"scene\"\nversion = 1\n"),
+            "p.toml:1:1: the scene preset holds nothing but its [shadelab] table"
+        );
+    }
+
+    #[test]
+    fn the_header_is_checked_version_first() {
+        let cases = [
+            (
+                "[shadelab]\nkind = \"scene\"\n",
+                "p.toml:1:1: [shadelab] has no `version` (this shadelab reads version 1)",
+            ),
+            (
+                "[shadelab]\nkind = \"hologram\"\nversion = 2\nnew = 1\n",
+                "p.toml:3:11: made by a newer shadelab: preset version 2, but this \
+                 shadelab reads version 1 (update shadelab to open it)",
+            ),
+            (
+                "[shadelab]\nversion = 0\nkind = \"scene\"\n",
+                "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
+                 version 1: found 0",
+            ),
+            (
+                "[shadelab]\nversion = 1.0\nkind = \"scene\"\n",
+                "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
+                 version 1: found 1.0",
+            ),
+            (
+                "[shadelab]\nversion = \"1\"\nkind = \"scene\"\n",
+                "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
+                 version 1: found \"1\"",
+            ),
+            (
+                "[shadelab]\nversion = 1\n",
+                "p.toml:1:1: [shadelab] has no `kind`: \"scene\" or \"material\"",
+            ),
+            (
+                "[shadelab]\nversion = 1\nkind = \"light\"\n",
+                "p.toml:3:8: `kind` must be \"scene\" or \"material\", not \"light\"",
+            ),
+            (
+                "shadelab = 1\n",
+                "p.toml:1:12: [shadelab] must be a table holding `kind` and `version`",
+            ),
+        ];
+        for (text, expected) in cases {
+            assert_eq!(error(text), expected, "{text}");
+        }
+        // Top-level settings written after the header land in it.
+        let message = error("[shadelab]\nversion = 1\nkind = \"scene\"\nshading = \"flat\"\n");
+        assert!(
+            message.starts_with("p.toml:4:1: unknown field `shading` in [shadelab]"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn field_errors_name_the_path_and_the_place() {
+        let cases = [
+            (
+                format!("colour = [1, 1, 1]\n{SCENE}"),
+                "p.toml:1:1: unknown field `colour`, expected one of `objects`,",
+            ),
+            (
+                format!("[camera]\nnear = 0.1\nfoo = 2\n{SCENE}"),
+                "p.toml:3:1: unknown field `camera.foo`, expected one of `target`,",
+            ),
+            // Inside a tagged enum serde reports on the whole table.
+            (
+                format!(
+                    "[[lights]]\n[lights.kind]\ntype = \"point\"\nposition = [0, 1, 0]\n\
+                     foo = 1\n{SCENE}"
+                ),
+                "p.toml:5:1: unknown field `lights[0].kind.foo`, expected `position`",
+            ),
+            (
+                format!("[camera]\nnear = \"a\"\n{SCENE}"),
+                "p.toml:2:8: camera.near: invalid type: string \"a\", expected f32",
+            ),
+            (
+                format!("[[objects]]\nname = \"a\"\n[objects.mesh]\ntype = \"cube\"\n{SCENE}"),
+                "p.toml:3:1: objects[0].mesh: missing field `tessellation`",
+            ),
+            (
+                format!("shading = \"smooth\"\n{SCENE}"),
+                "p.toml:1:11: shading: unknown variant `smooth`, expected one of `flat`,",
+            ),
+            (
+                format!("background = [1, 2]\n{SCENE}"),
+                "p.toml:1:14: background: invalid length 2,",
+            ),
+            (
+                format!("[material]\nshine = 3\n{MATERIAL}"),
+                "p.toml:2:1: unknown field `material.shine`, expected one of `ambient`,",
+            ),
+            (
+                format!("[[lights]]\n{MATERIAL}"),
+                "p.toml:1:3: unknown field `lights`, expected `material`",
+            ),
+            (
+                format!("a = 1\na = 2\n{SCENE}"),
+                "p.toml:2:1: duplicate key: `a`",
+            ),
+            (
+                format!("shading = \n{SCENE}"),
+                "p.toml:1:11: string values must be quoted",
+            ),
+        ];
+        for (text, expected) in cases {
+            let message = error(&text);
+            assert!(
+                message.starts_with(expected),
+                "{message}\n  expected {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn validation_errors_point_at_the_value_or_its_table() {
+        let text = format!(
+            "[[objects]]\nname = \"cube\"\nmesh = {{ type = \"cube\", tessellation = 1 }}\n\
+             [[lights]]\nkc = 1\n[lights.kind]\ntype = \"point\"\nposition = [0, 1, 0]\n\
+             [[lights]]\nkc = -1\nkind = {{ type = \"point\", position = [0, 1, 0] }}\n{SCENE}"
+        );
+        assert_eq!(
+            error(&text),
+            "p.toml:10:1: lights[1].kc = -1.0: must be a number from 0 to \
+             340282350000000000000000000000000000000"
+        );
+        let text = format!(
+            "[[objects]]\nname = \"cube\"\nmesh = {{ type = \"cube\", tessellation = 1 }}\n\
+             [[lights]]\nkind = {{ type = \"spot\", position = [0, 1, 0], \
+             direction = [0, -1, 0], inner_deg = 1, outer_deg = 100 }}\n{SCENE}"
+        );
+        assert_eq!(
+            error(&text),
+            "p.toml:5:86: lights[0].kind.outer_deg = 100.0: must be a number from 0 to 90"
+        );
+        // `far` is left at its default, 200, below the `near` the file sets.
+        let message = error(&format!("[camera]\nnear = 300\n{SCENE}"));
+        assert!(
+            message.starts_with("p.toml:1:2: camera.far = 200.0: must be a finite number above"),
+            "{message}"
+        );
+        let message = error(&format!("objects = []\n{SCENE}"));
+        assert!(message.starts_with("p.toml:1:1: objects = "), "{message}");
+        let message = error(&format!("[material]\ndiffuse = [0.5, -1, 0]\n{MATERIAL}"));
+        assert!(
+            message.starts_with("p.toml:2:1: material.diffuse = Vec3(0.5, -1.0, 0.0)"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn missing_fields_take_the_defaults() {
+        let text = format!("[material]\ndiffuse = [0.5, 0.25, 1]\n{MATERIAL}");
+        let expected = Material {
+            diffuse: Vec3::new(0.5, 0.25, 1.0),
+            ..Material::default()
+        };
+        assert_eq!(parse(&text).expect("valid"), Preset::Material(expected));
+        // In a hand-written file the header may come first, and integers
+        // are read as floats.
+        let text = "[shadelab]\nversion = 1\nkind = \"scene\"\n\n[[lights]]\n\
+                    kind = { type = \"point\", position = [0, 4, 0] }\n";
+        let expected = Scene {
+            lights: vec![Light::point(Vec3::new(0.0, 4.0, 0.0), Vec3::ONE)],
+            ..Scene::default()
+        };
+        assert_eq!(parse(text).expect("valid"), Preset::Scene(expected));
+        // A byte order mark is skipped.
+        let text = format!("\u{feff}shading = \"phong\"\n{SCENE}");
+        let Preset::Scene(scene) = parse(&text).expect("valid") else {
+            panic!("a scene");
+        };
+        assert_eq!(scene.shading, ShadingMode::Phong);
+    }
+
+    #[test]
+    fn floats_read_back_exactly() {
+        // The one f32 pair (found by checking them all) whose shortest
+        // decimal reads back, through f64, as its neighbour.
+        let tricky = f32::from_bits(0x15ae_43fd);
+        assert_ne!(
+            tricky.to_string().parse::<f64>().map(|x| x as f32),
+            Ok(tricky)
+        );
+        let values = [
+            tricky,
+            -tricky,
+            0.1,
+            1.0 / 3.0,
+            f32::MAX,
+            -f32::MAX,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            -0.0,
+            16_777_216.0,
+        ];
+        for value in values {
+            let mut scene = Scene::default();
+            scene.lights[0].kind = LightKind::Point {
+                position: Vec3::splat(value),
+            };
+            let preset = Preset::Scene(scene);
+            let text = to_toml(&preset).expect("serializable");
+            let Preset::Scene(back) = parse(&text).expect("valid") else {
+                panic!("a scene");
+            };
+            let LightKind::Point { position } = back.lights[0].kind else {
+                panic!("a point light");
+            };
+            assert_eq!(position.x.to_bits(), value.to_bits(), "{value:e}");
+        }
+        // Ordinary values stay short.
+        let text = to_toml(&Preset::Material(Material::default())).expect("serializable");
+        assert!(text.contains("\ndiffuse = [0.8, 0.8, 0.8]\n"), "{text}");
+    }
+
+    #[test]
+    fn bytes_that_are_not_utf8_name_their_line() {
+        let error = parse_preset_bytes(b"[material]\n\xff = 1\n", Path::new("p.toml"))
+            .expect_err("not UTF-8");
+        assert_eq!(
+            error.to_string(),
+            "p.toml:2: not UTF-8 text (a binary file?)"
+        );
+    }
+}
