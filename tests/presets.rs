@@ -882,6 +882,19 @@ fn the_documented_examples_load() {
         parse_preset_bytes(examples[1].as_bytes(), &docs),
         Ok(Preset::Material(_))
     ));
+
+    let readme = Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
+    let text = fs::read_to_string(&readme).expect("README.md");
+    let example = text
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|block| block.split_once("```"))
+        .map(|(toml, _)| toml)
+        .expect("the README has a TOML example");
+    match parse_preset_bytes(example.as_bytes(), &readme) {
+        Ok(Preset::Scene(scene)) => assert_eq!((scene.objects.len(), scene.lights.len()), (2, 2)),
+        other => panic!("the README's example is a scene: {other:?}"),
+    }
 }
 
 // ---------------------------------------------------------------------------
