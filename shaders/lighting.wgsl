@@ -106,8 +106,20 @@ fn spot_factor(cos_alpha: f32, cos_inner: f32, cos_outer: f32, falloff: f32) -> 
     return specular_power(ramp, falloff);
 }
 
-fn light_direction(light: Light, p: vec3<f32>, n: vec3<f32>) -> LightDirection {
-    if light.kind == LIGHT_KIND_DIRECTIONAL {
+// What a pipeline variant keeps (override constants in mesh.wgsl). A flag is
+// false only when no light or material of the draw needs it, so a variant
+// computes the same sum as the generic path, which keeps everything.
+struct Variant {
+    directional: bool,
+    // Point or spot lights.
+    positional: bool,
+    spot: bool,
+    attenuation: bool,
+    specular: bool,
+}
+
+fn light_direction(light: Light, p: vec3<f32>, n: vec3<f32>, variant: Variant) -> LightDirection {
+    if variant.directional && (!variant.positional || light.kind == LIGHT_KIND_DIRECTIONAL) {
         return LightDirection(-light.direction, 0.0);
     }
     let to_light = light.position - p;
@@ -118,12 +130,15 @@ fn light_direction(light: Light, p: vec3<f32>, n: vec3<f32>) -> LightDirection {
     return LightDirection(to_light / d, d);
 }
 
-fn light_falloff(light: Light, l: vec3<f32>, d: f32) -> f32 {
-    if light.kind == LIGHT_KIND_DIRECTIONAL {
+fn light_falloff(light: Light, l: vec3<f32>, d: f32, variant: Variant) -> f32 {
+    if variant.directional && (!variant.positional || light.kind == LIGHT_KIND_DIRECTIONAL) {
         return 1.0;
     }
-    let att = attenuation(light.kc, light.kl, light.kq, d);
-    if light.kind == LIGHT_KIND_SPOT {
+    var att = 1.0;
+    if variant.attenuation {
+        att = attenuation(light.kc, light.kl, light.kq, d);
+    }
+    if variant.spot && light.kind == LIGHT_KIND_SPOT {
         return att * spot_factor(dot(-l, light.direction), light.cos_inner, light.cos_outer, light.falloff);
     }
     return att;
@@ -142,26 +157,29 @@ fn shade_light(
     ks: vec3<f32>,
     s: f32,
     phong_specular: bool,
+    variant: Variant,
 ) -> Terms {
     var out = terms;
     out.ambient += ambient(ka, light.ambient);
     if !has_normal {
         return out;
     }
-    let ld = light_direction(light, p, n);
+    let ld = light_direction(light, p, n, variant);
     let n_dot_l = dot(n, ld.l);
     if n_dot_l <= 0.0 {
         return out;
     }
-    var spec: f32;
-    if phong_specular {
-        spec = specular_phong(n, ld.l, v, s);
-    } else {
-        spec = specular_blinn_phong(n, ld.l, v, s);
-    }
-    let scale = light_falloff(light, ld.l, ld.d);
+    let scale = light_falloff(light, ld.l, ld.d, variant);
     out.diffuse += scale * diffuse(n_dot_l) * kd * light.color;
-    out.specular += scale * spec * ks * light.color;
+    if variant.specular {
+        var spec: f32;
+        if phong_specular {
+            spec = specular_phong(n, ld.l, v, s);
+        } else {
+            spec = specular_blinn_phong(n, ld.l, v, s);
+        }
+        out.specular += scale * spec * ks * light.color;
+    }
     return out;
 }
 

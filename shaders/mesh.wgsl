@@ -13,6 +13,17 @@ const TERMS_AMBIENT: u32 = 2u;
 const TERMS_DIFFUSE: u32 = 3u;
 const TERMS_SPECULAR: u32 = 4u;
 
+// Pipeline variants (src/render/variants.rs): what a draw's lights and
+// material use. The defaults are the generic path, which keeps everything;
+// SPECULAR_MODEL 2 reads the model from the frame uniforms.
+override HAS_DIRECTIONAL: bool = true;
+override HAS_POSITIONAL: bool = true;
+override HAS_SPOT: bool = true;
+override HAS_ATTENUATION: bool = true;
+override HAS_SPECULAR: bool = true;
+override HAS_VERTEX_COLORS: bool = true;
+override SPECULAR_MODEL: u32 = 2u;
+
 // Twin of `GpuFrame` (src/render/gpu_types.rs).
 struct Frame {
     clip_from_world: mat4x4<f32>,
@@ -30,6 +41,11 @@ struct Object {
     world_from_local: mat4x4<f32>,
     normal_from_local: mat4x4<f32>,
     material: Material,
+    // Σ A of the lights culled for this object: their ambient still counts.
+    culled_ambient: vec3<f32>,
+    light_count: u32,
+    // Indices into frame.lights of the lights that can reach this object.
+    light_indices: array<vec4<u32>, 4>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -58,16 +74,21 @@ fn world_normal(local: vec3<f32>) -> vec4<f32> {
 fn shade(p: vec3<f32>, n: vec4<f32>, vertex_color: vec3<f32>) -> vec3<f32> {
     let m = object.material;
     var tint = vec3<f32>(1.0);
-    if m.use_vertex_colors != 0u {
+    if HAS_VERTEX_COLORS && m.use_vertex_colors != 0u {
         tint = vertex_color;
     }
     let ka = m.ambient * tint;
     let kd = m.diffuse * tint;
     let v = normalize(frame.eye - p);
-    let phong_specular = frame.specular_model == SPECULAR_PHONG;
-    var terms = Terms(m.emissive, vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
-        terms = shade_light(terms, frame.lights[i], p, n.xyz, n.w > 0.0, v, ka, kd, m.specular, m.shininess, phong_specular);
+    var phong_specular = SPECULAR_MODEL == SPECULAR_PHONG;
+    if SPECULAR_MODEL > SPECULAR_PHONG {
+        phong_specular = frame.specular_model == SPECULAR_PHONG;
+    }
+    let variant = Variant(HAS_DIRECTIONAL, HAS_POSITIONAL, HAS_SPOT, HAS_ATTENUATION, HAS_SPECULAR);
+    var terms = Terms(m.emissive, ambient(ka, object.culled_ambient), vec3<f32>(0.0), vec3<f32>(0.0));
+    for (var i = 0u; i < min(object.light_count, MAX_LIGHTS); i++) {
+        let light = frame.lights[object.light_indices[i / 4u][i % 4u]];
+        terms = shade_light(terms, light, p, n.xyz, n.w > 0.0, v, ka, kd, m.specular, m.shininess, phong_specular, variant);
     }
     return terms_view(terms, frame.terms);
 }

@@ -144,6 +144,9 @@ fn wgsl_structs_match_their_rust_twins() {
                 offset_of!(GpuObject, normal_from_local),
             ),
             ("material", offset_of!(GpuObject, material)),
+            ("culled_ambient", offset_of!(GpuObject, culled_ambient)),
+            ("light_count", offset_of!(GpuObject, light_count)),
+            ("light_indices", offset_of!(GpuObject, light_indices)),
         ],
     );
 }

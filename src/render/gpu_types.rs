@@ -149,15 +149,32 @@ pub struct GpuObject {
     /// The inverse transpose of `world_from_local`'s linear part, as a 4×4.
     pub normal_from_local: [[f32; 4]; 4],
     pub material: GpuMaterial,
+    /// Σ A of the lights culled for this object.
+    pub culled_ambient: [f32; 3],
+    pub light_count: u32,
+    /// Indices into the frame's lights, four to a row (WGSL `array<vec4<u32>, 4>`).
+    pub light_indices: [[u32; 4]; MAX_LIGHTS / 4],
 }
-const _: () = assert!(size_of::<GpuObject>() == 192);
+const _: () = assert!(size_of::<GpuObject>() == 272);
 
 impl GpuObject {
-    pub fn new(world_from_local: Mat4, material: &Material) -> Self {
+    pub fn new(
+        world_from_local: Mat4,
+        material: &Material,
+        lights: &[u32],
+        culled_ambient: Vec3,
+    ) -> Self {
+        let mut light_indices = [[0; 4]; MAX_LIGHTS / 4];
+        for (i, &index) in lights.iter().take(MAX_LIGHTS).enumerate() {
+            light_indices[i / 4][i % 4] = index;
+        }
         Self {
             world_from_local: world_from_local.to_cols_array_2d(),
             normal_from_local: normal_from_local(world_from_local).to_cols_array_2d(),
             material: material.into(),
+            culled_ambient: culled_ambient.to_array(),
+            light_count: lights.len().min(MAX_LIGHTS) as u32,
+            light_indices,
         }
     }
 }

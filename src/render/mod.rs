@@ -3,7 +3,9 @@
 //! benchmark all go through [`Renderer::render`].
 
 pub mod gpu_types;
+pub mod lights;
 pub mod shaders;
+pub mod variants;
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -13,10 +15,11 @@ use wgpu::util::DeviceExt;
 
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
-use crate::shading::ShadingLight;
 use gpu_types::{
     GpuFrame, GpuLight, GpuObject, GpuVertex, encoding_code, specular_model_code, terms_code,
 };
+use lights::{LightPlan, plan_lights};
+use variants::PipelineKey;
 
 /// Largest target side accepted, in pixels.
 pub const MAX_TARGET_SIZE: u32 = 8192;
@@ -81,6 +84,38 @@ pub struct RenderTarget {
     pub format: TargetFormat,
 }
 
+/// What the renderer may skip. Both on by default; off is the generic path,
+/// kept for comparison and as the fallback.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Build each draw's pipeline for what its lights and material use.
+    pub specialize: bool,
+    /// Leave out of each draw the lights that cannot reach it.
+    pub cull_lights: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            specialize: true,
+            cull_lights: true,
+        }
+    }
+}
+
+/// What the last render did, for tests, the benchmark and the status bar.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    /// Lights in the frame uniforms.
+    pub lights_uploaded: usize,
+    /// Lights each object's draw loops over.
+    pub lights_per_object: Vec<usize>,
+    /// Bytes written to uniform buffers (unchanged data is not written).
+    pub uniform_bytes_written: usize,
+    /// Pipelines built since the renderer was made.
+    pub pipelines_built: usize,
+}
+
 /// A GPU copy of one mesh's unwelded stream, kept while its `Arc` lives.
 struct GpuMesh {
     mesh: Arc<Mesh>,
@@ -95,7 +130,12 @@ pub struct Renderer {
     float_targets: bool,
     shader: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: HashMap<(ShadingMode, TargetFormat), wgpu::RenderPipeline>,
+    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    pub options: RenderOptions,
+    stats: RenderStats,
+    /// The uniforms last written, so that unchanged ones are not written again.
+    written_frame: Option<GpuFrame>,
+    written_objects: Vec<Option<GpuObject>>,
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
     object_layout: wgpu::BindGroupLayout,
@@ -211,6 +251,10 @@ impl Renderer {
             shader,
             pipeline_layout,
             pipelines: HashMap::new(),
+            options: RenderOptions::default(),
+            stats: RenderStats::default(),
+            written_frame: None,
+            written_objects: Vec::new(),
             frame_buffer,
             frame_bind_group,
             object_layout,
@@ -335,21 +379,29 @@ impl Renderer {
         })
     }
 
-    fn pipeline(&mut self, mode: ShadingMode, format: TargetFormat) -> &wgpu::RenderPipeline {
+    /// The pipeline for `key`, built the first time it is asked for.
+    fn pipeline(&mut self, key: PipelineKey) -> &wgpu::RenderPipeline {
         let (device, shader, layout) = (&self.device, &self.shader, &self.pipeline_layout);
-        self.pipelines.entry((mode, format)).or_insert_with(|| {
-            let (vs, fs) = match mode {
+        let built = &mut self.stats.pipelines_built;
+        self.pipelines.entry(key).or_insert_with(|| {
+            *built += 1;
+            let (vs, fs) = match key.shading {
                 ShadingMode::Flat => ("vs_flat", "fs_flat"),
                 ShadingMode::Gouraud => ("vs_gouraud", "fs_gouraud"),
                 ShadingMode::Phong => ("vs_phong", "fs_phong"),
             };
+            let constants = key.constants();
+            let options = wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                zero_initialize_workgroup_memory: true,
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(&format!("mesh {mode:?} {format:?}")),
+                label: Some(&format!("mesh {key:?}")),
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: shader,
                     entry_point: Some(vs),
-                    compilation_options: Default::default(),
+                    compilation_options: options.clone(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: size_of::<GpuVertex>() as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,
@@ -376,13 +428,87 @@ impl Renderer {
                 fragment: Some(wgpu::FragmentState {
                     module: shader,
                     entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.texture_format().into())],
+                    compilation_options: options,
+                    targets: &[Some(key.format.texture_format().into())],
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         })
+    }
+
+    /// The pipeline key of each object's draw under the current options.
+    fn draw_keys(
+        &self,
+        scene: &Scene,
+        meshes: &SceneMeshes,
+        plan: &LightPlan,
+        format: TargetFormat,
+        shading: ShadingMode,
+    ) -> Vec<PipelineKey> {
+        scene
+            .objects
+            .iter()
+            .zip(&meshes.0)
+            .zip(&plan.objects)
+            .map(|((object, mesh), lights)| {
+                if self.options.specialize {
+                    PipelineKey::specialized(
+                        shading,
+                        format,
+                        scene.specular_model,
+                        lights.indices.iter().map(|&i| plan.uploaded[i as usize]),
+                        &object.material,
+                        mesh,
+                    )
+                } else {
+                    PipelineKey::generic(shading, format)
+                }
+            })
+            .collect()
+    }
+
+    /// Builds now the pipelines `scene` needs in every shading mode, so that
+    /// opening a scene or switching modes does not stall a frame. Returns
+    /// how many were built.
+    pub fn warm_up(
+        &mut self,
+        scene: &Scene,
+        meshes: &SceneMeshes,
+        time: f32,
+        format: TargetFormat,
+    ) -> usize {
+        let before = self.stats.pipelines_built;
+        if meshes.0.len() == scene.objects.len() {
+            let plan = plan_lights(scene, &meshes.0, time, self.options.cull_lights);
+            for shading in ShadingMode::ALL {
+                for key in self.draw_keys(scene, meshes, &plan, format, shading) {
+                    self.pipeline(key);
+                }
+            }
+        }
+        self.stats.pipelines_built - before
+    }
+
+    /// What the last render did.
+    pub fn last_stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    /// Writes a uniform block unless it equals what was last written there.
+    fn write_uniform<T: bytemuck::Pod + PartialEq>(
+        queue: &wgpu::Queue,
+        buffer: &wgpu::Buffer,
+        offset: u64,
+        value: &T,
+        written: &mut Option<T>,
+        bytes: &mut usize,
+    ) {
+        if written.as_ref() != Some(value) {
+            queue.write_buffer(buffer, offset, bytemuck::bytes_of(value));
+            *written = Some(*value);
+            *bytes += size_of::<T>();
+        }
     }
 
     /// The GPU stream of a mesh, uploaded the first time it is seen.
@@ -429,10 +555,15 @@ impl Renderer {
                 meshes: meshes.0.len(),
             });
         }
-        self.queue.write_buffer(
+        let plan = plan_lights(scene, &meshes.0, time, self.options.cull_lights);
+        let mut bytes = 0;
+        Self::write_uniform(
+            &self.queue,
             &self.frame_buffer,
             0,
-            bytemuck::bytes_of(&frame_uniforms(scene, time, target)),
+            &frame_uniforms(scene, &plan, target),
+            &mut self.written_frame,
+            &mut bytes,
         );
         if scene.objects.len() > self.object_capacity {
             self.object_capacity = scene.objects.len().next_power_of_two();
@@ -442,18 +573,33 @@ impl Renderer {
                 self.object_stride,
                 self.object_capacity,
             );
+            self.written_objects.clear();
         }
-        for (i, object) in scene.objects.iter().enumerate() {
-            let uniforms = GpuObject::new(object.transform.world_from_local(), &object.material);
-            self.queue.write_buffer(
+        self.written_objects.resize(scene.objects.len(), None);
+        for (i, (object, lights)) in scene.objects.iter().zip(&plan.objects).enumerate() {
+            let uniforms = GpuObject::new(
+                object.transform.world_from_local(),
+                &object.material,
+                &lights.indices,
+                lights.culled_ambient,
+            );
+            Self::write_uniform(
+                &self.queue,
                 &self.object_buffer,
                 i as u64 * self.object_stride,
-                bytemuck::bytes_of(&uniforms),
+                &uniforms,
+                &mut self.written_objects[i],
+                &mut bytes,
             );
         }
         let draws: Vec<usize> = meshes.0.iter().map(|m| self.mesh_index(m)).collect();
-        self.pipeline(scene.shading, target.format);
-        let pipeline = &self.pipelines[&(scene.shading, target.format)];
+        let keys = self.draw_keys(scene, meshes, &plan, target.format, scene.shading);
+        for &key in &keys {
+            self.pipeline(key);
+        }
+        self.stats.lights_uploaded = plan.uploaded.len();
+        self.stats.lights_per_object = plan.objects.iter().map(|o| o.indices.len()).collect();
+        self.stats.uniform_bytes_written = bytes;
 
         let mut encoder = self
             .device
@@ -493,9 +639,9 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &self.frame_bind_group, &[]);
-            for (i, &mesh) in draws.iter().enumerate() {
+            for (i, (&mesh, key)) in draws.iter().zip(&keys).enumerate() {
+                pass.set_pipeline(&self.pipelines[key]);
                 let offset = (i as u64 * self.object_stride) as u32;
                 pass.set_bind_group(1, &self.object_bind_group, &[offset]);
                 let gpu_mesh = &self.meshes[mesh];
@@ -589,24 +735,17 @@ impl Renderer {
     }
 }
 
-/// The per-render uniforms: camera and the enabled lights at `time`.
-fn frame_uniforms(scene: &Scene, time: f32, target: &RenderTarget) -> GpuFrame {
+/// The per-render uniforms: the camera, and the lights that reach some object.
+fn frame_uniforms(scene: &Scene, plan: &LightPlan, target: &RenderTarget) -> GpuFrame {
     let aspect = target.width as f32 / target.height as f32;
     let mut lights = [GpuLight::default(); MAX_LIGHTS];
-    let mut light_count = 0;
-    for light in scene
-        .lights
-        .iter()
-        .filter_map(|l| ShadingLight::from_light(l, time))
-        .take(MAX_LIGHTS)
-    {
-        lights[light_count] = GpuLight::from(&light);
-        light_count += 1;
+    for (slot, light) in lights.iter_mut().zip(&plan.uploaded) {
+        *slot = GpuLight::from(light);
     }
     GpuFrame {
         clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
         eye: scene.camera.eye().to_array(),
-        light_count: light_count as u32,
+        light_count: plan.uploaded.len().min(MAX_LIGHTS) as u32,
         specular_model: specular_model_code(scene.specular_model),
         encoding: encoding_code(scene.encoding),
         terms: terms_code(scene.view),

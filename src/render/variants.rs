@@ -1,0 +1,147 @@
+//! Pipeline variants: the shader each draw needs, keyed by what its lights
+//! and material use, built on demand and cached (WGSL override constants in
+//! mesh.wgsl). The generic key keeps everything.
+
+use std::sync::Arc;
+
+use crate::mesh::Mesh;
+use crate::scene::{Material, ShadingMode, SpecularModel};
+use crate::shading::{LightGeometry, ShadingLight};
+
+use super::TargetFormat;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    pub shading: ShadingMode,
+    pub format: TargetFormat,
+    /// `None`: read from the frame uniforms (the generic path).
+    pub specular_model: Option<SpecularModel>,
+    pub directional: bool,
+    pub positional: bool,
+    pub spot: bool,
+    pub attenuation: bool,
+    pub specular: bool,
+    pub vertex_colors: bool,
+}
+
+impl PipelineKey {
+    /// The generic path: every feature compiled in.
+    pub fn generic(shading: ShadingMode, format: TargetFormat) -> Self {
+        Self {
+            shading,
+            format,
+            specular_model: None,
+            directional: true,
+            positional: true,
+            spot: true,
+            attenuation: true,
+            specular: true,
+            vertex_colors: true,
+        }
+    }
+
+    /// What one draw needs: the kinds among its lights, whether any of
+    /// them attenuates (anything but kc = 1, kl = kq = 0, where att is
+    /// exactly 1), specular only where Ks ≠ 0, vertex colors only where
+    /// the material uses them and the mesh has them.
+    pub fn specialized(
+        shading: ShadingMode,
+        format: TargetFormat,
+        model: SpecularModel,
+        lights: impl Iterator<Item = ShadingLight>,
+        material: &Material,
+        mesh: &Arc<Mesh>,
+    ) -> Self {
+        let mut key = Self {
+            specular_model: Some(model),
+            directional: false,
+            positional: false,
+            spot: false,
+            attenuation: false,
+            specular: material.specular.max_element() > 0.0,
+            vertex_colors: material.use_vertex_colors && mesh.colors.is_some(),
+            ..Self::generic(shading, format)
+        };
+        for light in lights {
+            match light.geometry {
+                LightGeometry::Directional { .. } => key.directional = true,
+                LightGeometry::Point { .. } => key.positional = true,
+                LightGeometry::Spot { .. } => {
+                    key.positional = true;
+                    key.spot = true;
+                }
+            }
+            if !matches!(light.geometry, LightGeometry::Directional { .. })
+                && (light.kc, light.kl, light.kq) != (1.0, 0.0, 0.0)
+            {
+                key.attenuation = true;
+            }
+        }
+        key
+    }
+
+    /// The override constants of mesh.wgsl for this key.
+    pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        let model = match self.specular_model {
+            Some(SpecularModel::BlinnPhong) => 0.0,
+            Some(SpecularModel::Phong) => 1.0,
+            None => 2.0,
+        };
+        vec![
+            ("HAS_DIRECTIONAL", flag(self.directional)),
+            ("HAS_POSITIONAL", flag(self.positional)),
+            ("HAS_SPOT", flag(self.spot)),
+            ("HAS_ATTENUATION", flag(self.attenuation)),
+            ("HAS_SPECULAR", flag(self.specular)),
+            ("HAS_VERTEX_COLORS", flag(self.vertex_colors)),
+            ("SPECULAR_MODEL", model),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Light;
+    use glam::Vec3;
+
+    #[test]
+    fn a_key_holds_only_what_the_draw_uses() {
+        let mesh = Arc::new(crate::mesh::cube(1));
+        let point =
+            ShadingLight::from_light(&Light::point(Vec3::Y, Vec3::ONE), 0.0).expect("enabled");
+        let matte = Material {
+            specular: Vec3::ZERO,
+            use_vertex_colors: true,
+            ..Material::default()
+        };
+        let key = PipelineKey::specialized(
+            ShadingMode::Phong,
+            TargetFormat::Rgba8,
+            SpecularModel::Phong,
+            [point].into_iter(),
+            &matte,
+            &mesh,
+        );
+        assert!(key.positional && !key.directional && !key.spot);
+        assert!(!key.attenuation, "kc = 1, kl = kq = 0");
+        assert!(
+            !key.specular && !key.vertex_colors,
+            "Ks = 0; the cube has no colors"
+        );
+        let mut spot = Light::spot(Vec3::Y, -Vec3::Y, 10.0, 20.0, Vec3::ONE);
+        spot.kq = 0.5;
+        let spot = ShadingLight::from_light(&spot, 0.0).expect("enabled");
+        let key = PipelineKey::specialized(
+            ShadingMode::Flat,
+            TargetFormat::Rgba8,
+            SpecularModel::BlinnPhong,
+            [spot].into_iter(),
+            &Material::default(),
+            &mesh,
+        );
+        assert!(key.spot && key.attenuation && key.specular);
+        assert_eq!(key.constants()[6], ("SPECULAR_MODEL", 0.0));
+    }
+}
