@@ -283,7 +283,7 @@ mod tests {
         let sphere = BoundingSphere::of(&meshes[0], object.transform.world_from_local());
         let reflectance = reflectance(&object.material, &meshes[0]);
         // Each bound at 60% of the budget: two together are not negligible.
-        let d = ((reflectance / (0.6 * CULL_BUDGET) - 1.0) as f64).sqrt();
+        let d = (reflectance / (0.6 * CULL_BUDGET) - 1.0).sqrt();
         let position = sphere.center + DVec3::X * (d + sphere.radius);
         let weak = light(LightGeometry::Point { position }, 1.0);
         let bound = contribution_bound(&weak, &sphere, reflectance);
