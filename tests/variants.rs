@@ -92,12 +92,13 @@ fn matte() -> Scene {
 }
 
 fn directional_only() -> Scene {
-    let mut scene = Scene::default();
-    scene.lights = vec![
-        Light::directional(Vec3::new(-1.0, -1.0, -0.2), Vec3::new(0.9, 0.8, 0.7)),
-        Light::directional(Vec3::new(1.0, -0.5, 0.5), Vec3::new(0.2, 0.3, 0.6)),
-    ];
-    scene
+    Scene {
+        lights: vec![
+            Light::directional(Vec3::new(-1.0, -1.0, -0.2), Vec3::new(0.9, 0.8, 0.7)),
+            Light::directional(Vec3::new(1.0, -0.5, 0.5), Vec3::new(0.2, 0.3, 0.6)),
+        ],
+        ..Scene::default()
+    }
 }
 
 #[test]
