@@ -299,3 +299,26 @@ fn every_character_of_the_ui_has_a_glyph() {
     });
     harness.run();
 }
+
+#[test]
+fn switching_shading_modes_builds_no_pipeline_after_warm_up() {
+    let mut harness = editor(Scene::default());
+    let built = harness
+        .state()
+        .render_stats()
+        .expect("a renderer")
+        .pipelines_built;
+    assert!(built >= 3, "every mode was built at start ({built})");
+    for _ in 0..3 {
+        harness.key_press(Key::Space);
+        harness.run();
+    }
+    assert_eq!(
+        harness
+            .state()
+            .render_stats()
+            .expect("a renderer")
+            .pipelines_built,
+        built
+    );
+}

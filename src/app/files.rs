@@ -89,6 +89,7 @@ impl EditorApp {
         match load_preset(path) {
             Ok(Preset::Scene(scene)) => {
                 self.scene = scene;
+                self.request_warm_up();
                 self.selected_object = self
                     .selected_object
                     .min(self.scene.objects.len().saturating_sub(1));
@@ -414,7 +415,10 @@ impl EditorApp {
                 };
                 if ui.button(name).on_hover_text(tooltip).clicked() {
                     match preset {
-                        Preset::Scene(scene) => self.scene = scene,
+                        Preset::Scene(scene) => {
+                            self.scene = scene;
+                            self.request_warm_up();
+                        }
                         Preset::Material(material) => self.apply_material(material),
                     }
                 }

@@ -14,7 +14,7 @@ use std::time::Instant;
 use egui::epaint::mutex::RwLock;
 
 use crate::mesh::{Mesh, SceneMeshes, build_mesh};
-use crate::render::Renderer;
+use crate::render::{RenderStats, Renderer, TargetFormat};
 use crate::scene::subject::{SUBJECT, rest_on_plane};
 use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
@@ -80,6 +80,8 @@ pub struct EditorApp {
     pub recent: Vec<PathBuf>,
     recent_store: Option<PathBuf>,
     pub file_dialog: Option<FileDialog>,
+    /// Build the pipelines of every shading mode before the next render.
+    warm_up_pending: bool,
 }
 
 impl EditorApp {
@@ -135,6 +137,7 @@ impl EditorApp {
             recent: Vec::new(),
             recent_store: None,
             file_dialog: None,
+            warm_up_pending: true,
         };
         app.sync_meshes(&Scene::default());
         app
@@ -144,6 +147,16 @@ impl EditorApp {
     pub fn with_screenshot(mut self, request: ScreenshotRequest) -> Self {
         self.screenshot = Some(request);
         self
+    }
+
+    /// What the renderer's last render did (lights drawn, pipelines built).
+    pub fn render_stats(&self) -> Option<&RenderStats> {
+        self.renderer.as_ref().map(Renderer::last_stats)
+    }
+
+    /// Builds the pipelines of every shading mode before the next render.
+    pub fn request_warm_up(&mut self) {
+        self.warm_up_pending = true;
     }
 
     pub fn adapter_description(&self) -> Option<String> {
@@ -308,7 +321,10 @@ impl EditorApp {
                 ui.separator();
                 ui.label(format!("{triangles} triangles"));
                 ui.separator();
-                ui.label(format!("{lights} active lights"));
+                let drawn = self.render_stats().map_or(0, |s| s.lights_uploaded);
+                ui.label(format!("{lights} active lights, {drawn} drawn")).on_hover_text(
+                    "Lights whose contribution cannot reach any object (below 1/512) are not drawn",
+                );
                 ui.separator();
                 ui.label(format!("{:?} shading", self.scene.shading));
                 ui.separator();
@@ -402,6 +418,11 @@ impl EditorApp {
                 return;
             }
         };
+        if std::mem::take(&mut self.warm_up_pending) {
+            // Build every shading mode's pipelines now: a later switch
+            // (the space bar) then costs no frame.
+            renderer.warm_up(&self.scene, meshes, self.time, TargetFormat::Rgba8);
+        }
         let started = Instant::now();
         let result = renderer
             .render(&self.scene, meshes, self.time, &viewport.target)
