@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::app::{EditorApp, ScreenshotRequest};
-use crate::mesh::{SceneMeshError, SceneMeshes};
+use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::preset::{Preset, PresetError, load_preset};
-use crate::scene::subject::{SUBJECT, Subject, rest_on_plane, set_subject};
+use crate::scene::subject::{SUBJECT, Subject, place_model, set_subject};
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 
 #[derive(Debug, Parser)]
@@ -143,15 +143,18 @@ pub fn with_object(
     mut scene: Scene,
     object: Option<&str>,
 ) -> Result<(Scene, SceneMeshes), SceneMeshError> {
-    let subject = object.map(Subject::parse);
-    if let Some(subject) = &subject {
-        set_subject(&mut scene, subject);
+    if let Some(subject) = object.map(Subject::parse) {
+        set_subject(&mut scene, &subject);
+        if let Subject::Obj(path) = &subject {
+            let loaded = load_obj(path).map_err(|source| SceneMeshError {
+                index: SUBJECT,
+                name: scene.objects[SUBJECT].name.clone(),
+                source,
+            })?;
+            place_model(&mut scene, &loaded);
+        }
     }
     let meshes = SceneMeshes::build(&scene)?;
-    if let Some(Subject::Obj(_)) = subject {
-        let (min, max) = meshes.0[SUBJECT].bounds();
-        rest_on_plane(&mut scene, min, max);
-    }
     Ok((scene, meshes))
 }
 

@@ -189,3 +189,25 @@ fn dropping_a_preset_and_a_model_on_the_window() {
         "undoable"
     );
 }
+
+#[test]
+fn a_model_with_materials_stands_as_one_object_per_material() {
+    let model = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/models/two_materials.obj"
+    ));
+    let mut harness = editor();
+    harness
+        .input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(model)));
+    harness.run();
+    let app = harness.state();
+    let names: Vec<&str> = app.scene.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["plane", "two_materials: red", "two_materials: blue"]
+    );
+    assert_eq!(app.meshes().expect("meshes").0.len(), 3);
+    assert!(app.errors.is_empty(), "{:?}", app.errors);
+}

@@ -162,7 +162,10 @@ fn mesh() -> impl Strategy<Value = MeshSource> {
         }),
         any::<String>()
             .prop_filter("a file name", |p| !p.is_empty())
-            .prop_map(|path| MeshSource::Obj { path: path.into() }),
+            .prop_map(|path| MeshSource::Obj {
+                path: path.into(),
+                part: None,
+            }),
     ]
 }
 

@@ -13,9 +13,9 @@ use std::time::Instant;
 
 use egui::epaint::mutex::RwLock;
 
-use crate::mesh::{Mesh, SceneMeshes, build_mesh};
+use crate::mesh::{Mesh, SceneMeshes, build_mesh, load_obj};
 use crate::render::{RenderStats, Renderer, TargetFormat};
-use crate::scene::subject::{SUBJECT, rest_on_plane};
+use crate::scene::subject::{SUBJECT, place_model};
 use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
 use files::FileDialog;
@@ -23,7 +23,7 @@ use history::History;
 use viewport::Viewport;
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
-const MESH_CACHE: usize = 16;
+const MESH_CACHE: usize = 64;
 
 /// A request to save the window as a PNG after some frames, then close.
 pub struct ScreenshotRequest {
@@ -177,34 +177,66 @@ impl EditorApp {
         if let Some((_, mesh)) = self.mesh_cache.iter().find(|(s, _)| s == source) {
             return Ok(Arc::clone(mesh));
         }
-        let mesh = Arc::new(build_mesh(source).map_err(|e| e.to_string())?);
+        let mesh = build_mesh(source).map_err(|e| e.to_string())?;
+        Ok(self.cache_mesh(source.clone(), mesh))
+    }
+
+    fn cache_mesh(&mut self, source: MeshSource, mesh: Mesh) -> Arc<Mesh> {
         if self.mesh_cache.len() >= MESH_CACHE {
             self.mesh_cache.remove(0);
         }
-        self.mesh_cache.push((source.clone(), Arc::clone(&mesh)));
-        Ok(mesh)
+        let mesh = Arc::new(mesh);
+        self.mesh_cache.push((source, Arc::clone(&mesh)));
+        mesh
+    }
+
+    /// A model just put on the plane: read once, split by the materials of
+    /// its MTL, set on the plane and framed. A model that does not load is
+    /// reported and the objects stay as they were in `before`.
+    fn place_new_model(&mut self, before: &Scene) {
+        let Some(object) = self.scene.objects.get(SUBJECT) else {
+            return;
+        };
+        let MeshSource::Obj { path, part: None } = &object.mesh else {
+            return;
+        };
+        if self.mesh_cache.iter().any(|(s, _)| *s == object.mesh) {
+            return;
+        }
+        let path = path.clone();
+        match load_obj(&path) {
+            Ok(loaded) => {
+                for part in &loaded.parts {
+                    let source = MeshSource::Obj {
+                        path: path.clone(),
+                        part: Some(part.material.name.clone()),
+                    };
+                    self.cache_mesh(source, part.mesh.clone());
+                }
+                let whole = MeshSource::Obj { path, part: None };
+                self.cache_mesh(whole, loaded.mesh.clone());
+                place_model(&mut self.scene, &loaded);
+            }
+            Err(error) => {
+                self.errors.push(error.to_string());
+                self.scene.objects = before.objects.clone();
+            }
+        }
     }
 
     /// Builds meshes for sources that changed. A mesh that fails to build
     /// is reported and its object keeps the source it had in `before`, so
-    /// nothing is lost and the scene stays drawable. A newly loaded model is
-    /// set on the plane and framed.
+    /// nothing is lost and the scene stays drawable.
     fn sync_meshes(&mut self, before: &Scene) {
+        self.place_new_model(before);
         let sources = self.mesh_sources();
         if sources == self.synced_sources && self.meshes.is_some() {
             return;
         }
         let mut meshes = Vec::with_capacity(sources.len());
         for (index, source) in sources.iter().enumerate() {
-            let known = self.mesh_cache.iter().any(|(s, _)| s == source);
             match self.mesh_for(source) {
-                Ok(mesh) => {
-                    if !known && index == SUBJECT && matches!(source, MeshSource::Obj { .. }) {
-                        let (min, max) = mesh.bounds();
-                        rest_on_plane(&mut self.scene, min, max);
-                    }
-                    meshes.push(mesh);
-                }
+                Ok(mesh) => meshes.push(mesh),
                 Err(error) => {
                     self.errors.push(error);
                     let fallback = before.objects.get(index).cloned();

@@ -513,7 +513,7 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
                 )
                 .on_hover_text(tooltip);
             }
-            MeshSource::Obj { path } => {
+            MeshSource::Obj { path, .. } => {
                 ui.label(format!("{}: {}", object.name, path.display()));
             }
         }

@@ -75,6 +75,12 @@ pub struct Corner {
 
 /// Builds the mesh an object's source describes.
 pub fn build_mesh(source: &MeshSource) -> Result<Mesh, ObjError> {
+    build_with(source, &mut Vec::new())
+}
+
+/// [`build_mesh`], reading each OBJ file once into `models` however many
+/// of its parts are asked for.
+fn build_with(source: &MeshSource, models: &mut Vec<LoadedObj>) -> Result<Mesh, ObjError> {
     Ok(match source {
         MeshSource::Cube { tessellation } => cube(*tessellation),
         MeshSource::Plane { size, tessellation } => plane(*size, *tessellation),
@@ -84,7 +90,23 @@ pub fn build_mesh(source: &MeshSource) -> Result<Mesh, ObjError> {
             minor_radius,
             tessellation,
         } => torus(*major_radius, *minor_radius, *tessellation),
-        MeshSource::Obj { path } => load_obj(path)?.mesh,
+        MeshSource::Obj { path, part } => {
+            let index = match models.iter().position(|m| m.path == *path) {
+                Some(index) => index,
+                None => {
+                    models.push(load_obj(path)?);
+                    models.len() - 1
+                }
+            };
+            let model = &models[index];
+            match part {
+                None => model.mesh.clone(),
+                Some(name) => model
+                    .part(name)
+                    .cloned()
+                    .ok_or_else(|| ObjError::unknown_part(path, name))?,
+            }
+        }
     })
 }
 

@@ -49,6 +49,8 @@ pub const MAX_MATERIAL_LIBRARIES: usize = 64;
 /// space, as in the file).
 #[derive(Debug)]
 pub struct LoadedObj {
+    /// The file it was read from.
+    pub path: PathBuf,
     pub mesh: Mesh,
     /// Names of the objects and groups (`o`, `g`) that have faces, in order
     /// of first appearance, without repeats. Faces before any name belong to
@@ -62,10 +64,32 @@ pub struct LoadedObj {
     pub skipped_points: usize,
     /// `l` statements and faces with two vertices, which are not drawn.
     pub skipped_lines: usize,
+    /// The faces of each material (`usemtl`) that loaded, in the order of
+    /// `materials`; empty when no face has a loaded material. Each part
+    /// shares the whole model's vertices and normals, so smooth normals do
+    /// not break where one material meets the next.
+    pub parts: Vec<ObjPart>,
+}
+
+/// The faces of one material of an OBJ model.
+#[derive(Debug)]
+pub struct ObjPart {
+    pub material: ObjMaterial,
+    pub mesh: Mesh,
+}
+
+impl LoadedObj {
+    /// The mesh of the faces that use the material `name`.
+    pub fn part(&self, name: &str) -> Option<&Mesh> {
+        self.parts
+            .iter()
+            .find(|p| p.material.name == name)
+            .map(|p| &p.mesh)
+    }
 }
 
 /// The lighting terms of one `newmtl` entry.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ObjMaterial {
     pub name: String,
     /// `Ka`
@@ -116,6 +140,11 @@ impl ObjError {
         }
     }
 
+    /// A part asked for by material name that the model does not have.
+    pub fn unknown_part(path: &Path, name: &str) -> Self {
+        Self::new(path, None, ObjErrorKind::UnknownPart(name.to_owned()))
+    }
+
     /// The file at fault: the OBJ, or a material library it names.
     pub fn path(&self) -> &Path {
         &self.path
@@ -142,6 +171,8 @@ fn location(path: &Path, line: Option<usize>) -> String {
 pub enum ObjErrorKind {
     #[error("no such file")]
     NotFound,
+    #[error("no faces use the material {0:?}")]
+    UnknownPart(String),
     #[error("it is a directory, not a file")]
     IsDirectory,
     #[error("not a regular file")]
@@ -251,6 +282,7 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
     if merged.partial_normals {
         warnings.push(error(None, ObjErrorKind::PartialNormals));
     }
+    let triangles = merged.triangles.clone();
     let mesh = Mesh::new(
         merged.positions,
         merged.normals,
@@ -266,19 +298,68 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
             },
         )
     })?;
+    // The loader never fails, so tobj's material result is always `Ok`.
+    let materials: Vec<ObjMaterial> = materials
+        .unwrap_or_default()
+        .into_iter()
+        .map(ObjMaterial::from)
+        .collect();
+    let parts = material_parts(&mesh, &triangles, &merged.triangle_materials, &materials);
     Ok(LoadedObj {
+        path: path.to_owned(),
         mesh,
         object_names: merged.object_names,
-        // The loader never fails, so tobj's material result is always `Ok`.
-        materials: materials
-            .unwrap_or_default()
-            .into_iter()
-            .map(ObjMaterial::from)
-            .collect(),
+        materials,
+        parts,
         warnings,
         skipped_points: scan.skipped_points,
         skipped_lines: scan.skipped_lines,
     })
+}
+
+/// One mesh per material that has faces, and one named "" for the faces
+/// without a material; none at all when no face has a material.
+fn material_parts(
+    whole: &Mesh,
+    triangles: &[[u32; 3]],
+    triangle_materials: &[Option<usize>],
+    materials: &[ObjMaterial],
+) -> Vec<ObjPart> {
+    if triangle_materials
+        .iter()
+        .all(|m| m.is_none_or(|id| id >= materials.len()))
+    {
+        return Vec::new();
+    }
+    let unassigned = ObjMaterial {
+        name: String::new(),
+        ..ObjMaterial::default()
+    };
+    let groups = materials.iter().enumerate().map(|(id, m)| (Some(id), m));
+    groups
+        .chain([(None, &unassigned)])
+        .filter_map(|(id, material)| {
+            let faces: Vec<[u32; 3]> = triangles
+                .iter()
+                .zip(triangle_materials)
+                .filter(|(_, m)| m.filter(|&m| m < materials.len()) == id)
+                .map(|(t, _)| *t)
+                .collect();
+            // Degenerate faces drop out as in the whole mesh; a material
+            // left with none has no part.
+            let mesh = Mesh::new(
+                whole.positions.clone(),
+                Some(whole.normals.clone()),
+                whole.colors.clone(),
+                faces,
+            )
+            .ok()?;
+            Some(ObjPart {
+                material: material.clone(),
+                mesh,
+            })
+        })
+        .collect()
 }
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.
@@ -651,6 +732,8 @@ struct Merged {
     /// `None` unless every vertex had a color.
     colors: Option<Vec<Vec3>>,
     triangles: Vec<[u32; 3]>,
+    /// The material of each triangle, as tobj numbers them.
+    triangle_materials: Vec<Option<usize>>,
     object_names: Vec<String>,
     /// Some faces had normals, but not all.
     partial_normals: bool,
@@ -662,6 +745,7 @@ fn merge(models: Vec<tobj::Model>) -> Result<Merged, ObjErrorKind> {
         normals: Some(Vec::new()),
         colors: Some(Vec::new()),
         triangles: Vec::new(),
+        triangle_materials: Vec::new(),
         object_names: Vec::new(),
         partial_normals: false,
     };
@@ -689,6 +773,9 @@ fn merge(models: Vec<tobj::Model>) -> Result<Merged, ObjErrorKind> {
                 .chunks_exact(3)
                 .map(|t| [0, 1, 2].map(|k| base.saturating_add(t[k]))),
         );
+        merged
+            .triangle_materials
+            .resize(merged.triangles.len(), mesh.material_id);
         if names.insert(model.name.clone()) {
             merged.object_names.push(model.name);
         }

@@ -337,8 +337,13 @@ pub enum MeshSource {
         minor_radius: f32,
         tessellation: u32,
     },
-    /// A Wavefront OBJ file.
-    Obj { path: PathBuf },
+    /// A Wavefront OBJ file: all of it, or the faces of one of its
+    /// materials (`usemtl`; "" for the faces without one).
+    Obj {
+        path: PathBuf,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        part: Option<String>,
+    },
 }
 
 /// Scale, then rotate (XYZ Euler, degrees), then translate.

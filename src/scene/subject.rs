@@ -1,9 +1,13 @@
 //! The object standing on the plane in the lecture's scene, and how a chosen
 //! shape or model replaces it.
 
+use std::ops::Range;
+
 use glam::Vec3;
 
-use super::{MeshSource, Scene, Transform};
+use super::mtl::material_from_obj;
+use super::{MeshSource, Object, Scene, Transform};
+use crate::mesh::LoadedObj;
 
 /// Index of the subject in the default scene: the cube (the plane is 0).
 pub const SUBJECT: usize = 1;
@@ -35,7 +39,7 @@ impl Subject {
             MeshSource::Cube { .. } => Self::Cube,
             MeshSource::Sphere { .. } => Self::Sphere,
             MeshSource::Torus { .. } => Self::Torus,
-            MeshSource::Obj { path } => Self::Obj(path.clone()),
+            MeshSource::Obj { path, .. } => Self::Obj(path.clone()),
             MeshSource::Plane { .. } => return None,
         })
     }
@@ -49,6 +53,9 @@ pub fn set_subject(scene: &mut Scene, subject: &Subject) {
         scene.objects.truncate(1);
         scene.objects.push(defaults.objects[SUBJECT].clone());
     }
+    // A model split by material stands as several objects: keep one.
+    let parts = subject_range(scene);
+    scene.objects.drain(parts.start + 1..parts.end);
     let object = &mut scene.objects[SUBJECT];
     let (name, mesh, transform) = match subject {
         Subject::Cube => (
@@ -73,7 +80,10 @@ pub fn set_subject(scene: &mut Scene, subject: &Subject) {
         Subject::Obj(path) => (
             path.file_stem()
                 .map_or_else(|| "model".to_owned(), |s| s.to_string_lossy().into_owned()),
-            MeshSource::Obj { path: path.clone() },
+            MeshSource::Obj {
+                path: path.clone(),
+                part: None,
+            },
             Transform::default(),
         ),
     };
@@ -82,21 +92,81 @@ pub fn set_subject(scene: &mut Scene, subject: &Subject) {
     object.transform = transform;
 }
 
+/// The objects that make the subject: one, or a model's material parts.
+pub fn subject_range(scene: &Scene) -> Range<usize> {
+    let model = |object: &Object| match &object.mesh {
+        MeshSource::Obj { path, part } => Some((path.clone(), part.is_some())),
+        _ => None,
+    };
+    let Some(first) = scene.objects.get(SUBJECT) else {
+        return SUBJECT..SUBJECT;
+    };
+    let end = match model(first) {
+        Some((path, true)) => {
+            SUBJECT
+                + scene.objects[SUBJECT..]
+                    .iter()
+                    .take_while(|o| model(o) == Some((path.clone(), true)))
+                    .count()
+        }
+        _ => SUBJECT + 1,
+    };
+    SUBJECT..end
+}
+
+/// Sets a freshly loaded model on the plane: one object per material of its
+/// MTL (with that material), or the whole model when it has none; scaled,
+/// set on the plane and framed as [`rest_on_plane`] does.
+pub fn place_model(scene: &mut Scene, loaded: &LoadedObj) {
+    let Some(subject) = scene.objects.get(SUBJECT).cloned() else {
+        return;
+    };
+    if let MeshSource::Obj { path, part: None } = &subject.mesh
+        && !loaded.parts.is_empty()
+    {
+        let parts = loaded.parts.iter().map(|part| Object {
+            name: if part.material.name.is_empty() {
+                subject.name.clone()
+            } else {
+                format!("{}: {}", subject.name, part.material.name)
+            },
+            mesh: MeshSource::Obj {
+                path: path.clone(),
+                part: Some(part.material.name.clone()),
+            },
+            transform: subject.transform.clone(),
+            material: if part.material.name.is_empty() {
+                subject.material.clone()
+            } else {
+                material_from_obj(&part.material)
+            },
+        });
+        scene
+            .objects
+            .splice(SUBJECT..SUBJECT + 1, parts.collect::<Vec<_>>());
+    }
+    let (min, max) = loaded.mesh.bounds();
+    rest_on_plane(scene, min, max);
+}
+
 /// Scales the subject uniformly to 2 units across its largest extent, sets
 /// it on the plane (y = 0), centred, and frames the camera on it. `min` and
 /// `max` are its mesh's local bounds.
 pub fn rest_on_plane(scene: &mut Scene, min: Vec3, max: Vec3) {
-    let Some(object) = scene.objects.get_mut(SUBJECT) else {
+    if scene.objects.len() <= SUBJECT {
         return;
-    };
+    }
     let scale = 2.0 / (max - min).max_element().max(f32::MIN_POSITIVE);
     let center = (min + max) * 0.5;
-    object.transform = Transform {
+    let transform = Transform {
         translation: Vec3::new(-center.x, -min.y, -center.z) * scale,
         rotation_deg: Vec3::ZERO,
         scale: Vec3::splat(scale),
     };
-    let world = object.transform.world_from_local();
+    let world = transform.world_from_local();
+    for index in subject_range(scene) {
+        scene.objects[index].transform = transform.clone();
+    }
     scene
         .camera
         .frame(world.transform_point3(min), world.transform_point3(max));

@@ -134,7 +134,7 @@ impl MeshSource {
                 }
                 tessellation(&format!("{at}.tessellation"), *n, 3)
             }
-            Self::Obj { path } if path.as_os_str().is_empty() => {
+            Self::Obj { path, .. } if path.as_os_str().is_empty() => {
                 fail(&format!("{at}.path"), path, "must name an OBJ file")
             }
             Self::Obj { .. } => Ok(()),
