@@ -6,7 +6,8 @@ use egui_kittest::{Harness, SnapshotOptions};
 use glam::Vec3;
 use shadelab::app::EditorApp;
 use shadelab::scene::{
-    Camera, Light, MAX_LIGHTS, Material, MeshSource, Object, Scene, ShadingMode, Transform,
+    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, ShadingMode,
+    SpecularModel, Transform,
 };
 
 fn editor(scene: Scene) -> Harness<'static, EditorApp> {
@@ -285,6 +286,8 @@ fn every_character_of_the_ui_has_a_glyph() {
         include_str!("../src/app/mod.rs"),
         include_str!("../src/app/panels.rs"),
         include_str!("../src/app/viewport.rs"),
+        include_str!("../src/app/files.rs"),
+        include_str!("../src/app/teaching.rs"),
     ];
     let text: String = sources
         .iter()
@@ -321,4 +324,92 @@ fn switching_shading_modes_builds_no_pipeline_after_warm_up() {
             .pipelines_built,
         built
     );
+}
+
+#[test]
+fn dragging_a_light_gizmo_moves_the_light_and_undo_puts_it_back() {
+    let scene = Scene {
+        lights: vec![Light::point(Vec3::new(1.5, 2.0, 1.0), Vec3::ONE)],
+        ..Scene::default()
+    };
+    let mut harness = editor(scene);
+    let before = harness.state().scene.clone();
+    let gizmo = harness.get_by_label("Light 1 gizmo").rect();
+    drag(
+        &mut harness,
+        gizmo.center(),
+        gizmo.center() + egui::vec2(80.0, -40.0),
+    );
+    let after = harness.state().scene.clone();
+    let LightKind::Point { position } = after.lights[0].kind else {
+        panic!("still a point light")
+    };
+    let LightKind::Point { position: old } = before.lights[0].kind else {
+        panic!("a point light")
+    };
+    assert!(
+        (position - old).length() > 0.2,
+        "moved from {old} to {position}"
+    );
+    assert!(
+        position.y > old.y,
+        "dragged up on screen: {old} -> {position}"
+    );
+    assert_eq!(
+        after.camera, before.camera,
+        "the drag moved the light, not the camera"
+    );
+    assert_ne!(viewport(&harness), {
+        harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        harness.run();
+        viewport(&harness)
+    });
+    assert_eq!(harness.state().scene, before, "one undo puts it back");
+}
+
+#[test]
+fn changing_the_specular_model_offers_to_keep_the_highlight_size() {
+    let scene = Scene {
+        specular_model: SpecularModel::Phong,
+        ..Scene::default()
+    };
+    let mut harness = editor(scene);
+    let shininess: Vec<f32> = harness
+        .state()
+        .scene
+        .objects
+        .iter()
+        .map(|o| o.material.shininess)
+        .collect();
+    harness.get_by_label("Blinn-Phong").click();
+    harness.run();
+    harness.get_by_label_contains("Rescale shininess").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.scene.specular_model, SpecularModel::BlinnPhong);
+    let rescaled: Vec<f32> = app
+        .scene
+        .objects
+        .iter()
+        .map(|o| o.material.shininess / 4.0)
+        .collect();
+    assert_eq!(rescaled, shininess);
+    assert!(app.rescale_offer.is_none());
+}
+
+#[test]
+fn the_plots_show_the_lobe_half_width_and_the_cut_off() {
+    let mut harness = editor(Scene::default());
+    harness.get_by_label("Plots").scroll_to_me();
+    harness.run();
+    harness.get_by_label("Plots").click();
+    harness.run();
+    // The cube's shininess, 32: the half-width of SPEC's lobe cos^s.
+    let half_width = 0.5f64.powf(1.0 / 32.0).acos().to_degrees();
+    harness
+        .get_by_label_contains(&format!("half-width acos(0.5^(1/s)) = {half_width:.2}°"))
+        .rect();
+    harness
+        .get_by_label_contains("below 1/512 of full past d =")
+        .rect();
 }

@@ -5,6 +5,7 @@
 mod files;
 pub mod history;
 mod panels;
+mod teaching;
 mod viewport;
 
 use std::path::PathBuf;
@@ -82,6 +83,10 @@ pub struct EditorApp {
     pub file_dialog: Option<FileDialog>,
     /// Build the pipelines of every shading mode before the next render.
     warm_up_pending: bool,
+    /// The specular model just changed (from, to): offer to rescale shininess.
+    pub rescale_offer: Option<(crate::scene::SpecularModel, crate::scene::SpecularModel)>,
+    /// Which light the plots show.
+    pub plot_light: usize,
 }
 
 impl EditorApp {
@@ -138,6 +143,8 @@ impl EditorApp {
             recent_store: None,
             file_dialog: None,
             warm_up_pending: true,
+            rescale_offer: None,
+            plot_light: 0,
         };
         app.sync_meshes(&Scene::default());
         app
@@ -346,9 +353,6 @@ impl EditorApp {
                     .unwrap_or_else(|| "no adapter".into());
                 let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
                 let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
-                ui.label(format!("{:.1} ms", self.stats.last_render_ms))
-                    .on_hover_text("GPU time of the last viewport render, submit to completion");
-                ui.separator();
                 ui.label(adapter).on_hover_text("wgpu adapter and backend");
                 ui.separator();
                 ui.label(format!("{triangles} triangles"));
@@ -363,6 +367,10 @@ impl EditorApp {
                 ui.label(panels::specular_name(self.scene.specular_model));
                 ui.separator();
                 ui.label(format!("t = {:.2} s", self.time));
+                ui.separator();
+                // Last: its changing width moves nothing else.
+                ui.label(format!("{:.1} ms", self.stats.last_render_ms))
+                    .on_hover_text("GPU time of the last viewport render, submit to completion");
             });
         });
     }

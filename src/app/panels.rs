@@ -4,6 +4,7 @@
 use glam::Vec3;
 
 use super::EditorApp;
+use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
     Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Orbit, OutputEncoding, Scene,
@@ -612,6 +613,71 @@ fn animation_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     });
 }
 
+/// After a change of specular model: offer to rescale every shininess so
+/// that highlights keep their size.
+fn rescale_offer_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    let Some((from, to)) = app.rescale_offer else {
+        return;
+    };
+    let factor = match to {
+        SpecularModel::BlinnPhong => format!("×{BLINN_PHONG_PER_PHONG}"),
+        SpecularModel::Phong => format!("÷{BLINN_PHONG_PER_PHONG}"),
+    };
+    ui.label(format!(
+        "At the same s, {}'s highlight is {} than {}'s.",
+        specular_name(to),
+        if to == SpecularModel::BlinnPhong {
+            "wider"
+        } else {
+            "narrower"
+        },
+        specular_name(from)
+    ));
+    ui.horizontal(|ui| {
+        if ui
+            .button(format!("Rescale shininess {factor}"))
+            .on_hover_text(
+                "N·H's angle is about half R·V's: s about 4× as large keeps the highlight's size",
+            )
+            .clicked()
+        {
+            for object in &mut app.scene.objects {
+                object.material.shininess = rescaled_shininess(object.material.shininess, from, to);
+            }
+            app.rescale_offer = None;
+        }
+        if ui.button("Keep shininess").clicked() {
+            app.rescale_offer = None;
+        }
+    });
+}
+
+fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
+    let count = app.scene.lights.len();
+    if count > 0 {
+        app.plot_light = app.plot_light.min(count - 1);
+        egui::ComboBox::from_label("Light to plot")
+            .selected_text(format!("Light {}", app.plot_light + 1))
+            .show_ui(ui, |ui| {
+                for i in 0..count {
+                    ui.selectable_value(&mut app.plot_light, i, format!("Light {}", i + 1));
+                }
+            });
+    }
+    let shininess = app
+        .scene
+        .objects
+        .get(app.selected_object)
+        .map_or(0.0, |o| o.material.shininess);
+    plots_ui(
+        ui,
+        &app.scene,
+        (count > 0).then_some(app.plot_light),
+        shininess,
+        None,
+    );
+}
+
 pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
     egui::Panel::left("controls")
         .resizable(true)
@@ -651,6 +717,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                                 ));
                             }
                         });
+                        let model_before = app.scene.specular_model;
                         ui.horizontal(|ui| {
                             ui.label("Specular")
                                 .on_hover_text("The lighting model's specular term");
@@ -667,6 +734,10 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                             )
                             .on_hover_text("spec = max(0, R·V)^s, R = 2(N·L)N - L");
                         });
+                        if app.scene.specular_model != model_before {
+                            app.rescale_offer = Some((model_before, app.scene.specular_model));
+                        }
+                        rescale_offer_ui(ui, app);
                     });
                 egui::CollapsingHeader::new("Material")
                     .default_open(true)
@@ -699,6 +770,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                 egui::CollapsingHeader::new("View")
                     .default_open(true)
                     .show(ui, |ui| view_ui(ui, &mut app.scene));
+                egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
                 egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));
                 egui::CollapsingHeader::new("Animation")
                     .default_open(true)

@@ -7,7 +7,8 @@ use egui::epaint::mutex::RwLock;
 
 use super::EditorApp;
 use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
-use crate::scene::{Camera, Scene};
+use crate::scene::{Camera, LightKind, Scene};
+use glam::Vec3;
 
 pub struct Viewport {
     pub target: RenderTarget,
@@ -134,11 +135,110 @@ impl EditorApp {
         if let Some(viewport) = &self.viewport {
             egui::Image::new((viewport.texture, rect.size())).paint_at(ui, rect);
         }
+        self.light_gizmos(ui, rect);
         let response = response.on_hover_text(
             "Drag: orbit · Shift+drag or right-drag: pan · Wheel: zoom · \
              Arrows, Page Up/Down, Home: the same from the keyboard · Space: next shading mode",
         );
         drop(response);
+    }
+}
+
+/// Radius of a light's gizmo, in points.
+const GIZMO_RADIUS: f32 = 7.0;
+
+impl EditorApp {
+    /// Each point and spot light drawn where it is (spots with their axis),
+    /// and dragged to move it in the view plane (an orbiting light moves
+    /// its orbit's center).
+    fn light_gizmos(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
+        let camera = self.scene.camera.clone();
+        let clip_from_world = camera.clip_from_world(rect.width() / rect.height().max(1.0));
+        let to_screen = |p: Vec3| {
+            let clip = clip_from_world * p.extend(1.0);
+            (clip.w > 1e-6).then(|| {
+                let ndc = clip.truncate() / clip.w;
+                rect.min
+                    + egui::vec2(
+                        (ndc.x + 1.0) * 0.5 * rect.width(),
+                        (1.0 - ndc.y) * 0.5 * rect.height(),
+                    )
+            })
+        };
+        let view = camera.view_from_world();
+        let (right, up) = (view.row(0).truncate(), view.row(1).truncate());
+        let eye = camera.eye();
+        let painter = ui.painter_at(rect);
+        for (i, light) in self.scene.lights.iter_mut().enumerate() {
+            let Some(position) = light.position_at(self.time) else {
+                continue;
+            };
+            let Some(center) = to_screen(position).filter(|c| rect.contains(*c)) else {
+                continue;
+            };
+            let name = format!("Light {}", i + 1);
+            let response = ui
+                .interact(
+                    egui::Rect::from_center_size(
+                        center,
+                        egui::Vec2::splat(GIZMO_RADIUS * 2.0 + 4.0),
+                    ),
+                    ui.scope_id().with(("light gizmo", i)),
+                    egui::Sense::drag(),
+                )
+                .on_hover_text(format!("{name}: drag to move it in the view plane"));
+            response.widget_info(|| {
+                egui::WidgetInfo::labeled(
+                    egui::Role::Button,
+                    light.enabled,
+                    format!("{name} gizmo"),
+                )
+            });
+            let c = (light.color.clamp(Vec3::ZERO, Vec3::ONE) * 255.0).as_uvec3();
+            let fill = egui::Color32::from_rgb(c.x as u8, c.y as u8, c.z as u8);
+            let outline = if response.hovered() || response.dragged() {
+                egui::Color32::YELLOW
+            } else {
+                egui::Color32::WHITE
+            };
+            if let LightKind::Spot { direction, .. } = light.kind
+                && let Some(tip) = to_screen(position + direction.normalize_or_zero() * 0.75)
+            {
+                painter.arrow(center, tip - center, egui::Stroke::new(1.5, outline));
+            }
+            painter.circle(
+                center,
+                GIZMO_RADIUS,
+                if light.enabled {
+                    fill
+                } else {
+                    egui::Color32::DARK_GRAY
+                },
+                egui::Stroke::new(1.5, outline),
+            );
+            painter.text(
+                center + egui::vec2(GIZMO_RADIUS + 2.0, -GIZMO_RADIUS),
+                egui::Align2::LEFT_BOTTOM,
+                format!("L{}", i + 1),
+                egui::FontId::proportional(12.0),
+                outline,
+            );
+            if response.dragged() {
+                let depth =
+                    (position - eye).dot(camera.target - eye).abs() / camera.distance.max(1e-6);
+                let scale = depth * (camera.fov_y_deg.to_radians() * 0.5).tan() * 2.0
+                    / rect.height().max(1.0);
+                let delta = response.drag_delta();
+                let moved = (delta.x * right - delta.y * up) * scale;
+                match (&mut light.orbit, &mut light.kind) {
+                    (Some(orbit), _) => orbit.center += moved,
+                    (None, LightKind::Point { position } | LightKind::Spot { position, .. }) => {
+                        *position += moved
+                    }
+                    (None, LightKind::Directional { .. }) => {}
+                }
+            }
+        }
     }
 }
 

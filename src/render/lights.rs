@@ -292,3 +292,38 @@ mod tests {
         assert_eq!(kept.len(), 7, "only one fits in the budget: {kept:?}");
     }
 }
+
+/// The distance past which `att · peak` stays below [`CULL_BUDGET`]:
+/// `kc + kl·d + kq·d² = peak / CULL_BUDGET`. `None` when attenuation never
+/// gets there (kl = kq = 0 with `peak / kc` above the budget).
+pub fn cutoff_distance(kc: f64, kl: f64, kq: f64, peak: f64) -> Option<f64> {
+    let target = peak / CULL_BUDGET;
+    if kc >= target {
+        return Some(0.0);
+    }
+    if kq > 0.0 {
+        // The positive root of kq·d² + kl·d + (kc - target) = 0.
+        let discriminant = kl * kl - 4.0 * kq * (kc - target);
+        Some((-kl + discriminant.sqrt()) / (2.0 * kq))
+    } else if kl > 0.0 {
+        Some((target - kc) / kl)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod cutoff_tests {
+    use super::*;
+
+    #[test]
+    fn the_cutoff_is_where_attenuation_meets_the_budget() {
+        for (kc, kl, kq) in [(1.0, 0.0, 1.0), (1.0, 0.5, 0.0), (0.5, 0.1, 0.02)] {
+            let d = cutoff_distance(kc, kl, kq, 2.0).expect("attenuates");
+            let at = 2.0 * attenuation(kc, kl, kq, d);
+            assert!((at - CULL_BUDGET).abs() < 1e-12, "{kc} {kl} {kq}: {at}");
+        }
+        assert_eq!(cutoff_distance(1.0, 0.0, 0.0, 1.0), None);
+        assert_eq!(cutoff_distance(1000.0, 0.0, 0.0, 1.0), Some(0.0));
+    }
+}
