@@ -413,3 +413,40 @@ fn the_plots_show_the_lobe_half_width_and_the_cut_off() {
         .get_by_label_contains("below 1/512 of full past d =")
         .rect();
 }
+
+#[test]
+fn the_compare_view_splits_the_viewport_by_shading_mode() {
+    let mut harness = editor(Scene::default());
+    let whole = viewport(&harness);
+    harness.get_by_label("with Flat").scroll_to_me();
+    harness.run();
+    harness.get_by_label("with Flat").click();
+    harness.run();
+    let left = viewport(&harness);
+    let right = harness
+        .state()
+        .compared_image()
+        .expect("the right half rendered");
+    assert_eq!(left.dimensions(), right.dimensions());
+    assert!(left.width() * 2 <= whole.width() && left.width() * 2 + 8 >= whole.width());
+    assert_ne!(left, right, "Gouraud on the left, Flat on the right");
+    // The right half is the scene in Flat shading, from the same camera.
+    let flat = Scene {
+        shading: ShadingMode::Flat,
+        ..Scene::default()
+    };
+    let mut renderer =
+        shadelab::render::Renderer::new_headless_on(wgpu::Backends::VULKAN).expect("lavapipe");
+    let target = renderer
+        .create_target(
+            right.width(),
+            right.height(),
+            shadelab::render::TargetFormat::Rgba8,
+        )
+        .expect("target");
+    let meshes = shadelab::mesh::SceneMeshes::build(&flat).expect("meshes");
+    renderer
+        .render(&flat, &meshes, 0.0, &target)
+        .expect("render");
+    assert_eq!(renderer.read_rgba8(&target).expect("readback"), right);
+}

@@ -41,6 +41,45 @@ pub struct Stats {
     pub last_render_ms: f32,
 }
 
+/// One rendered image in the viewport.
+#[derive(Default)]
+struct View {
+    viewport: Option<Viewport>,
+    /// The scene and time last rendered, and the target size: rendering
+    /// happens only when one of them changed.
+    last_rendered: Option<(Scene, f32, [u32; 2])>,
+}
+
+/// A split viewport: the scene on the left, a variant of it on the right,
+/// from the same camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Compare {
+    Off,
+    /// The right half in this shading mode.
+    Shading(crate::scene::ShadingMode),
+    /// The right half with the other specular model.
+    SpecularModels,
+}
+
+impl Compare {
+    /// The right half's scene, or `None` when not comparing.
+    pub fn variant(self, scene: &Scene) -> Option<Scene> {
+        use crate::scene::SpecularModel;
+        let mut other = scene.clone();
+        match self {
+            Self::Off => return None,
+            Self::Shading(mode) => other.shading = mode,
+            Self::SpecularModels => {
+                other.specular_model = match scene.specular_model {
+                    SpecularModel::BlinnPhong => SpecularModel::Phong,
+                    SpecularModel::Phong => SpecularModel::BlinnPhong,
+                }
+            }
+        }
+        Some(other)
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 enum HistoryRequest {
     Undo,
@@ -57,7 +96,10 @@ pub struct EditorApp {
     renderer: Option<Renderer>,
     /// egui's renderer, where the viewport's texture is registered.
     egui_renderer: Option<Arc<RwLock<egui_wgpu::Renderer>>>,
-    viewport: Option<Viewport>,
+    /// The viewport, and the second half of a comparison.
+    views: [View; 2],
+    /// What the viewport compares, side by side.
+    pub compare: Compare,
     history: History,
     /// Messages shown in the window until dismissed, newest last.
     pub errors: Vec<String>,
@@ -69,9 +111,6 @@ pub struct EditorApp {
     pub selected_object: usize,
     /// The OBJ path typed in the scene panel.
     obj_path: String,
-    /// The scene and time last rendered, and the target size: rendering
-    /// happens only when one of them changed.
-    last_rendered: Option<(Scene, f32, [u32; 2])>,
     screenshot: Option<ScreenshotRequest>,
     /// The preset file the scene was opened from or saved to.
     pub current_file: Option<PathBuf>,
@@ -127,7 +166,8 @@ impl EditorApp {
                 .wgpu_render_state
                 .as_ref()
                 .map(|s| Arc::clone(&s.renderer)),
-            viewport: None,
+            views: Default::default(),
+            compare: Compare::Off,
             history: History::default(),
             errors,
             playing: false,
@@ -135,7 +175,6 @@ impl EditorApp {
             stats: Stats::default(),
             selected_object: SUBJECT,
             obj_path: String::new(),
-            last_rendered: None,
             screenshot: None,
             current_file: None,
             saved_scene: None,
@@ -170,9 +209,15 @@ impl EditorApp {
         self.renderer.as_ref().map(Renderer::adapter_description)
     }
 
-    /// The viewport's last image, read back from the GPU.
+    /// The right half of a comparison, read back from the GPU.
+    pub fn compared_image(&self) -> Option<image::RgbaImage> {
+        let (renderer, viewport) = (self.renderer.as_ref()?, self.views[1].viewport.as_ref()?);
+        renderer.read_rgba8(&viewport.target).ok()
+    }
+
+    /// The viewport's last image (the left half when comparing), read back from the GPU.
     pub fn viewport_image(&self) -> Option<image::RgbaImage> {
-        let (renderer, viewport) = (self.renderer.as_ref()?, self.viewport.as_ref()?);
+        let (renderer, viewport) = (self.renderer.as_ref()?, self.views[0].viewport.as_ref()?);
         renderer.read_rgba8(&viewport.target).ok()
     }
 
@@ -438,8 +483,8 @@ impl eframe::App for EditorApp {
 }
 
 impl EditorApp {
-    /// Renders the viewport when the scene, the time or its size changed.
-    fn render_if_changed(&mut self, size: [u32; 2]) {
+    /// Renders view `slot` of `scene` when it, the time or its size changed.
+    fn render_if_changed(&mut self, slot: usize, scene: &Scene, size: [u32; 2]) {
         let (Some(renderer), Some(egui_renderer), Some(meshes)) = (
             self.renderer.as_mut(),
             self.egui_renderer.as_ref(),
@@ -447,11 +492,12 @@ impl EditorApp {
         ) else {
             return;
         };
-        let key = (self.scene.clone(), self.time, size);
-        if self.last_rendered.as_ref() == Some(&key) {
+        let view = &mut self.views[slot];
+        let key = (scene.clone(), self.time, size);
+        if view.last_rendered.as_ref() == Some(&key) {
             return;
         }
-        let viewport = match Viewport::ensure(self.viewport.take(), renderer, egui_renderer, size) {
+        let viewport = match Viewport::ensure(view.viewport.take(), renderer, egui_renderer, size) {
             Ok(viewport) => viewport,
             Err(e) => {
                 self.errors.push(e.to_string());
@@ -461,13 +507,14 @@ impl EditorApp {
         if std::mem::take(&mut self.warm_up_pending) {
             // Build every shading mode's pipelines now: a later switch
             // (the space bar) then costs no frame.
-            renderer.warm_up(&self.scene, meshes, self.time, TargetFormat::Rgba8);
+            renderer.warm_up(scene, meshes, self.time, TargetFormat::Rgba8);
         }
         let started = Instant::now();
         let result = renderer
-            .render(&self.scene, meshes, self.time, &viewport.target)
+            .render(scene, meshes, self.time, &viewport.target)
             .and_then(|()| renderer.wait_idle());
-        self.viewport = Some(viewport);
+        view.viewport = Some(viewport);
+        view.last_rendered = Some(key);
         match result {
             Ok(()) => {
                 self.stats.rendered_frames += 1;
@@ -481,6 +528,5 @@ impl EditorApp {
                 }
             }
         }
-        self.last_rendered = Some(key);
     }
 }

@@ -3,8 +3,8 @@
 
 use glam::Vec3;
 
-use super::EditorApp;
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
+use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
     Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Orbit, OutputEncoding, Scene,
@@ -652,6 +652,31 @@ fn rescale_offer_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     });
 }
 
+/// The split viewport: off, against another shading mode, or against the
+/// other specular model.
+fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Compare").on_hover_text(
+            "Split the viewport: the scene on the left, a variant on the right, one camera",
+        );
+        ui.selectable_value(&mut app.compare, Compare::Off, "Off");
+        for mode in ShadingMode::ALL {
+            ui.selectable_value(
+                &mut app.compare,
+                Compare::Shading(mode),
+                format!("with {}", shading_name(mode)),
+            )
+            .on_hover_text(format!("The right half in {} shading", shading_name(mode)));
+        }
+        ui.selectable_value(
+            &mut app.compare,
+            Compare::SpecularModels,
+            "Phong vs Blinn-Phong",
+        )
+        .on_hover_text("The right half with the other specular model");
+    });
+}
+
 fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
     let count = app.scene.lights.len();
     if count > 0 {
@@ -769,7 +794,10 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                     .show(ui, |ui| scene_ui(ui, app));
                 egui::CollapsingHeader::new("View")
                     .default_open(true)
-                    .show(ui, |ui| view_ui(ui, &mut app.scene));
+                    .show(ui, |ui| {
+                        view_ui(ui, &mut app.scene);
+                        compare_ui(ui, app);
+                    });
                 egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
                 egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));
                 egui::CollapsingHeader::new("Animation")

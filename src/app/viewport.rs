@@ -6,6 +6,7 @@ use std::sync::Arc;
 use egui::epaint::mutex::RwLock;
 
 use super::EditorApp;
+use super::panels::specular_name;
 use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{Camera, LightKind, Scene};
 use glam::Vec3;
@@ -128,14 +129,42 @@ impl EditorApp {
         let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
         camera_input(&mut self.scene.camera, &response, ui);
-        let Some(size) = physical_size(points, ui.ctx().pixels_per_point()) else {
-            return;
+        let variant = self.compare.variant(&self.scene);
+        // Two halves side by side, or the whole panel.
+        let halves = if variant.is_some() {
+            let (left, right) = rect.split_left_right_at_fraction(0.5);
+            vec![
+                left.shrink2(egui::vec2(1.0, 0.0)),
+                right.shrink2(egui::vec2(1.0, 0.0)),
+            ]
+        } else {
+            vec![rect]
         };
-        self.render_if_changed(size);
-        if let Some(viewport) = &self.viewport {
-            egui::Image::new((viewport.texture, rect.size())).paint_at(ui, rect);
+        let scenes: Vec<Scene> = std::iter::once(self.scene.clone()).chain(variant).collect();
+        for (slot, (half, scene)) in halves.iter().zip(&scenes).enumerate() {
+            let Some(size) = physical_size(half.size(), ui.ctx().pixels_per_point()) else {
+                return;
+            };
+            self.render_if_changed(slot, scene, size);
+            if let Some(viewport) = &self.views[slot].viewport {
+                egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
+            }
+            if scenes.len() > 1 {
+                let label = format!(
+                    "{:?} shading, {}",
+                    scene.shading,
+                    specular_name(scene.specular_model)
+                );
+                ui.painter().text(
+                    half.left_top() + egui::vec2(8.0, 6.0),
+                    egui::Align2::LEFT_TOP,
+                    label,
+                    egui::FontId::proportional(14.0),
+                    egui::Color32::WHITE,
+                );
+            }
         }
-        self.light_gizmos(ui, rect);
+        self.light_gizmos(ui, halves[0]);
         let response = response.on_hover_text(
             "Drag: orbit · Shift+drag or right-drag: pan · Wheel: zoom · \
              Arrows, Page Up/Down, Home: the same from the keyboard · Space: next shading mode",
