@@ -36,11 +36,15 @@ pub struct Cli {
 pub enum Command {
     /// Render one frame headlessly to a PNG.
     Render(RenderArgs),
-    /// Measure GPU frame times per shading mode and the CPU reference's time.
+    /// Measure frame times and the error against the exact image per shading
+    /// mode, tessellation, shininess and light count.
     Bench {
-        /// Fewer frames: about half the time.
+        /// Fewer frames and a smaller sweep image: about a minute.
         #[arg(long)]
         quick: bool,
+        /// Where the sweep's CSV, Markdown table and plot go.
+        #[arg(long, value_name = "DIR", default_value = "target/bench")]
+        out: PathBuf,
     },
 }
 

@@ -8,6 +8,7 @@ pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod mesh;
+pub mod metrics;
 pub mod reference;
 pub mod render;
 pub mod scene;

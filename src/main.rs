@@ -15,8 +15,8 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render(args)
             .map(|line| println!("{line}"))
             .map_err(|e| e.to_string()),
-        Some(Command::Bench { quick }) => {
-            shadelab::bench::run(*quick).map(|report| print!("{report}"))
+        Some(Command::Bench { quick, out }) => {
+            shadelab::bench::run(*quick, out).map(|report| print!("{report}"))
         }
         None => {
             let screenshot = cli.screenshot.clone().map(|path| ScreenshotRequest {

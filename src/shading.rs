@@ -9,7 +9,7 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::scene::{Light, LightKind, Material, SpecularModel, TermView};
+use crate::scene::{Light, LightKind, Material, OutputEncoding, SpecularModel, TermView};
 
 /// Below this distance a light is "at" the lit point (SPEC.md section 6).
 pub const LIGHT_AT_POINT: f64 = 1e-6;
@@ -311,6 +311,14 @@ pub fn encode_srgb(c: f64) -> f64 {
         12.92 * c
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// What the target receives for a clamped color (SPEC.md section 5).
+pub fn encode_output(c: DVec3, encoding: OutputEncoding) -> DVec3 {
+    match encoding {
+        OutputEncoding::Classic => c,
+        OutputEncoding::Srgb => DVec3::new(encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z)),
     }
 }
 

@@ -46,7 +46,10 @@ fn a_model_on_the_plane_gets_one_object_per_material() {
     let blue = &scene.objects[SUBJECT + 1];
     assert_eq!(red.name, "two_materials: red");
     assert_eq!(red.material.diffuse, Vec3::new(0.8, 0.1, 0.1));
-    assert_eq!(red.material.shininess, "96.078431".parse::<f32>().expect("a number"));
+    assert_eq!(
+        red.material.shininess,
+        "96.078431".parse::<f32>().expect("a number")
+    );
     assert_eq!(blue.material.specular, Vec3::ZERO, "illum 1: no specular");
     assert_eq!(red.transform, blue.transform, "one model, one placement");
     assert_eq!(

@@ -175,7 +175,7 @@ fn object() -> impl Strategy<Value = Object> {
         mesh(),
         vec3(finite()),
         vec3(finite()),
-        vec3(positive_up_to(f32::MAX)),
+        vec3((1e-6f32.to_bits()..=1e6f32.to_bits()).prop_map(f32::from_bits)),
         material(),
     )
         .prop_map(

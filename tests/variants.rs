@@ -60,7 +60,7 @@ fn sixteen_lights() -> Scene {
     let mut lights = vec![near_point, spot, sun, plain];
     for i in 0..12 {
         let angle = i as f32 / 12.0 * std::f32::consts::TAU;
-        let position = Vec3::new(angle.cos(), 0.3, angle.sin()) * 400.0;
+        let position = Vec3::new(angle.cos(), 0.3, angle.sin()) * 2000.0;
         let mut far = if i % 3 == 0 {
             Light::spot(position, position, 5.0, 10.0, Vec3::ONE)
         } else {

@@ -2,8 +2,13 @@
 //! camera and projection the GPU uses, a BVH over the world-space triangles,
 //! barycentric (perspective-correct) interpolation, and Flat, Gouraud and
 //! Phong exactly as SPEC.md section 4, in f64 through [`crate::shading`].
+//!
+//! [`render_exact`] draws what those modes approximate: the procedural
+//! shapes' true surfaces (see [`exact`]), lit at every pixel.
 
 mod bvh;
+pub mod exact;
+pub mod probe;
 
 use glam::{DMat4, DVec3, DVec4, Vec3};
 use rayon::prelude::*;
@@ -11,9 +16,10 @@ use rayon::prelude::*;
 use crate::mesh::SceneMeshes;
 use crate::render::MAX_TARGET_SIZE;
 use crate::render::gpu_types::normal_from_local;
-use crate::scene::{Material, OutputEncoding, Scene, ShadingMode, ValidationError};
-use crate::shading::{ShadingLight, ShadingMaterial, encode_srgb, saturate, shade, unit_normal};
+use crate::scene::{Material, Scene, ShadingMode, ValidationError};
+use crate::shading::{ShadingLight, ShadingMaterial, encode_output, saturate, shade, unit_normal};
 pub use bvh::{Bvh, Hit};
+use exact::Shape;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReferenceError {
@@ -29,13 +35,18 @@ pub enum ReferenceError {
 pub const BACKGROUND: u32 = u32::MAX;
 
 /// A rendered image: encoded colors in `[0, 1]` and, per pixel, which
-/// triangle (scene-wide index) it shows.
+/// triangle and which object it shows ([`BACKGROUND`] for none).
+///
+/// Triangle ids are scene-wide indices. In an exact image an analytic
+/// surface has no triangles: its faces (one per shape, six per cube) take
+/// ids after the triangles of the objects drawn as meshes.
 #[derive(Clone, Debug)]
 pub struct ReferenceImage {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<DVec3>,
     pub triangle_ids: Vec<u32>,
+    pub object_ids: Vec<u32>,
 }
 
 impl ReferenceImage {
@@ -45,6 +56,10 @@ impl ReferenceImage {
 
     pub fn triangle_id(&self, x: u32, y: u32) -> u32 {
         self.triangle_ids[(y * self.width + x) as usize]
+    }
+
+    pub fn object_id(&self, x: u32, y: u32) -> u32 {
+        self.object_ids[(y * self.width + x) as usize]
     }
 
     /// The 8-bit image a UNORM target would hold (round to nearest).
@@ -58,7 +73,18 @@ impl ReferenceImage {
     /// Whether the pixel lies on a triangle edge or a silhouette: some
     /// 8-neighbour shows another triangle or the background.
     pub fn on_edge(&self, x: u32, y: u32) -> bool {
-        let id = self.triangle_id(x, y);
+        self.neighbour_differs(x, y, &self.triangle_ids)
+    }
+
+    /// Whether the pixel lies on a silhouette: some 8-neighbour shows
+    /// another object or the background (edges inside a mesh do not count).
+    pub fn on_silhouette(&self, x: u32, y: u32) -> bool {
+        self.neighbour_differs(x, y, &self.object_ids)
+    }
+
+    fn neighbour_differs(&self, x: u32, y: u32, ids: &[u32]) -> bool {
+        let at = |x: u32, y: u32| ids[(y * self.width + x) as usize];
+        let id = at(x, y);
         (-1i64..=1).any(|dy| {
             (-1i64..=1).any(|dx| {
                 let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
@@ -66,7 +92,7 @@ impl ReferenceImage {
                     && ny >= 0
                     && nx < i64::from(self.width)
                     && ny < i64::from(self.height)
-                    && self.triangle_id(nx as u32, ny as u32) != id
+                    && at(nx as u32, ny as u32) != id
             })
         })
     }
@@ -84,9 +110,17 @@ struct WorldTriangle {
     object: usize,
 }
 
-fn world_triangles(scene: &Scene, meshes: &SceneMeshes) -> Vec<WorldTriangle> {
+/// The triangles of the objects `drawn` selects, in object order.
+fn world_triangles(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    drawn: impl Fn(usize) -> bool,
+) -> Vec<WorldTriangle> {
     let mut triangles = Vec::new();
     for (object_index, (object, mesh)) in scene.objects.iter().zip(&meshes.0).enumerate() {
+        if !drawn(object_index) {
+            continue;
+        }
         // The same f32 matrices the GPU receives, widened.
         let world_from_local = object.transform.world_from_local();
         let normal_matrix = normal_from_local(world_from_local).as_dmat4();
@@ -118,6 +152,52 @@ enum Precomputed {
     Phong,
 }
 
+/// What the rays meet: the meshes, lit as the scene's shading mode says, or
+/// the true surfaces they approximate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Geometry {
+    Mesh,
+    Exact,
+}
+
+/// An object drawn through its analytic surface in an exact image.
+struct ExactSurface {
+    object: usize,
+    shape: Shape,
+    local_from_world: DMat4,
+    normal_from_local: DMat4,
+    /// The triangle id its face 0 takes in the image.
+    first_face: u32,
+}
+
+/// Where a ray meets an analytic surface, in world space.
+struct SurfaceHit {
+    t: f64,
+    p: DVec3,
+    n: Option<DVec3>,
+    object: usize,
+    face: u32,
+}
+
+impl ExactSurface {
+    fn hit(&self, origin: DVec3, dir: DVec3, t_max: f64) -> Option<SurfaceHit> {
+        // The same t in both spaces: the direction is mapped, not normalized.
+        let hit = self.shape.intersect(
+            self.local_from_world.transform_point3(origin),
+            self.local_from_world.transform_vector3(dir),
+            0.0,
+            t_max,
+        )?;
+        Some(SurfaceHit {
+            t: hit.t,
+            p: origin + hit.t * dir,
+            n: unit_normal(self.normal_from_local.transform_vector3(hit.normal)),
+            object: self.object,
+            face: self.first_face + hit.face,
+        })
+    }
+}
+
 /// Renders `scene` at `time` seconds into a `width × height` image.
 pub fn render(
     scene: &Scene,
@@ -125,6 +205,32 @@ pub fn render(
     time: f32,
     width: u32,
     height: u32,
+) -> Result<ReferenceImage, ReferenceError> {
+    render_with(scene, meshes, time, width, height, Geometry::Mesh)
+}
+
+/// Renders what the shading modes approximate: each procedural object
+/// (sphere, torus, plane, cube) through its true surface, lit at every pixel
+/// with its exact position and normal, whatever the scene's shading mode.
+/// An object from an OBJ file has no surface but its mesh: it is drawn as
+/// the mesh with Phong shading, the closest the mesh comes.
+pub fn render_exact(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    width: u32,
+    height: u32,
+) -> Result<ReferenceImage, ReferenceError> {
+    render_with(scene, meshes, time, width, height, Geometry::Exact)
+}
+
+fn render_with(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    width: u32,
+    height: u32,
+    geometry: Geometry,
 ) -> Result<ReferenceImage, ReferenceError> {
     scene.validate()?;
     if meshes.0.len() != scene.objects.len() {
@@ -156,8 +262,35 @@ pub fn render(
         .sum()
     };
 
-    let triangles = world_triangles(scene, meshes);
-    let precomputed = match scene.shading {
+    let shapes: Vec<(usize, Shape)> = match geometry {
+        Geometry::Mesh => Vec::new(),
+        Geometry::Exact => (scene.objects.iter().enumerate())
+            .filter_map(|(i, object)| Some((i, Shape::of(&object.mesh)?)))
+            .collect(),
+    };
+    let triangles = world_triangles(scene, meshes, |i| shapes.iter().all(|&(s, _)| s != i));
+    let mut first_face = triangles.len() as u32;
+    let surfaces: Vec<ExactSurface> = shapes
+        .into_iter()
+        .map(|(object, shape)| {
+            // The f32 matrix the mesh is drawn with, widened, as for triangles.
+            let world_from_local = scene.objects[object].transform.world_from_local();
+            let surface = ExactSurface {
+                object,
+                shape,
+                local_from_world: world_from_local.as_dmat4().inverse(),
+                normal_from_local: normal_from_local(world_from_local).as_dmat4(),
+                first_face,
+            };
+            first_face += shape.face_count();
+            surface
+        })
+        .collect();
+    let shading = match geometry {
+        Geometry::Mesh => scene.shading,
+        Geometry::Exact => ShadingMode::Phong,
+    };
+    let precomputed = match shading {
         ShadingMode::Flat => Precomputed::Flat(
             triangles
                 .par_iter()
@@ -193,20 +326,29 @@ pub fn render(
     let aspect = width as f32 / height as f32;
     let world_from_clip = scene.camera.clip_from_world(aspect).as_dmat4().inverse();
     let background = saturate(scene.background.as_dvec3());
-    let encode = |c: DVec3| match scene.encoding {
-        OutputEncoding::Classic => c,
-        OutputEncoding::Srgb => DVec3::new(encode_srgb(c.x), encode_srgb(c.y), encode_srgb(c.z)),
-    };
+    let encode = |c: DVec3| encode_output(c, scene.encoding);
 
-    let rows: Vec<Vec<(DVec3, u32)>> = (0..height)
+    let rows: Vec<Vec<(DVec3, u32, u32)>> = (0..height)
         .into_par_iter()
         .map(|y| {
             let mut row = Vec::with_capacity(width as usize);
             for x in 0..width {
                 let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
                 // t in [0, 1] spans the near plane to the far plane: the GPU's clipping.
-                let Some(hit) = bvh.intersect(origin, dir, 0.0, 1.0) else {
-                    row.push((background, BACKGROUND));
+                let hit = bvh.intersect(origin, dir, 0.0, 1.0);
+                let limit = hit.map_or(1.0, |h| h.t);
+                let surface_hit = surfaces
+                    .iter()
+                    .filter_map(|s| s.hit(origin, dir, limit))
+                    .min_by(|a, b| a.t.total_cmp(&b.t));
+                if let Some(s) = surface_hit {
+                    // Procedural meshes carry no vertex colors: white.
+                    let color = lit(s.p, s.n, materials[s.object], DVec3::ONE);
+                    row.push((encode(saturate(color)), s.face, s.object as u32));
+                    continue;
+                }
+                let Some(hit) = hit else {
+                    row.push((background, BACKGROUND, BACKGROUND));
                     continue;
                 };
                 let t = &triangles[hit.triangle];
@@ -221,17 +363,29 @@ pub fn render(
                         lit(mix(t.positions), n, materials[t.object], mix(t.colors))
                     }
                 };
-                row.push((encode(saturate(color)), hit.triangle as u32));
+                row.push((
+                    encode(saturate(color)),
+                    hit.triangle as u32,
+                    t.object as u32,
+                ));
             }
             row
         })
         .collect();
-    let (pixels, triangle_ids) = rows.into_iter().flatten().unzip();
+    let mut pixels = Vec::with_capacity((width * height) as usize);
+    let mut triangle_ids = Vec::with_capacity(pixels.capacity());
+    let mut object_ids = Vec::with_capacity(pixels.capacity());
+    for (color, triangle, object) in rows.into_iter().flatten() {
+        pixels.push(color);
+        triangle_ids.push(triangle);
+        object_ids.push(object);
+    }
     Ok(ReferenceImage {
         width,
         height,
         pixels,
         triangle_ids,
+        object_ids,
     })
 }
 

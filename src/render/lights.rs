@@ -10,9 +10,12 @@ use crate::mesh::Mesh;
 use crate::scene::{Material, Object, Scene};
 use crate::shading::{LightGeometry, ShadingLight, attenuation};
 
-/// What the culled lights of one object may add up to, at most, per channel:
-/// half an 8-bit step, so a culled image rounds as the full one does.
+/// What the culled lights of one object may add up to, at most, per channel,
+/// on an 8-bit target: half a step, so a culled image rounds as the full one.
 pub const CULL_BUDGET: f64 = 1.0 / 512.0;
+/// The same on a float target, read back for exact comparisons: a tenth of
+/// the 1e-3 the GPU and the CPU reference must agree to.
+pub const FLOAT_CULL_BUDGET: f64 = 1e-4;
 /// Slack on the cone test, in radians, for the f32 the GPU computes in.
 const CONE_MARGIN: f64 = 1e-3;
 
@@ -96,13 +99,14 @@ pub struct LightPlan {
     pub objects: Vec<ObjectLights>,
 }
 
-/// Plans the lights of `scene` at `time`; with `cull` off, every enabled
-/// light goes to every object (the generic path).
+/// Plans the lights of `scene` at `time`, culling within `budget` per object
+/// (see [`CULL_BUDGET`]); with no budget, every enabled light goes to every
+/// object (the generic path).
 pub fn plan_lights(
     scene: &Scene,
     meshes: &[std::sync::Arc<Mesh>],
     time: f32,
-    cull: bool,
+    budget: Option<f64>,
 ) -> LightPlan {
     let lights: Vec<ShadingLight> = scene
         .lights
@@ -115,10 +119,9 @@ pub fn plan_lights(
         .iter()
         .zip(meshes)
         .map(|(object, mesh)| {
-            let kept = if cull {
-                cull_for(object, mesh, &lights)
-            } else {
-                (0..lights.len()).collect()
+            let kept = match budget {
+                Some(budget) => cull_for(object, mesh, &lights, budget),
+                None => (0..lights.len()).collect(),
             };
             let culled_ambient = (0..lights.len())
                 .filter(|i| !kept.contains(i))
@@ -155,8 +158,8 @@ pub fn plan_lights(
 }
 
 /// The lights kept for one object: the weakest are culled while their
-/// bounds add up to less than [`CULL_BUDGET`].
-fn cull_for(object: &Object, mesh: &Mesh, lights: &[ShadingLight]) -> Vec<usize> {
+/// bounds add up to less than `budget`.
+fn cull_for(object: &Object, mesh: &Mesh, lights: &[ShadingLight], budget: f64) -> Vec<usize> {
     let sphere = BoundingSphere::of(mesh, object.transform.world_from_local());
     let reflectance = reflectance(&object.material, mesh);
     let mut bounds: Vec<(usize, f64)> = lights
@@ -168,7 +171,7 @@ fn cull_for(object: &Object, mesh: &Mesh, lights: &[ShadingLight]) -> Vec<usize>
     let mut spent = 0.0;
     let mut kept: Vec<usize> = Vec::new();
     for (i, bound) in bounds {
-        if spent + bound < CULL_BUDGET {
+        if spent + bound < budget {
             spent += bound;
         } else {
             kept.push(i);
@@ -259,7 +262,7 @@ mod tests {
         scene.lights = vec![far, Light::point(Vec3::new(0.0, 3.0, 0.0), Vec3::ONE), off];
         scene.lights[1].orbit = None;
         let meshes = crate::mesh::SceneMeshes::build(&scene).expect("meshes").0;
-        let plan = plan_lights(&scene, &meshes, 0.0, true);
+        let plan = plan_lights(&scene, &meshes, 0.0, Some(CULL_BUDGET));
         assert_eq!(
             plan.uploaded.len(),
             1,
@@ -269,7 +272,7 @@ mod tests {
             assert_eq!(object.indices, vec![0]);
             assert_eq!(object.culled_ambient, Vec3::splat(0.25));
         }
-        let generic = plan_lights(&scene, &meshes, 0.0, false);
+        let generic = plan_lights(&scene, &meshes, 0.0, None);
         assert_eq!(generic.uploaded.len(), 2);
         assert_eq!(generic.objects[0].indices, vec![0, 1]);
     }
@@ -288,7 +291,7 @@ mod tests {
         let weak = light(LightGeometry::Point { position }, 1.0);
         let bound = contribution_bound(&weak, &sphere, reflectance);
         assert!((bound / CULL_BUDGET - 0.6).abs() < 1e-9, "{bound}");
-        let kept = cull_for(object, &meshes[0], &[weak; 8]);
+        let kept = cull_for(object, &meshes[0], &[weak; 8], CULL_BUDGET);
         assert_eq!(kept.len(), 7, "only one fits in the budget: {kept:?}");
     }
 }

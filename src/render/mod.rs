@@ -59,6 +59,14 @@ pub enum TargetFormat {
 }
 
 impl TargetFormat {
+    /// How much light culling may leave out on this target.
+    fn cull_budget(self) -> f64 {
+        match self {
+            Self::Rgba8 => lights::CULL_BUDGET,
+            Self::Rgba32Float => lights::FLOAT_CULL_BUDGET,
+        }
+    }
+
     fn texture_format(self) -> wgpu::TextureFormat {
         match self {
             Self::Rgba8 => wgpu::TextureFormat::Rgba8Unorm,
@@ -480,7 +488,7 @@ impl Renderer {
     ) -> usize {
         let before = self.stats.pipelines_built;
         if meshes.0.len() == scene.objects.len() {
-            let plan = plan_lights(scene, &meshes.0, time, self.options.cull_lights);
+            let plan = plan_lights(scene, &meshes.0, time, self.cull_budget(format));
             for shading in ShadingMode::ALL {
                 for key in self.draw_keys(scene, meshes, &plan, format, shading) {
                     self.pipeline(key);
@@ -488,6 +496,11 @@ impl Renderer {
             }
         }
         self.stats.pipelines_built - before
+    }
+
+    /// The culling budget on `format`, or `None` with culling off.
+    fn cull_budget(&self, format: TargetFormat) -> Option<f64> {
+        self.options.cull_lights.then(|| format.cull_budget())
     }
 
     /// What the last render did.
@@ -555,7 +568,7 @@ impl Renderer {
                 meshes: meshes.0.len(),
             });
         }
-        let plan = plan_lights(scene, &meshes.0, time, self.options.cull_lights);
+        let plan = plan_lights(scene, &meshes.0, time, self.cull_budget(target.format));
         let mut bytes = 0;
         Self::write_uniform(
             &self.queue,

@@ -11,6 +11,10 @@ use super::{
 const MAX_COLOR: f32 = 1e6;
 const MAX_SHININESS: f32 = 1e6;
 const MAX_TESSELLATION: u32 = 512;
+/// Object scales: wide enough for scenes from 10⁻³ to 10⁴ units, narrow
+/// enough that normal matrices stay finite in f32.
+const MIN_SCALE: f32 = 1e-6;
+const MAX_SCALE: f32 = 1e6;
 
 /// The first invalid value found: which field, and what it must be.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -147,13 +151,14 @@ impl Transform {
         finite_vec(&format!("{at}.translation"), self.translation)?;
         finite_vec(&format!("{at}.rotation_deg"), self.rotation_deg)?;
         let scale = self.scale;
-        if scale.is_finite() && scale.min_element() > 0.0 {
+        if scale.is_finite() && scale.min_element() >= MIN_SCALE && scale.max_element() <= MAX_SCALE
+        {
             Ok(())
         } else {
             fail(
                 &format!("{at}.scale"),
                 scale,
-                "each component must be a finite number above 0",
+                &format!("each component must be a number from {MIN_SCALE:e} to {MAX_SCALE:e}"),
             )
         }
     }

@@ -30,6 +30,17 @@ pub fn gpu_rgba8(renderer: &mut Renderer, scene: &Scene, size: u32) -> image::Rg
     renderer.read_rgba8(&target).expect("readback")
 }
 
+/// The float target's colors (alpha dropped), for comparisons finer than 8 bits.
+pub fn gpu_rgb32f(renderer: &mut Renderer, scene: &Scene, size: u32) -> Vec<glam::DVec3> {
+    let target = renderer
+        .create_target(size, size, TargetFormat::Rgba32Float)
+        .expect("float target (Vulkan)");
+    renderer
+        .render(scene, &meshes(scene), 0.0, &target)
+        .expect("render");
+    shadelab::metrics::rgb(&renderer.read_rgba32f(&target).expect("readback"))
+}
+
 pub fn cpu(scene: &Scene, size: u32) -> ReferenceImage {
     reference::render(scene, &meshes(scene), 0.0, size, size).expect("reference render")
 }

@@ -1,0 +1,319 @@
+//! The pixel probe: why a pixel has its color. Casts the reference's ray
+//! through one pixel and evaluates SPEC.md's sum where the shading mode
+//! evaluates it (the centroid for Flat, the three corners for Gouraud, the
+//! pixel for Phong), term by term and light by light, with `shading.rs`.
+
+use glam::DVec3;
+
+use super::{Bvh, pixel_ray, world_triangles};
+use crate::mesh::SceneMeshes;
+use crate::scene::{Scene, ShadingMode, SpecularModel};
+use crate::shading::{
+    LightGeometry, ShadingLight, ShadingMaterial, Terms, encode_output, light_direction,
+    light_falloff, saturate, shade_light, specular_blinn_phong, specular_phong,
+};
+
+/// One light's part at one evaluation point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightProbe {
+    /// Index in the scene's light list.
+    pub index: usize,
+    pub l: DVec3,
+    /// `None` where `L + V` is too short to give `H`.
+    pub h: Option<DVec3>,
+    pub r: DVec3,
+    /// Distance to a point or spot light; 0 for a directional one.
+    pub d: f64,
+    pub n_dot_l: f64,
+    pub n_dot_h: Option<f64>,
+    pub r_dot_v: f64,
+    /// `att · spot`.
+    pub falloff: f64,
+    /// `max(0, N·H)^s` or `max(0, R·V)^s`, 0 where N·L <= 0.
+    pub spec: f64,
+    /// This light's terms (emissive is the point's, not a light's).
+    pub terms: Terms,
+}
+
+/// Where the model is evaluated, and what it gives there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvaluationPoint {
+    pub p: DVec3,
+    /// `None` where even the face normal is degenerate.
+    pub n: Option<DVec3>,
+    pub v: DVec3,
+    /// Its share of the pixel: 1, or the barycentric weight for Gouraud.
+    pub weight: f64,
+    pub material: ShadingMaterial,
+    pub lights: Vec<LightProbe>,
+    pub terms: Terms,
+    /// `saturate(view of terms)`: the clamped color at this point.
+    pub color: DVec3,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    pub x: u32,
+    pub y: u32,
+    pub object: usize,
+    pub shading: ShadingMode,
+    pub specular_model: SpecularModel,
+    /// The surface point the ray meets.
+    pub hit: DVec3,
+    pub points: Vec<EvaluationPoint>,
+    /// The pixel's value: the points' colors mixed by weight, encoded.
+    pub pixel: DVec3,
+}
+
+/// Probes pixel `(x, y)` of a `width × height` image of `scene` at `time`;
+/// `None` for the background (or an invalid scene or pixel).
+pub fn probe(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    (width, height): (u32, u32),
+    (x, y): (u32, u32),
+) -> Option<Probe> {
+    if scene.validate().is_err()
+        || meshes.0.len() != scene.objects.len()
+        || x >= width
+        || y >= height
+    {
+        return None;
+    }
+    let triangles = world_triangles(scene, meshes, |_| true);
+    let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
+    let world_from_clip = scene
+        .camera
+        .clip_from_world(width as f32 / height as f32)
+        .as_dmat4()
+        .inverse();
+    let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
+    let hit = bvh.intersect(origin, dir, 0.0, 1.0)?;
+    let t = &triangles[hit.triangle];
+    let material = &scene.objects[t.object].material;
+    let lights: Vec<(usize, ShadingLight)> = scene
+        .lights
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| ShadingLight::from_light(l, time).map(|s| (i, s)))
+        .collect();
+    let eye = scene.camera.eye().as_dvec3();
+    let evaluate = |p: DVec3, n: Option<DVec3>, color: DVec3, weight: f64| {
+        let material = ShadingMaterial::at(material, color);
+        let v = (eye - p).normalize_or_zero();
+        let mut terms = Terms {
+            emissive: material.ke,
+            ..Terms::default()
+        };
+        let lights = lights
+            .iter()
+            .map(|(index, light)| {
+                let before = terms;
+                shade_light(&mut terms, light, p, n, v, &material, scene.specular_model);
+                light_probe(
+                    *index,
+                    light,
+                    p,
+                    n,
+                    v,
+                    &material,
+                    scene.specular_model,
+                    terms,
+                    before,
+                )
+            })
+            .collect();
+        EvaluationPoint {
+            p,
+            n,
+            v,
+            weight,
+            material,
+            lights,
+            terms,
+            color: saturate(terms.view(scene.view)),
+        }
+    };
+    let b = hit.barycentric;
+    let weights = [b.x, b.y, b.z];
+    let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
+    let point = mix(t.positions);
+    let points = match scene.shading {
+        ShadingMode::Flat => vec![evaluate(t.centroid, t.face_normal, t.centroid_color, 1.0)],
+        ShadingMode::Gouraud => (0..3)
+            .map(|k| evaluate(t.positions[k], t.normals[k], t.colors[k], weights[k]))
+            .collect(),
+        ShadingMode::Phong => {
+            let normals = t.normals.map(|n| n.unwrap_or(DVec3::ZERO));
+            let n = crate::shading::unit_normal(mix(normals)).or(t.face_normal);
+            vec![evaluate(point, n, mix(t.colors), 1.0)]
+        }
+    };
+    let mixed: DVec3 = points.iter().map(|p| p.color * p.weight).sum();
+    Some(Probe {
+        x,
+        y,
+        object: t.object,
+        shading: scene.shading,
+        specular_model: scene.specular_model,
+        hit: point,
+        pixel: encode_output(saturate(mixed), scene.encoding),
+        points,
+    })
+}
+
+/// The vectors and factors of one light at one point, and its terms (the
+/// difference `shade_light` made).
+#[allow(clippy::too_many_arguments)]
+fn light_probe(
+    index: usize,
+    light: &ShadingLight,
+    p: DVec3,
+    n: Option<DVec3>,
+    v: DVec3,
+    material: &ShadingMaterial,
+    model: SpecularModel,
+    after: Terms,
+    before: Terms,
+) -> LightProbe {
+    let normal = n.unwrap_or(DVec3::ZERO);
+    let (l, d) = light_direction(light, p, normal);
+    let n_dot_l = normal.dot(l);
+    let l_plus_v = l + v;
+    let h = (l_plus_v.length() >= crate::shading::ZERO_LENGTH).then(|| l_plus_v.normalize());
+    let r = 2.0 * n_dot_l * normal - l;
+    let spec = if n.is_none() || n_dot_l <= 0.0 {
+        0.0
+    } else {
+        match model {
+            SpecularModel::BlinnPhong => specular_blinn_phong(normal, l, v, material.s),
+            SpecularModel::Phong => specular_phong(normal, l, v, material.s),
+        }
+    };
+    LightProbe {
+        index,
+        l,
+        h,
+        r,
+        d,
+        n_dot_l,
+        n_dot_h: h.map(|h| normal.dot(h)),
+        r_dot_v: r.dot(v),
+        falloff: if n_dot_l > 0.0 {
+            light_falloff(light, l, d)
+        } else {
+            0.0
+        },
+        spec,
+        terms: Terms {
+            emissive: DVec3::ZERO,
+            ambient: after.ambient - before.ambient,
+            diffuse: after.diffuse - before.diffuse,
+            specular: after.specular - before.specular,
+        },
+    }
+}
+
+/// Why a pixel is black or burnt white, at its surface point with the
+/// interpolated normal (the Phong evaluation, whatever the shading mode).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Diagnosis {
+    /// Every light has N·L <= 0: no diffuse, no specular.
+    pub facing_away: bool,
+    /// There are spot lights, and the point is outside all their cones.
+    pub outside_cones: bool,
+    /// There are point or spot lights, none directional, and every one's
+    /// attenuation is below 1/256.
+    pub dim: bool,
+    /// The sum exceeds 1 in some channel and is clamped.
+    pub saturated: bool,
+}
+
+/// Attenuation below this counts as dim.
+pub const DIM_ATTENUATION: f64 = 1.0 / 256.0;
+
+/// The diagnosis of every pixel of a `width × height` image, row-major;
+/// `None` for the background.
+pub fn diagnose(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    (width, height): (u32, u32),
+) -> Vec<Option<Diagnosis>> {
+    use rayon::prelude::*;
+    if scene.validate().is_err()
+        || meshes.0.len() != scene.objects.len()
+        || width == 0
+        || height == 0
+    {
+        return Vec::new();
+    }
+    let triangles = world_triangles(scene, meshes, |_| true);
+    let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
+    let world_from_clip = scene
+        .camera
+        .clip_from_world(width as f32 / height as f32)
+        .as_dmat4()
+        .inverse();
+    let lights: Vec<ShadingLight> = scene
+        .lights
+        .iter()
+        .filter_map(|l| ShadingLight::from_light(l, time))
+        .collect();
+    let eye = scene.camera.eye().as_dvec3();
+    let spots = lights
+        .iter()
+        .filter(|l| matches!(l.geometry, LightGeometry::Spot { .. }));
+    let has_spots = spots.clone().count() > 0;
+    let only_positional = !lights.is_empty()
+        && lights
+            .iter()
+            .all(|l| !matches!(l.geometry, LightGeometry::Directional { .. }));
+    (0..width * height)
+        .into_par_iter()
+        .map(|i| {
+            let (x, y) = (i % width, i / width);
+            let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
+            let hit = bvh.intersect(origin, dir, 0.0, 1.0)?;
+            let t = &triangles[hit.triangle];
+            let b = hit.barycentric;
+            let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
+            let p = mix(t.positions);
+            let n = crate::shading::unit_normal(mix(t.normals.map(|n| n.unwrap_or(DVec3::ZERO))))
+                .or(t.face_normal);
+            let material = ShadingMaterial::at(&scene.objects[t.object].material, mix(t.colors));
+            let normal = n.unwrap_or(DVec3::ZERO);
+            let lit = |l: &ShadingLight| light_direction(l, p, normal);
+            let terms = crate::shading::shade(p, n, eye, &material, &lights, scene.specular_model);
+            Some(Diagnosis {
+                facing_away: n.is_none() || lights.iter().all(|l| normal.dot(lit(l).0) <= 0.0),
+                outside_cones: has_spots
+                    && spots.clone().all(|l| {
+                        let (l_dir, _) = lit(l);
+                        let LightGeometry::Spot {
+                            direction,
+                            cos_inner,
+                            cos_outer,
+                            falloff,
+                            ..
+                        } = l.geometry
+                        else {
+                            return true;
+                        };
+                        crate::shading::spot_factor(
+                            (-l_dir).dot(direction),
+                            cos_inner,
+                            cos_outer,
+                            falloff,
+                        ) == 0.0
+                    }),
+                dim: only_positional
+                    && lights.iter().all(|l| {
+                        crate::shading::attenuation(l.kc, l.kl, l.kq, lit(l).1) < DIM_ATTENUATION
+                    }),
+                saturated: terms.view(scene.view).max_element() > 1.0,
+            })
+        })
+        .collect()
+}
