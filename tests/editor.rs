@@ -450,3 +450,64 @@ fn the_compare_view_splits_the_viewport_by_shading_mode() {
         .expect("render");
     assert_eq!(renderer.read_rgba8(&target).expect("readback"), right);
 }
+
+#[test]
+fn clicking_a_pixel_probes_it_and_its_total_matches_the_viewport() {
+    let mut harness = editor(Scene::default());
+    let rect = harness.get_by_label("Viewport").rect();
+    let at = rect.center() + egui::vec2(0.0, rect.height() * 0.25); // the lit plane
+    harness.hover_at(at);
+    harness.step();
+    harness.drag_at(at);
+    harness.step();
+    harness.drop_at(at);
+    harness.run();
+    let app = harness.state();
+    let state = app.probe.as_ref().expect("a probe");
+    let probe = state.result.as_ref().expect("the plane is there");
+    let gpu = state.gpu.expect("the GPU pixel");
+    let image = viewport(&harness);
+    assert_eq!(image.get_pixel(state.pixel.0, state.pixel.1).0[..3], gpu);
+    for (c, g) in probe.pixel.to_array().iter().zip(gpu) {
+        assert!(
+            (c * 255.0 - f64::from(g)).abs() <= 1.0,
+            "{} vs {gpu:?}",
+            probe.pixel
+        );
+    }
+    let lights: Vec<_> = app
+        .scene
+        .lights
+        .iter()
+        .filter_map(|l| shadelab::shading::ShadingLight::from_light(l, app.time))
+        .collect();
+    for point in &probe.points {
+        let expected = shadelab::shading::shade(
+            point.p,
+            point.n,
+            app.scene.camera.eye().as_dvec3(),
+            &point.material,
+            &lights,
+            app.scene.specular_model,
+        );
+        assert_eq!(
+            point.terms, expected,
+            "the probe's numbers are shading.rs's"
+        );
+    }
+    harness.get_by_label_contains("GPU pixel =").rect(); // shown in the window
+}
+
+#[test]
+fn the_diagnostics_overlay_turns_on_with_its_legend() {
+    let mut harness = editor(Scene::default());
+    harness.get_by_label("Diagnostics overlay").scroll_to_me();
+    harness.run();
+    harness.get_by_label("Diagnostics overlay").click();
+    harness.run();
+    assert!(harness.state().show_diagnostics);
+    harness
+        .get_by_label_contains("N·L <= 0 for every light")
+        .rect();
+    harness.get_by_label_contains("saturated").rect();
+}

@@ -5,6 +5,7 @@
 mod files;
 pub mod history;
 mod panels;
+mod probe_panel;
 mod teaching;
 mod viewport;
 
@@ -126,6 +127,11 @@ pub struct EditorApp {
     pub rescale_offer: Option<(crate::scene::SpecularModel, crate::scene::SpecularModel)>,
     /// Which light the plots show.
     pub plot_light: usize,
+    /// The pixel probe, once a pixel was clicked.
+    pub probe: Option<probe_panel::ProbeState>,
+    /// Mark the pixels that are black or white for a reason.
+    pub show_diagnostics: bool,
+    diagnostics: Option<probe_panel::Diagnostics>,
 }
 
 impl EditorApp {
@@ -184,6 +190,9 @@ impl EditorApp {
             warm_up_pending: true,
             rescale_offer: None,
             plot_light: 0,
+            probe: None,
+            show_diagnostics: false,
+            diagnostics: None,
         };
         app.sync_meshes(&Scene::default());
         app
@@ -461,6 +470,7 @@ impl eframe::App for EditorApp {
         panels::side_panel(self, ui);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
         self.file_dialog_ui(&ctx);
+        probe_panel::probe_window(&ctx, self);
 
         self.sync_meshes(&before);
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();

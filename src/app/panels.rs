@@ -3,6 +3,7 @@
 
 use glam::Vec3;
 
+use super::probe_panel::DIAGNOSIS_COLORS;
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
@@ -677,6 +678,24 @@ fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     });
 }
 
+/// The overlay that answers "why is it black, why is it white", and its legend.
+fn diagnostics_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    ui.checkbox(&mut app.show_diagnostics, "Diagnostics overlay").on_hover_text(
+        "Marks, at each pixel's surface point with the interpolated normal, why it is dark or clamped",
+    );
+    if app.show_diagnostics {
+        for (meaning, [r, g, b, _]) in DIAGNOSIS_COLORS {
+            ui.horizontal(|ui| {
+                let (rect, _) =
+                    ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                ui.painter()
+                    .rect_filled(rect, 2.0, egui::Color32::from_rgb(r, g, b));
+                ui.label(meaning);
+            });
+        }
+    }
+}
+
 fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
     let count = app.scene.lights.len();
     if count > 0 {
@@ -797,6 +816,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                     .show(ui, |ui| {
                         view_ui(ui, &mut app.scene);
                         compare_ui(ui, app);
+                        diagnostics_ui(ui, app);
                     });
                 egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
                 egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));

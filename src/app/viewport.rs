@@ -146,6 +146,18 @@ impl EditorApp {
                 return;
             };
             self.render_if_changed(slot, scene, size);
+            if slot == 0 {
+                if response.clicked()
+                    && let Some(pos) = response.interact_pointer_pos()
+                    && half.contains(pos)
+                {
+                    let ppp = ui.ctx().pixels_per_point();
+                    let at = (pos - half.min) * ppp;
+                    self.probe_pixel((at.x as u32, at.y as u32));
+                }
+                self.update_probe(size);
+                self.diagnostics_overlay(ui, *half, size);
+            }
             if let Some(viewport) = &self.views[slot].viewport {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
             }
@@ -165,8 +177,9 @@ impl EditorApp {
             }
         }
         self.light_gizmos(ui, halves[0]);
+        super::probe_panel::vector_glyphs(self, ui, halves[0]);
         let response = response.on_hover_text(
-            "Drag: orbit · Shift+drag or right-drag: pan · Wheel: zoom · \
+            "Click: probe the pixel · Drag: orbit · Shift+drag or right-drag: pan · Wheel: zoom · \
              Arrows, Page Up/Down, Home: the same from the keyboard · Space: next shading mode",
         );
         drop(response);

@@ -1,0 +1,380 @@
+//! The pixel probe in the editor: click a pixel, read its whole equation
+//! with the numbers filled in, see N, L, V, R and H drawn at the point.
+
+use glam::{DVec3, Vec3};
+
+use super::EditorApp;
+use crate::reference::probe::{EvaluationPoint, LightProbe, Probe, probe};
+use crate::scene::SpecularModel;
+use crate::shading::Terms;
+
+/// Length of the vector glyphs, in world units.
+const GLYPH_LENGTH: f64 = 0.6;
+
+/// N, V and each light's L, H, R at the probed point, as labelled arrows.
+pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
+    let Some(Some(probe)) = app.probe.as_ref().map(|s| s.result.as_ref()) else {
+        return;
+    };
+    // Gouraud mixes three corners: show the one that weighs most.
+    let Some(point) = probe
+        .points
+        .iter()
+        .max_by(|a, b| a.weight.total_cmp(&b.weight))
+    else {
+        return;
+    };
+    let camera = &app.scene.camera;
+    let clip_from_world = camera
+        .clip_from_world(rect.width() / rect.height().max(1.0))
+        .as_dmat4();
+    let to_screen = |p: DVec3| {
+        let clip = clip_from_world * p.extend(1.0);
+        (clip.w > 1e-9).then(|| {
+            let ndc = clip.truncate() / clip.w;
+            rect.min
+                + egui::vec2(
+                    ((ndc.x + 1.0) * 0.5) as f32 * rect.width(),
+                    ((1.0 - ndc.y) * 0.5) as f32 * rect.height(),
+                )
+        })
+    };
+    let painter = ui.painter_at(rect);
+    let Some(origin) = to_screen(point.p) else {
+        return;
+    };
+    let arrow = |v: DVec3, label: &str, color: egui::Color32| {
+        if let Some(tip) = to_screen(point.p + v * GLYPH_LENGTH) {
+            painter.arrow(origin, tip - origin, egui::Stroke::new(2.0, color));
+            painter.text(
+                tip,
+                egui::Align2::LEFT_BOTTOM,
+                label,
+                egui::FontId::proportional(13.0),
+                color,
+            );
+        }
+    };
+    if let Some(n) = point.n {
+        arrow(n, "N", egui::Color32::WHITE);
+    }
+    arrow(point.v, "V", egui::Color32::LIGHT_GRAY);
+    for light in &point.lights {
+        let i = light.index + 1;
+        arrow(light.l, &format!("L{i}"), egui::Color32::YELLOW);
+        match probe.specular_model {
+            SpecularModel::BlinnPhong => {
+                if let Some(h) = light.h {
+                    arrow(h, &format!("H{i}"), egui::Color32::LIGHT_BLUE);
+                }
+            }
+            SpecularModel::Phong => arrow(
+                light.r,
+                &format!("R{i}"),
+                egui::Color32::from_rgb(255, 120, 220),
+            ),
+        }
+    }
+    painter.circle_filled(origin, 3.0, egui::Color32::WHITE);
+}
+
+fn v3(v: DVec3) -> String {
+    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+}
+
+/// Where the probe looks, and what it found there.
+pub struct ProbeState {
+    /// Physical pixel in the viewport's target.
+    pub pixel: (u32, u32),
+    pub result: Option<Probe>,
+    /// The GPU's value of that pixel, 0..255 per channel.
+    pub gpu: Option<[u8; 3]>,
+    /// What the result was computed for, to recompute on change.
+    key: Option<(crate::scene::Scene, f32, [u32; 2])>,
+}
+
+impl EditorApp {
+    /// Starts probing the pixel at `pixel` of the viewport's target.
+    pub fn probe_pixel(&mut self, pixel: (u32, u32)) {
+        self.probe = Some(ProbeState {
+            pixel,
+            result: None,
+            gpu: None,
+            key: None,
+        });
+    }
+
+    /// Recomputes the probe when the scene, the time or the size changed.
+    pub(super) fn update_probe(&mut self, size: [u32; 2]) {
+        let Some(meshes) = &self.meshes else { return };
+        let key = (self.scene.clone(), self.time, size);
+        let image = self.viewport_image();
+        let Some(state) = &mut self.probe else { return };
+        if state.key.as_ref() == Some(&key) {
+            return;
+        }
+        state.result = probe(
+            &self.scene,
+            meshes,
+            self.time,
+            (size[0], size[1]),
+            state.pixel,
+        );
+        state.gpu = image
+            .filter(|i| state.pixel.0 < i.width() && state.pixel.1 < i.height())
+            .map(|i| {
+                let p = i.get_pixel(state.pixel.0, state.pixel.1).0;
+                [p[0], p[1], p[2]]
+            });
+        state.key = Some(key);
+    }
+}
+
+fn terms_bar(ui: &mut egui::Ui, terms: &Terms) {
+    let parts = [
+        (
+            "emissive",
+            terms.emissive,
+            egui::Color32::from_rgb(200, 120, 255),
+        ),
+        (
+            "ambient",
+            terms.ambient,
+            egui::Color32::from_rgb(90, 130, 220),
+        ),
+        (
+            "diffuse",
+            terms.diffuse,
+            egui::Color32::from_rgb(90, 200, 110),
+        ),
+        (
+            "specular",
+            terms.specular,
+            egui::Color32::from_rgb(240, 220, 90),
+        ),
+    ];
+    let total: f64 = parts
+        .iter()
+        .map(|(_, t, _)| t.element_sum())
+        .sum::<f64>()
+        .max(1e-9);
+    let (rect, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width().min(320.0), 14.0),
+        egui::Sense::hover(),
+    );
+    let mut x = rect.left();
+    for (name, term, color) in parts {
+        let width = (term.element_sum() / total) as f32 * rect.width();
+        let segment =
+            egui::Rect::from_min_size(egui::pos2(x, rect.top()), egui::vec2(width, rect.height()));
+        ui.painter().rect_filled(segment, 0.0, color);
+        x += width;
+        if width > 0.0 {
+            ui.interact(segment, ui.scope_id().with(name), egui::Sense::hover())
+                .on_hover_text(format!("{name}: {}", v3(term)));
+        }
+    }
+    ui.label("Stacked: emissive, ambient, diffuse, specular (share of the channel sum)");
+}
+
+fn light_ui(ui: &mut egui::Ui, light: &LightProbe, point: &EvaluationPoint, model: SpecularModel) {
+    let m = &point.material;
+    ui.label(format!(
+        "L = {}  d = {:.3}  N·L = {:.4}  att·spot = {:.4}",
+        v3(light.l),
+        light.d,
+        light.n_dot_l,
+        light.falloff
+    ));
+    match model {
+        SpecularModel::BlinnPhong => ui.label(format!(
+            "H = {}  N·H = {}  spec = max(0, N·H)^{} = {:.4}",
+            light
+                .h
+                .map_or_else(|| "undefined (L + V ≈ 0)".to_owned(), v3),
+            light
+                .n_dot_h
+                .map_or_else(|| "-".to_owned(), |x| format!("{x:.4}")),
+            m.s,
+            light.spec
+        )),
+        SpecularModel::Phong => ui.label(format!(
+            "R = {}  R·V = {:.4}  spec = max(0, R·V)^{} = {:.4}",
+            v3(light.r),
+            light.r_dot_v,
+            m.s,
+            light.spec
+        )),
+    };
+    ui.label(format!("ambient  Ka×A = {}", v3(light.terms.ambient)));
+    ui.label(format!(
+        "diffuse  att·spot·Kd×C·max(0, N·L) = {:.4} × {} × {:.4} = {}",
+        light.falloff,
+        v3(m.kd),
+        light.n_dot_l.max(0.0),
+        v3(light.terms.diffuse)
+    ));
+    ui.label(format!(
+        "specular  att·spot·Ks×C·spec = {:.4} × {} × {:.4} = {}",
+        light.falloff,
+        v3(m.ks),
+        light.spec,
+        v3(light.terms.specular)
+    ));
+}
+
+/// The probe's window: the equation at each evaluation point, the sum, and
+/// the GPU's pixel beside it.
+pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
+    let Some(state) = &app.probe else { return };
+    let mut open = true;
+    egui::Window::new("Pixel probe")
+        .open(&mut open)
+        .default_width(420.0)
+        .show(ctx, |ui| {
+            let (x, y) = state.pixel;
+            let Some(probe) = &state.result else {
+                ui.label(format!("Pixel ({x}, {y}) shows the background."));
+                return;
+            };
+            let name = app
+                .scene
+                .objects
+                .get(probe.object)
+                .map_or("", |o| o.name.as_str());
+            ui.label(format!(
+                "Pixel ({x}, {y}): {name}, {:?} shading",
+                probe.shading
+            ));
+            let where_ = match probe.shading {
+                crate::scene::ShadingMode::Flat => {
+                    "evaluated once at the triangle's centroid with its face normal"
+                }
+                crate::scene::ShadingMode::Gouraud => {
+                    "evaluated at the three corners, clamped, mixed by the barycentric weights"
+                }
+                crate::scene::ShadingMode::Phong => "evaluated here, with the interpolated normal",
+            };
+            ui.label(where_);
+            egui::ScrollArea::vertical()
+                .max_height(420.0)
+                .show(ui, |ui| {
+                    for (k, point) in probe.points.iter().enumerate() {
+                        egui::CollapsingHeader::new(format!(
+                            "Point {} (weight {:.4})",
+                            k + 1,
+                            point.weight
+                        ))
+                        .default_open(k == 0)
+                        .show(ui, |ui| {
+                            ui.label(format!("P = {}", v3(point.p)));
+                            ui.label(format!(
+                                "N = {}",
+                                point.n.map_or_else(
+                                    || "degenerate: ambient and emissive only".to_owned(),
+                                    v3
+                                )
+                            ));
+                            ui.label(format!("V = {}", v3(point.v)));
+                            ui.label(format!("emissive  Ke = {}", v3(point.material.ke)));
+                            for light in &point.lights {
+                                ui.separator();
+                                ui.strong(format!("Light {}", light.index + 1));
+                                light_ui(ui, light, point, probe.specular_model);
+                            }
+                            ui.separator();
+                            ui.label(format!(
+                                "sum = Ke + Σ(ambient + diffuse + specular) = {}",
+                                v3(point.terms.sum())
+                            ));
+                            ui.label(format!("clamped = {}", v3(point.color)));
+                            terms_bar(ui, &point.terms);
+                        });
+                    }
+                });
+            ui.separator();
+            let cpu = probe.pixel;
+            let c = cpu * 255.0;
+            ui.label(format!(
+                "pixel (shading.rs) = ({:.1}, {:.1}, {:.1}) / 255",
+                c.x, c.y, c.z
+            ));
+            if let Some(gpu) = state.gpu {
+                let g =
+                    Vec3::new(f32::from(gpu[0]), f32::from(gpu[1]), f32::from(gpu[2])).as_dvec3();
+                let diff = (g - c).abs().max_element();
+                ui.label(format!(
+                    "GPU pixel = ({}, {}, {}) / 255  difference {diff:.2}/255",
+                    gpu[0], gpu[1], gpu[2]
+                ));
+            }
+        });
+    if !open {
+        app.probe = None;
+    }
+}
+
+/// The overlay's colors: what each answer to "why is it black or white" looks like.
+pub const DIAGNOSIS_COLORS: [(&str, [u8; 4]); 4] = [
+    ("saturated: the sum is clamped at 1", [255, 40, 40, 150]),
+    ("N·L <= 0 for every light", [40, 90, 255, 120]),
+    ("outside every spot cone", [180, 60, 255, 120]),
+    (
+        "attenuation below 1/256 for every light",
+        [40, 200, 90, 120],
+    ),
+];
+
+/// The diagnostics overlay at half the viewport's resolution, recomputed
+/// when the scene, the time or the size changes.
+pub struct Diagnostics {
+    key: (crate::scene::Scene, f32, [u32; 2]),
+    texture: egui::TextureHandle,
+}
+
+impl EditorApp {
+    pub(super) fn diagnostics_overlay(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
+        if !self.show_diagnostics {
+            self.diagnostics = None;
+            return;
+        }
+        let Some(meshes) = &self.meshes else { return };
+        let half = [size[0].div_ceil(2).max(1), size[1].div_ceil(2).max(1)];
+        let key = (self.scene.clone(), self.time, half);
+        if self.diagnostics.as_ref().is_none_or(|d| d.key != key) {
+            let found = crate::reference::probe::diagnose(
+                &self.scene,
+                meshes,
+                self.time,
+                (half[0], half[1]),
+            );
+            let pixels: Vec<egui::Color32> = found
+                .iter()
+                .map(|d| {
+                    let Some(d) = d else {
+                        return egui::Color32::TRANSPARENT;
+                    };
+                    let flags = [d.saturated, d.facing_away, d.outside_cones, d.dim];
+                    flags
+                        .iter()
+                        .zip(DIAGNOSIS_COLORS)
+                        .find(|(on, _)| **on)
+                        .map_or(egui::Color32::TRANSPARENT, |(_, (_, [r, g, b, a]))| {
+                            egui::Color32::from_rgba_unmultiplied(r, g, b, a)
+                        })
+                })
+                .collect();
+            if pixels.len() != (half[0] * half[1]) as usize {
+                return;
+            }
+            let image = egui::ColorImage::new([half[0] as usize, half[1] as usize], pixels);
+            let texture =
+                ui.ctx()
+                    .load_texture("diagnostics", image, egui::TextureOptions::NEAREST);
+            self.diagnostics = Some(Diagnostics { key, texture });
+        }
+        if let Some(d) = &self.diagnostics {
+            egui::Image::new((d.texture.id(), rect.size())).paint_at(ui, rect);
+        }
+    }
+}
