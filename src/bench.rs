@@ -24,8 +24,10 @@ use glam::Vec3;
 use crate::mesh::SceneMeshes;
 use crate::metrics::{self, ErrorMetrics, Mask};
 use crate::reference;
-use crate::render::{RenderTarget, Renderer, TargetFormat};
-use crate::scene::{Camera, Light, Material, MeshSource, Object, Scene, ShadingMode, Transform};
+use crate::render::{RenderOptions, RenderTarget, Renderer, TargetFormat};
+use crate::scene::{
+    Camera, Light, LightKind, Material, MeshSource, Object, Scene, ShadingMode, Transform,
+};
 
 /// The sweep's dimensions.
 pub const TESSELLATIONS: [u32; 6] = [4, 8, 16, 32, 64, 128];
@@ -294,18 +296,20 @@ impl GpuBench {
         Ok(FrameTime { gpu, wall })
     }
 
-    /// `frames` frames of each scene after `warmup` unmeasured ones, the
-    /// scenes taking turns frame by frame so that both see the same machine.
+    /// `frames` frames of each scene (drawn with its options) after
+    /// `warmup` unmeasured ones, the runs taking turns frame by frame so
+    /// that all see the same machine.
     fn time_interleaved(
         &mut self,
-        scenes: &[&Scene],
+        runs: &[(&Scene, RenderOptions)],
         meshes: &SceneMeshes,
         target: &RenderTarget,
         settings: &Settings,
     ) -> Result<Vec<(Timing, Timing)>, String> {
-        let mut samples = vec![(Vec::new(), Vec::new()); scenes.len()];
+        let mut samples = vec![(Vec::new(), Vec::new()); runs.len()];
         for i in 0..settings.warmup + settings.frames {
-            for (scene, (gpu, wall)) in scenes.iter().zip(&mut samples) {
+            for ((scene, options), (gpu, wall)) in runs.iter().zip(&mut samples) {
+                self.renderer.options = *options;
                 let t = self.frame(scene, meshes, target, i as f32 * 0.01)?;
                 if i >= settings.warmup {
                     gpu.push(t.gpu.unwrap_or(t.wall));
@@ -326,7 +330,12 @@ impl GpuBench {
         target: &RenderTarget,
         settings: &Settings,
     ) -> Result<(Timing, Timing), String> {
-        let timings = self.time_interleaved(&[scene], meshes, target, settings)?;
+        let timings = self.time_interleaved(
+            &[(scene, RenderOptions::default())],
+            meshes,
+            target,
+            settings,
+        )?;
         timings
             .into_iter()
             .next()
@@ -478,11 +487,112 @@ fn floors(gpu: &mut GpuBench, settings: &Settings) -> Result<Vec<FloorRow>, Stri
                 lights: Vec::new(),
                 ..lit.clone()
             };
-            let t = gpu.time_interleaved(&[&lit, &unlit], &meshes, &target, settings)?;
+            let runs = [
+                (&lit, RenderOptions::default()),
+                (&unlit, RenderOptions::default()),
+            ];
+            let t = gpu.time_interleaved(&runs, &meshes, &target, settings)?;
             modes.push((t[0].0.median, t[1].0.median));
         }
         rows.push(FloorRow { lights, modes });
     }
+    Ok(rows)
+}
+
+/// The sweep's sphere under `lights` lights of mixed kinds (attenuated point,
+/// spot, directional in turn), and `far` more attenuated point lights too far
+/// away to reach it.
+pub fn mixed_lights_scene(lights: usize, far: usize) -> Scene {
+    let mut scene = sphere_scene(FLOOR_TESSELLATION, FLOOR_SHININESS, lights);
+    for (i, light) in scene.lights.iter_mut().enumerate() {
+        let position = light.position_at(0.0).unwrap_or(Vec3::Z);
+        match i % 3 {
+            0 => light.kq = 0.05,
+            1 => {
+                light.kind = LightKind::Spot {
+                    position,
+                    direction: -position,
+                    inner_deg: 15.0,
+                    outer_deg: 30.0,
+                    falloff: 1.0,
+                };
+                light.kl = 0.05;
+            }
+            _ => {
+                light.kind = LightKind::Directional {
+                    direction: -position,
+                }
+            }
+        }
+    }
+    for i in 0..far {
+        let angle = i as f32 / far.max(1) as f32 * std::f32::consts::TAU;
+        let mut light = Light::point(Vec3::new(angle.cos(), 0.2, angle.sin()) * 2000.0, Vec3::ONE);
+        light.kq = 1.0;
+        scene.lights.push(light);
+    }
+    scene
+}
+
+/// One row of the variants comparison: the median times of two ways of
+/// drawing one scene, frames interleaved.
+struct VariantRow {
+    label: String,
+    slow: Duration,
+    fast: Duration,
+}
+
+/// Specialised pipelines against the generic one (culling off in both), and
+/// culling on against off (specialised in both), Phong shading.
+fn variants(gpu: &mut GpuBench, settings: &Settings) -> Result<Vec<VariantRow>, String> {
+    let target = gpu.target(settings.size, settings.size)?;
+    let generic = RenderOptions {
+        specialize: false,
+        cull_lights: false,
+    };
+    let specialised = RenderOptions {
+        specialize: true,
+        cull_lights: false,
+    };
+    let mut cases: Vec<(String, Scene, RenderOptions, RenderOptions)> = LIGHT_COUNTS
+        .iter()
+        .map(|&n| {
+            let scene = mixed_lights_scene(n, 0);
+            (
+                format!("{n} mixed lights: generic / specialised"),
+                scene,
+                generic,
+                specialised,
+            )
+        })
+        .collect();
+    cases.push((
+        "16 lights, 12 out of range: culling off / on".to_owned(),
+        mixed_lights_scene(4, 12),
+        specialised,
+        RenderOptions::default(),
+    ));
+    let mut rows = Vec::new();
+    for (label, scene, slow, fast) in cases {
+        let scene = Scene {
+            shading: ShadingMode::Phong,
+            ..scene
+        };
+        let meshes = SceneMeshes::build(&scene).map_err(|e| e.to_string())?;
+        gpu.renderer.retain_meshes(&meshes);
+        let t = gpu.time_interleaved(
+            &[(&scene, slow), (&scene, fast)],
+            &meshes,
+            &target,
+            settings,
+        )?;
+        rows.push(VariantRow {
+            label,
+            slow: t[0].0.median,
+            fast: t[1].0.median,
+        });
+    }
+    gpu.renderer.options = RenderOptions::default();
     Ok(rows)
 }
 
@@ -621,6 +731,28 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         w(
             &mut report,
             format_args!("| {} | {} |\n", row.lights, cells.join(" | ")),
+        );
+    }
+
+    let variant_rows = variants(&mut gpu, &settings)?;
+    w(
+        &mut report,
+        format_args!(
+            "\nSkipping what a scene does not need: the {size}×{size} sphere in Phong shading, \
+             median GPU ms of interleaved frames:\n\n\
+             | case | before ms | after ms | before / after |\n| --- | --- | --- | --- |\n"
+        ),
+    );
+    for row in &variant_rows {
+        w(
+            &mut report,
+            format_args!(
+                "| {} | {:.2} | {:.2} | {:.2}× |\n",
+                row.label,
+                ms(row.slow),
+                ms(row.fast),
+                row.slow.as_secs_f64() / row.fast.as_secs_f64().max(1e-9)
+            ),
         );
     }
 
@@ -970,5 +1102,21 @@ mod tests {
         fast.tessellation = 7;
         let table = equal_time_table(&[cases, vec![early, fast]].concat());
         assert!(table.contains("| 64 | 1 | 1.00 | 7 |"), "{table}");
+    }
+}
+
+#[cfg(test)]
+mod variant_tests {
+    use super::*;
+
+    #[test]
+    fn the_mixed_scene_has_every_kind_and_far_lights() {
+        let scene = mixed_lights_scene(4, 12);
+        assert_eq!(scene.lights.len(), 16);
+        assert_eq!(scene.validate(), Ok(()));
+        let kinds = |f: fn(&LightKind) -> bool| scene.lights.iter().filter(|l| f(&l.kind)).count();
+        assert_eq!(kinds(|k| matches!(k, LightKind::Spot { .. })), 1);
+        assert_eq!(kinds(|k| matches!(k, LightKind::Directional { .. })), 1);
+        assert_eq!(kinds(|k| matches!(k, LightKind::Point { .. })), 14);
     }
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::app::{EditorApp, ScreenshotRequest};
+use crate::app::{Compare, EditorApp, ScreenshotRequest};
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
@@ -30,6 +30,47 @@ pub struct Cli {
     /// Editor: open this preset (TOML, or a PNG exported by shadelab).
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,
+    /// Editor: start with the viewport split, the right half in this shading
+    /// mode, or with the other specular model.
+    #[arg(long, value_enum, value_name = "flat|gouraud|phong|specular")]
+    pub compare: Option<CompareArg>,
+    /// Editor: start probing this pixel of the viewport (physical pixels).
+    #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
+    pub probe: Option<(u32, u32)>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum CompareArg {
+    Flat,
+    Gouraud,
+    Phong,
+    Specular,
+}
+
+impl From<CompareArg> for Compare {
+    fn from(arg: CompareArg) -> Self {
+        match arg {
+            CompareArg::Flat => Self::Shading(ShadingMode::Flat),
+            CompareArg::Gouraud => Self::Shading(ShadingMode::Gouraud),
+            CompareArg::Phong => Self::Shading(ShadingMode::Phong),
+            CompareArg::Specular => Self::SpecularModels,
+        }
+    }
+}
+
+fn parse_pixel(text: &str) -> Result<(u32, u32), String> {
+    let (x, y) = text.split_once(',').ok_or("expected X,Y")?;
+    let number = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{v:?}: {e}"));
+    Ok((number(x)?, number(y)?))
+}
+
+/// How the editor starts.
+#[derive(Debug, Default)]
+pub struct EditorStart {
+    pub preset: Option<PathBuf>,
+    pub screenshot: Option<ScreenshotRequest>,
+    pub compare: Option<Compare>,
+    pub probe: Option<(u32, u32)>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -173,10 +214,7 @@ fn recent_files_store() -> Option<PathBuf> {
 
 /// Opens the editor window on `scene` (blocks until it closes).
 /// A preset that does not load is reported in the window, on the default scene.
-pub fn run_editor(
-    preset: Option<PathBuf>,
-    screenshot: Option<ScreenshotRequest>,
-) -> Result<(), String> {
+pub fn run_editor(start: EditorStart) -> Result<(), String> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("shadelab")
@@ -192,10 +230,16 @@ pub fn run_editor(
             if let Some(store) = recent_files_store() {
                 app = app.with_recent_files(store);
             }
-            if let Some(path) = &preset {
+            if let Some(path) = &start.preset {
                 app.open_preset(path);
             }
-            Ok(Box::new(match screenshot {
+            if let Some(compare) = start.compare {
+                app.compare = compare;
+            }
+            if let Some(pixel) = start.probe {
+                app.probe_pixel(pixel);
+            }
+            Ok(Box::new(match start.screenshot {
                 Some(request) => app.with_screenshot(request),
                 None => app,
             }))

@@ -23,7 +23,12 @@ fn main() -> ExitCode {
                 path,
                 frames: cli.frames,
             });
-            cli::run_editor(cli.preset.clone(), screenshot)
+            cli::run_editor(cli::EditorStart {
+                preset: cli.preset.clone(),
+                screenshot,
+                compare: cli.compare.map(Into::into),
+                probe: cli.probe,
+            })
         }
     };
     match result {

@@ -189,6 +189,14 @@ pub fn specular_phong(n: DVec3, l: DVec3, v: DVec3, s: f64) -> f64 {
     specular_power(r.dot(v), s)
 }
 
+/// The specular factor of `model`.
+pub fn specular(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3, s: f64) -> f64 {
+    match model {
+        SpecularModel::BlinnPhong => specular_blinn_phong(n, l, v, s),
+        SpecularModel::Phong => specular_phong(n, l, v, s),
+    }
+}
+
 /// `1 / (kc + kl·d + kq·d²)`, the denominator clamped to at least 1e-6.
 pub fn attenuation(kc: f64, kl: f64, kq: f64, d: f64) -> f64 {
     1.0 / (kc + kl * d + kq * d * d).max(MIN_ATTENUATION_DENOMINATOR)
@@ -261,10 +269,7 @@ pub fn shade_light(
     if n_dot_l <= 0.0 {
         return;
     }
-    let spec = match model {
-        SpecularModel::BlinnPhong => specular_blinn_phong(n, l, v, material.s),
-        SpecularModel::Phong => specular_phong(n, l, v, material.s),
-    };
+    let spec = specular(model, n, l, v, material.s);
     let scale = light_falloff(light, l, d);
     terms.diffuse += scale * diffuse(n_dot_l) * material.kd * light.color;
     terms.specular += scale * spec * material.ks * light.color;

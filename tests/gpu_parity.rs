@@ -268,3 +268,30 @@ fn device_errors_are_collected_not_panicked() {
     assert!(errors[0].contains("deliberately invalid"), "{errors:?}");
     assert!(renderer.take_gpu_errors().is_empty(), "taken once");
 }
+
+/// One term alone (the lecture's "ambient + diffuse + specular = result")
+/// agrees between the renderers too.
+#[test]
+fn each_term_alone_matches_the_reference() {
+    let mut renderer = vulkan_renderer();
+    for view in shadelab::scene::TermView::ALL {
+        for shading in ShadingMode::ALL {
+            let scene = Scene {
+                view,
+                shading,
+                ..sphere_scene()
+            };
+            let c = compare(
+                &gpu_rgba8(&mut renderer, &scene, 128),
+                &cpu(&scene, 128),
+                TOLERANCE,
+            );
+            assert!(
+                c.mismatched_interior.is_empty() && c.mismatched * 1000 <= c.pixels,
+                "{view:?} {shading:?}: {} pixels off, first inside a triangle {:?}",
+                c.mismatched,
+                c.mismatched_interior.first()
+            );
+        }
+    }
+}

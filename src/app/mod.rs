@@ -28,6 +28,7 @@ use viewport::Viewport;
 const MESH_CACHE: usize = 64;
 
 /// A request to save the window as a PNG after some frames, then close.
+#[derive(Debug)]
 pub struct ScreenshotRequest {
     pub path: PathBuf,
     pub frames: u32,
@@ -162,7 +163,7 @@ impl EditorApp {
             }
         };
         let mut app = Self {
-            scene,
+            scene: scene.clone(),
             history_request: None,
             synced_sources: Vec::new(),
             meshes: None,
@@ -183,7 +184,8 @@ impl EditorApp {
             obj_path: String::new(),
             screenshot: None,
             current_file: None,
-            saved_scene: None,
+            // A fresh scene has nothing unsaved yet.
+            saved_scene: Some(scene.clone()),
             recent: Vec::new(),
             recent_store: None,
             file_dialog: None,

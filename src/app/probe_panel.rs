@@ -24,21 +24,7 @@ pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
     else {
         return;
     };
-    let camera = &app.scene.camera;
-    let clip_from_world = camera
-        .clip_from_world(rect.width() / rect.height().max(1.0))
-        .as_dmat4();
-    let to_screen = |p: DVec3| {
-        let clip = clip_from_world * p.extend(1.0);
-        (clip.w > 1e-9).then(|| {
-            let ndc = clip.truncate() / clip.w;
-            rect.min
-                + egui::vec2(
-                    ((ndc.x + 1.0) * 0.5) as f32 * rect.width(),
-                    ((1.0 - ndc.y) * 0.5) as f32 * rect.height(),
-                )
-        })
-    };
+    let to_screen = |p: DVec3| super::viewport::project(&app.scene.camera, rect, p);
     let painter = ui.painter_at(rect);
     let Some(origin) = to_screen(point.p) else {
         return;

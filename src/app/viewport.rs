@@ -186,6 +186,23 @@ impl EditorApp {
     }
 }
 
+/// Where a world point appears in the viewport `rect` seen by `camera`, or
+/// `None` behind the eye.
+pub(super) fn project(camera: &Camera, rect: egui::Rect, p: glam::DVec3) -> Option<egui::Pos2> {
+    let clip_from_world = camera
+        .clip_from_world(rect.width() / rect.height().max(1.0))
+        .as_dmat4();
+    let clip = clip_from_world * p.extend(1.0);
+    (clip.w > 1e-9).then(|| {
+        let ndc = clip.truncate() / clip.w;
+        rect.min
+            + egui::vec2(
+                ((ndc.x + 1.0) * 0.5) as f32 * rect.width(),
+                ((1.0 - ndc.y) * 0.5) as f32 * rect.height(),
+            )
+    })
+}
+
 /// Radius of a light's gizmo, in points.
 const GIZMO_RADIUS: f32 = 7.0;
 
@@ -195,18 +212,7 @@ impl EditorApp {
     /// its orbit's center).
     fn light_gizmos(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
         let camera = self.scene.camera.clone();
-        let clip_from_world = camera.clip_from_world(rect.width() / rect.height().max(1.0));
-        let to_screen = |p: Vec3| {
-            let clip = clip_from_world * p.extend(1.0);
-            (clip.w > 1e-6).then(|| {
-                let ndc = clip.truncate() / clip.w;
-                rect.min
-                    + egui::vec2(
-                        (ndc.x + 1.0) * 0.5 * rect.width(),
-                        (1.0 - ndc.y) * 0.5 * rect.height(),
-                    )
-            })
-        };
+        let to_screen = |p: Vec3| project(&camera, rect, p.as_dvec3());
         let view = camera.view_from_world();
         let (right, up) = (view.row(0).truncate(), view.row(1).truncate());
         let eye = camera.eye();

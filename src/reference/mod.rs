@@ -259,7 +259,7 @@ fn render_with(
             &lights,
             model,
         )
-        .sum()
+        .view(scene.view)
     };
 
     let shapes: Vec<(usize, Shape)> = match geometry {

@@ -10,7 +10,7 @@ use crate::mesh::SceneMeshes;
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 use crate::shading::{
     LightGeometry, ShadingLight, ShadingMaterial, Terms, encode_output, light_direction,
-    light_falloff, saturate, shade_light, specular_blinn_phong, specular_phong,
+    light_falloff, saturate, shade_light, specular,
 };
 
 /// One light's part at one evaluation point.
@@ -186,10 +186,7 @@ fn light_probe(
     let spec = if n.is_none() || n_dot_l <= 0.0 {
         0.0
     } else {
-        match model {
-            SpecularModel::BlinnPhong => specular_blinn_phong(normal, l, v, material.s),
-            SpecularModel::Phong => specular_phong(normal, l, v, material.s),
-        }
+        specular(model, normal, l, v, material.s)
     };
     LightProbe {
         index,
