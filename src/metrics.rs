@@ -139,6 +139,32 @@ pub fn rgb(pixels: &[Vec4]) -> Vec<DVec3> {
     pixels.iter().map(|p| p.truncate().as_dvec3()).collect()
 }
 
+/// The error of each pixel of `exact` against the image `shown` (an 8-bit
+/// image `factor` times larger, averaged over each block of `factor²`
+/// pixels): the largest channel difference, `None` off the exact surfaces
+/// and on their silhouettes, where pixel coverage rather than shading differs.
+pub fn error_map(shown: &image::RgbaImage, exact: &ReferenceImage) -> Vec<Option<f64>> {
+    let factor = (shown.width() / exact.width.max(1)).max(1);
+    let fits = exact.width * factor <= shown.width() && exact.height * factor <= shown.height();
+    (0..exact.width * exact.height)
+        .map(|i| {
+            let (x, y) = (i % exact.width, i / exact.width);
+            if !fits || exact.object_id(x, y) == BACKGROUND || exact.on_silhouette(x, y) {
+                return None;
+            }
+            let mut sum = DVec3::ZERO;
+            for dy in 0..factor {
+                for dx in 0..factor {
+                    let p = shown.get_pixel(x * factor + dx, y * factor + dy).0;
+                    sum += DVec3::new(p[0].into(), p[1].into(), p[2].into()) / 255.0;
+                }
+            }
+            let mean = sum / f64::from(factor * factor);
+            Some((mean - exact.pixel(x, y)).abs().max_element())
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

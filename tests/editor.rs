@@ -511,3 +511,14 @@ fn the_diagnostics_overlay_turns_on_with_its_legend() {
         .rect();
     harness.get_by_label_contains("saturated").rect();
 }
+
+#[test]
+fn the_error_heatmap_turns_on_with_its_scale() {
+    let mut harness = editor(Scene::default());
+    harness.get_by_label("Error heatmap").scroll_to_me();
+    harness.run();
+    harness.get_by_label("Error heatmap").click();
+    harness.run();
+    assert!(harness.state().show_heatmap);
+    harness.get_by_label_contains("16/255 and more").rect();
+}

@@ -180,3 +180,45 @@ fn diagnostics_say_why_pixels_are_dark_or_white() {
     let (left, right) = count(&lit_sphere(vec![far]), &|d| d.dim);
     assert!(left > 100 && right > 100, "dim: {left} left, {right} right");
 }
+
+/// The error heatmap: Phong against the exact image on a finely tessellated
+/// sphere with a tight highlight is near zero; Gouraud's visibly is not.
+#[test]
+fn the_heatmap_shows_gouraud_missing_what_phong_gets() {
+    use shadelab::metrics::error_map;
+    let mut renderer = vulkan_renderer();
+    let base = shadelab::bench::sphere_scene(96, 512.0, 2);
+    let mut stats = |shading| {
+        let scene = Scene {
+            shading,
+            ..base.clone()
+        };
+        let shown = gpu_rgba8(&mut renderer, &scene, 256);
+        let exact = shadelab::reference::render_exact(&scene, &meshes(&scene), 0.0, 128, 128)
+            .expect("exact");
+        let errors: Vec<f64> = error_map(&shown, &exact).into_iter().flatten().collect();
+        assert!(
+            errors.len() > 4000,
+            "the sphere covers the image ({})",
+            errors.len()
+        );
+        let visible =
+            errors.iter().filter(|&&e| e > 4.0 / 255.0).count() as f64 / errors.len() as f64;
+        let max = errors.iter().copied().fold(0.0, f64::max);
+        (visible, max)
+    };
+    let (phong_share, phong_max) = stats(ShadingMode::Phong);
+    let (gouraud_share, gouraud_max) = stats(ShadingMode::Gouraud);
+    println!(
+        "off by > 4/255: Phong {phong_share:.4} (max {phong_max:.4}), Gouraud {gouraud_share:.4} (max {gouraud_max:.4})"
+    );
+    assert!(
+        phong_share < 0.001 && phong_max < 8.0 / 255.0,
+        "Phong is near zero"
+    );
+    // Past the heatmap's full scale (red) where Phong stays dark.
+    assert!(
+        gouraud_share > 0.005 && gouraud_max > shadelab::app::HEATMAP_SCALE,
+        "Gouraud visibly is not"
+    );
+}

@@ -22,6 +22,7 @@ use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
 use files::FileDialog;
 use history::History;
+pub use probe_panel::HEATMAP_SCALE;
 use viewport::Viewport;
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
@@ -132,7 +133,10 @@ pub struct EditorApp {
     pub probe: Option<probe_panel::ProbeState>,
     /// Mark the pixels that are black or white for a reason.
     pub show_diagnostics: bool,
-    diagnostics: Option<probe_panel::Diagnostics>,
+    diagnostics: Option<probe_panel::Overlay>,
+    /// Show |this mode's image - the exact image| in false color.
+    pub show_heatmap: bool,
+    heatmap: Option<probe_panel::Overlay>,
 }
 
 impl EditorApp {
@@ -195,6 +199,8 @@ impl EditorApp {
             probe: None,
             show_diagnostics: false,
             diagnostics: None,
+            show_heatmap: false,
+            heatmap: None,
         };
         app.sync_meshes(&Scene::default());
         app

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use super::probe_panel::DIAGNOSIS_COLORS;
+use super::probe_panel::{DIAGNOSIS_COLORS, HEATMAP_SCALE, false_color};
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
@@ -680,6 +680,26 @@ fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
 
 /// The overlay that answers "why is it black, why is it white", and its legend.
 fn diagnostics_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    ui.checkbox(&mut app.show_heatmap, "Error heatmap").on_hover_text(
+        "|this shading mode's image - the exact image| in false color, the exact image lit with the \
+         true surface of each procedural shape (models have none and stay clear)",
+    );
+    if app.show_heatmap {
+        ui.horizontal(|ui| {
+            ui.label("0");
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(160.0, 12.0), egui::Sense::hover());
+            for i in 0..32 {
+                let t = f64::from(i) / 31.0;
+                let x = rect.left() + rect.width() * i as f32 / 32.0;
+                let cell = egui::Rect::from_min_size(
+                    egui::pos2(x, rect.top()),
+                    egui::vec2(rect.width() / 32.0 + 0.5, rect.height()),
+                );
+                ui.painter().rect_filled(cell, 0.0, false_color(t));
+            }
+            ui.label(format!("{:.0}/255 and more", HEATMAP_SCALE * 255.0));
+        });
+    }
     ui.checkbox(&mut app.show_diagnostics, "Diagnostics overlay").on_hover_text(
         "Marks, at each pixel's surface point with the interpolated normal, why it is dark or clamped",
     );

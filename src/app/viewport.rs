@@ -156,7 +156,7 @@ impl EditorApp {
                     self.probe_pixel((at.x as u32, at.y as u32));
                 }
                 self.update_probe(size);
-                self.diagnostics_overlay(ui, *half, size);
+                self.overlays(ui, *half, size);
             }
             if let Some(viewport) = &self.views[slot].viewport {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
