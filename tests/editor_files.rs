@@ -211,3 +211,32 @@ fn a_model_with_materials_stands_as_one_object_per_material() {
     assert_eq!(app.meshes().expect("meshes").0.len(), 3);
     assert!(app.errors.is_empty(), "{:?}", app.errors);
 }
+
+/// The viewport draws the meshes of the scene just opened, not the ones it
+/// had (a preset that replaces the cube with a sphere shows a sphere).
+#[test]
+fn an_opened_scene_is_drawn_with_its_own_meshes() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("sphere.toml");
+    let mut scene = Scene::default();
+    shadelab::scene::subject::set_subject(&mut scene, &shadelab::scene::subject::Subject::Sphere);
+    save_preset(&path, &Preset::Scene(scene.clone())).expect("saved");
+    let mut harness = editor();
+    harness.state_mut().open_preset(&path);
+    harness.run();
+    let shown = harness.state().viewport_image().expect("rendered");
+    let mut renderer =
+        shadelab::render::Renderer::new_headless_on(wgpu::Backends::VULKAN).expect("lavapipe");
+    let target = renderer
+        .create_target(
+            shown.width(),
+            shown.height(),
+            shadelab::render::TargetFormat::Rgba8,
+        )
+        .expect("target");
+    let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
+    renderer
+        .render(&scene, &meshes, 0.0, &target)
+        .expect("render");
+    assert_eq!(renderer.read_rgba8(&target).expect("readback"), shown);
+}

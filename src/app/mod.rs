@@ -48,9 +48,9 @@ pub struct Stats {
 #[derive(Default)]
 struct View {
     viewport: Option<Viewport>,
-    /// The scene and time last rendered, and the target size: rendering
-    /// happens only when one of them changed.
-    last_rendered: Option<(Scene, f32, [u32; 2])>,
+    /// The scene, time, target size and mesh generation last rendered:
+    /// rendering happens only when one of them changed.
+    last_rendered: Option<(Scene, f32, [u32; 2], u64)>,
 }
 
 /// A split viewport: the scene on the left, a variant of it on the right,
@@ -94,6 +94,8 @@ pub struct EditorApp {
     history_request: Option<HistoryRequest>,
     /// The mesh sources `meshes` was built from.
     synced_sources: Vec<MeshSource>,
+    /// Counts rebuilds of `meshes`, so that views drawn with older ones redraw.
+    mesh_generation: u64,
     meshes: Option<SceneMeshes>,
     mesh_cache: Vec<(MeshSource, Arc<Mesh>)>,
     renderer: Option<Renderer>,
@@ -170,6 +172,7 @@ impl EditorApp {
             scene: scene.clone(),
             history_request: None,
             synced_sources: Vec::new(),
+            mesh_generation: 0,
             meshes: None,
             mesh_cache: Vec::new(),
             renderer,
@@ -323,6 +326,7 @@ impl EditorApp {
             }
         }
         self.meshes = Some(SceneMeshes(meshes));
+        self.mesh_generation += 1;
         self.synced_sources = self.mesh_sources();
     }
 
@@ -476,6 +480,9 @@ impl eframe::App for EditorApp {
         self.error_bar(ui);
         self.status_bar(ui);
         panels::side_panel(self, ui);
+        // The viewport draws this frame's meshes: a shape or tessellation
+        // changed in the panels (or a scene opened) is built first.
+        self.sync_meshes(&before);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
         self.file_dialog_ui(&ctx);
         probe_panel::probe_window(&ctx, self);
@@ -511,7 +518,7 @@ impl EditorApp {
             return;
         };
         let view = &mut self.views[slot];
-        let key = (scene.clone(), self.time, size);
+        let key = (scene.clone(), self.time, size, self.mesh_generation);
         if view.last_rendered.as_ref() == Some(&key) {
             return;
         }

@@ -733,12 +733,20 @@ fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
         .objects
         .get(app.selected_object)
         .map_or(0.0, |o| o.material.shininess);
+    // The probed point's distance to the plotted light, when probing.
+    let probed_distance = app
+        .probe
+        .as_ref()
+        .and_then(|state| state.result.as_ref())
+        .and_then(|probe| probe.points.first())
+        .and_then(|point| point.lights.iter().find(|l| l.index == app.plot_light))
+        .map(|light| light.d);
     plots_ui(
         ui,
         &app.scene,
         (count > 0).then_some(app.plot_light),
         shininess,
-        None,
+        probed_distance,
     );
 }
 

@@ -203,6 +203,9 @@ pub(super) fn project(camera: &Camera, rect: egui::Rect, p: glam::DVec3) -> Opti
     })
 }
 
+/// Length of a spot gizmo's axis and cone, in world units.
+const SPOT_GLYPH_LENGTH: f32 = 0.75;
+
 /// Radius of a light's gizmo, in points.
 const GIZMO_RADIUS: f32 = 7.0;
 
@@ -249,10 +252,36 @@ impl EditorApp {
             } else {
                 egui::Color32::WHITE
             };
-            if let LightKind::Spot { direction, .. } = light.kind
-                && let Some(tip) = to_screen(position + direction.normalize_or_zero() * 0.75)
+            if let LightKind::Spot {
+                direction,
+                outer_deg,
+                ..
+            } = light.kind
             {
-                painter.arrow(center, tip - center, egui::Stroke::new(1.5, outline));
+                let axis = direction.normalize_or_zero();
+                if let Some(tip) = to_screen(position + axis * SPOT_GLYPH_LENGTH) {
+                    painter.arrow(center, tip - center, egui::Stroke::new(1.5, outline));
+                }
+                // The outer cone: its rim at the axis' tip, and two sides.
+                let (u, v) = axis.any_orthonormal_pair();
+                let radius = SPOT_GLYPH_LENGTH * outer_deg.clamp(0.0, 89.0).to_radians().tan();
+                let rim: Vec<egui::Pos2> = (0..=24)
+                    .filter_map(|k| {
+                        let a = k as f32 / 24.0 * std::f32::consts::TAU;
+                        to_screen(
+                            position
+                                + axis * SPOT_GLYPH_LENGTH
+                                + (u * a.cos() + v * a.sin()) * radius,
+                        )
+                    })
+                    .collect();
+                let cone = egui::Stroke::new(1.0, outline.gamma_multiply(0.6));
+                for side in [0, 12] {
+                    if let Some(&p) = rim.get(side) {
+                        painter.line_segment([center, p], cone);
+                    }
+                }
+                painter.add(egui::Shape::line(rim, cone));
             }
             painter.circle(
                 center,
