@@ -203,6 +203,17 @@ fn set_kind(light: &mut Light, kind: &str) {
     };
 }
 
+/// A point or spot light's position (an orbiting one is placed by its orbit).
+fn position_row(ui: &mut egui::Ui, position: &mut Vec3) {
+    vec3_row(
+        ui,
+        "Position Q",
+        position,
+        0.05,
+        "Q — light position; L = normalize(Q - P), d = |Q - P|",
+    );
+}
+
 fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
     ui.checkbox(&mut light.enabled, "Enabled")
         .on_hover_text("A disabled light adds nothing, not even ambient");
@@ -239,13 +250,7 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
         }
         LightKind::Point { position } => {
             if light.orbit.is_none() {
-                vec3_row(
-                    ui,
-                    "Position Q",
-                    position,
-                    0.05,
-                    "Q — light position; L = normalize(Q - P), d = |Q - P|",
-                );
+                position_row(ui, position);
             }
         }
         LightKind::Spot {
@@ -256,13 +261,7 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
             falloff,
         } => {
             if light.orbit.is_none() {
-                vec3_row(
-                    ui,
-                    "Position Q",
-                    position,
-                    0.05,
-                    "Q — light position; L = normalize(Q - P), d = |Q - P|",
-                );
+                position_row(ui, position);
             }
             vec3_row(
                 ui,

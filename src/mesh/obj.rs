@@ -29,13 +29,14 @@ use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
 use std::fs;
-use std::io::{self, Read};
+use std::io;
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Component, Path, PathBuf};
 
 use glam::Vec3;
 
 use super::{Mesh, MeshError};
+use crate::files::{self, ReadFailure};
 
 /// Largest OBJ file read. tobj needs up to about 15 times this in memory.
 pub const MAX_OBJ_BYTES: u64 = 256 << 20;
@@ -364,36 +365,16 @@ fn material_parts(
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.
 fn read_text(path: &Path, limit: u64) -> Result<String, ObjError> {
-    let error = |kind| ObjError::new(path, None, kind);
-    let io_error = |e: io::Error| {
-        error(match e.kind() {
-            io::ErrorKind::NotFound => ObjErrorKind::NotFound,
-            _ => ObjErrorKind::Io(e),
-        })
-    };
-    let metadata = fs::metadata(path).map_err(io_error)?;
-    if metadata.is_dir() {
-        return Err(error(ObjErrorKind::IsDirectory));
-    }
-    // Checked before opening: opening a FIFO blocks, and a device never ends.
-    if !metadata.is_file() {
-        return Err(error(ObjErrorKind::NotRegularFile));
-    }
-    if metadata.len() > limit {
-        return Err(error(ObjErrorKind::TooLarge { limit }));
-    }
-    let mut bytes = Vec::new();
-    // `take` keeps the cap should the file have grown since the check.
-    fs::File::open(path)
-        .and_then(|file| file.take(limit + 1).read_to_end(&mut bytes))
-        .map_err(io_error)?;
-    if bytes.len() as u64 > limit {
-        return Err(error(ObjErrorKind::TooLarge { limit }));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
-        ObjError::new(path, Some(line), ObjErrorKind::InvalidUtf8)
+    files::read_text(path, limit).map_err(|failure| {
+        let (line, kind) = match failure {
+            ReadFailure::NotFound => (None, ObjErrorKind::NotFound),
+            ReadFailure::IsDirectory => (None, ObjErrorKind::IsDirectory),
+            ReadFailure::NotRegularFile => (None, ObjErrorKind::NotRegularFile),
+            ReadFailure::TooLarge { limit } => (None, ObjErrorKind::TooLarge { limit }),
+            ReadFailure::Io(e) => (None, ObjErrorKind::Io(e)),
+            ReadFailure::InvalidUtf8 { line } => (Some(line), ObjErrorKind::InvalidUtf8),
+        };
+        ObjError::new(path, line, kind)
     })
 }
 

@@ -144,6 +144,75 @@ fn world_triangles(
     triangles
 }
 
+impl WorldTriangle {
+    /// What Phong shading lights at barycentric `b`: the point, the
+    /// renormalized interpolated normal (the face normal where that is
+    /// degenerate), and the interpolated vertex color.
+    fn phong_inputs(&self, b: DVec3) -> (DVec3, Option<DVec3>, DVec3) {
+        let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
+        let normals = self.normals.map(|n| n.unwrap_or(DVec3::ZERO));
+        let n = unit_normal(mix(normals)).or(self.face_normal);
+        (mix(self.positions), n, mix(self.colors))
+    }
+}
+
+/// The triangles of a scene in world space, their BVH, and the rays through
+/// the pixel centers of a `width × height` image.
+struct Caster {
+    triangles: Vec<WorldTriangle>,
+    bvh: Bvh,
+    world_from_clip: DMat4,
+    width: u32,
+    height: u32,
+}
+
+impl Caster {
+    /// The objects `drawn` selects.
+    fn new(
+        scene: &Scene,
+        meshes: &SceneMeshes,
+        drawn: impl Fn(usize) -> bool,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let triangles = world_triangles(scene, meshes, drawn);
+        let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
+        let aspect = width as f32 / height as f32;
+        Self {
+            triangles,
+            bvh,
+            world_from_clip: scene.camera.clip_from_world(aspect).as_dmat4().inverse(),
+            width,
+            height,
+        }
+    }
+
+    /// The ray through the center of pixel `(x, y)`: from its point on the
+    /// near plane to its point on the far plane (so `t = 1` is the far plane).
+    fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
+        let ndc_x = (f64::from(x) + 0.5) / f64::from(self.width) * 2.0 - 1.0;
+        let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(self.height) * 2.0;
+        let unproject = |z: f64| {
+            let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
+            p.truncate() / p.w
+        };
+        let near = unproject(0.0);
+        (near, unproject(1.0) - near)
+    }
+
+    /// The nearest triangle along a ray, within the GPU's clipping (t in [0, 1]).
+    fn hit(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
+        self.bvh.intersect(origin, dir, 0.0, 1.0)
+    }
+
+    /// The triangle pixel `(x, y)` shows, and where on it.
+    fn cast(&self, x: u32, y: u32) -> Option<(&WorldTriangle, DVec3)> {
+        let (origin, dir) = self.ray(x, y);
+        self.hit(origin, dir)
+            .map(|hit| (&self.triangles[hit.triangle], hit.barycentric))
+    }
+}
+
 /// The colors fixed before any ray is cast: one per triangle (Flat) or one
 /// per corner (Gouraud), clamped as the vertex stage clamps them.
 enum Precomputed {
@@ -268,7 +337,14 @@ fn render_with(
             .filter_map(|(i, object)| Some((i, Shape::of(&object.mesh)?)))
             .collect(),
     };
-    let triangles = world_triangles(scene, meshes, |i| shapes.iter().all(|&(s, _)| s != i));
+    let caster = Caster::new(
+        scene,
+        meshes,
+        |i| shapes.iter().all(|&(s, _)| s != i),
+        width,
+        height,
+    );
+    let triangles = &caster.triangles;
     let mut first_face = triangles.len() as u32;
     let surfaces: Vec<ExactSurface> = shapes
         .into_iter()
@@ -321,10 +397,6 @@ fn render_with(
         ),
         ShadingMode::Phong => Precomputed::Phong,
     };
-    let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
-
-    let aspect = width as f32 / height as f32;
-    let world_from_clip = scene.camera.clip_from_world(aspect).as_dmat4().inverse();
     let background = saturate(scene.background.as_dvec3());
     let encode = |c: DVec3| encode_output(c, scene.encoding);
 
@@ -333,9 +405,8 @@ fn render_with(
         .map(|y| {
             let mut row = Vec::with_capacity(width as usize);
             for x in 0..width {
-                let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
-                // t in [0, 1] spans the near plane to the far plane: the GPU's clipping.
-                let hit = bvh.intersect(origin, dir, 0.0, 1.0);
+                let (origin, dir) = caster.ray(x, y);
+                let hit = caster.hit(origin, dir);
                 let limit = hit.map_or(1.0, |h| h.t);
                 let surface_hit = surfaces
                     .iter()
@@ -353,14 +424,15 @@ fn render_with(
                 };
                 let t = &triangles[hit.triangle];
                 let b = hit.barycentric;
-                let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
                 let color = match &precomputed {
                     Precomputed::Flat(flat) => flat[hit.triangle],
-                    Precomputed::Gouraud(corners) => mix(corners[hit.triangle]),
+                    Precomputed::Gouraud(corners) => {
+                        let c = corners[hit.triangle];
+                        c[0] * b.x + c[1] * b.y + c[2] * b.z
+                    }
                     Precomputed::Phong => {
-                        let normal = t.normals.map(|n| n.unwrap_or(DVec3::ZERO));
-                        let n = unit_normal(mix(normal)).or(t.face_normal);
-                        lit(mix(t.positions), n, materials[t.object], mix(t.colors))
+                        let (p, n, color) = t.phong_inputs(b);
+                        lit(p, n, materials[t.object], color)
                     }
                 };
                 row.push((
@@ -387,17 +459,4 @@ fn render_with(
         triangle_ids,
         object_ids,
     })
-}
-
-/// The ray through the center of pixel `(x, y)`: from its point on the near
-/// plane to its point on the far plane (so `t = 1` is the far plane).
-fn pixel_ray(world_from_clip: &DMat4, x: u32, y: u32, width: u32, height: u32) -> (DVec3, DVec3) {
-    let ndc_x = (f64::from(x) + 0.5) / f64::from(width) * 2.0 - 1.0;
-    let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(height) * 2.0;
-    let unproject = |z: f64| {
-        let p = *world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
-        p.truncate() / p.w
-    };
-    let near = unproject(0.0);
-    (near, unproject(1.0) - near)
 }

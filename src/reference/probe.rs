@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::{Bvh, pixel_ray, world_triangles};
+use super::Caster;
 use crate::mesh::SceneMeshes;
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 use crate::shading::{
@@ -81,16 +81,8 @@ pub fn probe(
     {
         return None;
     }
-    let triangles = world_triangles(scene, meshes, |_| true);
-    let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
-    let world_from_clip = scene
-        .camera
-        .clip_from_world(width as f32 / height as f32)
-        .as_dmat4()
-        .inverse();
-    let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
-    let hit = bvh.intersect(origin, dir, 0.0, 1.0)?;
-    let t = &triangles[hit.triangle];
+    let caster = Caster::new(scene, meshes, |_| true, width, height);
+    let (t, b) = caster.cast(x, y)?;
     let material = &scene.objects[t.object].material;
     let lights: Vec<(usize, ShadingLight)> = scene
         .lights
@@ -135,20 +127,14 @@ pub fn probe(
             color: saturate(terms.view(scene.view)),
         }
     };
-    let b = hit.barycentric;
     let weights = [b.x, b.y, b.z];
-    let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
-    let point = mix(t.positions);
+    let (point, phong_normal, phong_color) = t.phong_inputs(b);
     let points = match scene.shading {
         ShadingMode::Flat => vec![evaluate(t.centroid, t.face_normal, t.centroid_color, 1.0)],
         ShadingMode::Gouraud => (0..3)
             .map(|k| evaluate(t.positions[k], t.normals[k], t.colors[k], weights[k]))
             .collect(),
-        ShadingMode::Phong => {
-            let normals = t.normals.map(|n| n.unwrap_or(DVec3::ZERO));
-            let n = crate::shading::unit_normal(mix(normals)).or(t.face_normal);
-            vec![evaluate(point, n, mix(t.colors), 1.0)]
-        }
+        ShadingMode::Phong => vec![evaluate(point, phong_normal, phong_color, 1.0)],
     };
     let mixed: DVec3 = points.iter().map(|p| p.color * p.weight).sum();
     Some(Probe {
@@ -246,13 +232,7 @@ pub fn diagnose(
     {
         return Vec::new();
     }
-    let triangles = world_triangles(scene, meshes, |_| true);
-    let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
-    let world_from_clip = scene
-        .camera
-        .clip_from_world(width as f32 / height as f32)
-        .as_dmat4()
-        .inverse();
+    let caster = Caster::new(scene, meshes, |_| true, width, height);
     let lights: Vec<ShadingLight> = scene
         .lights
         .iter()
@@ -271,15 +251,9 @@ pub fn diagnose(
         .into_par_iter()
         .map(|i| {
             let (x, y) = (i % width, i / width);
-            let (origin, dir) = pixel_ray(&world_from_clip, x, y, width, height);
-            let hit = bvh.intersect(origin, dir, 0.0, 1.0)?;
-            let t = &triangles[hit.triangle];
-            let b = hit.barycentric;
-            let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
-            let p = mix(t.positions);
-            let n = crate::shading::unit_normal(mix(t.normals.map(|n| n.unwrap_or(DVec3::ZERO))))
-                .or(t.face_normal);
-            let material = ShadingMaterial::at(&scene.objects[t.object].material, mix(t.colors));
+            let (t, b) = caster.cast(x, y)?;
+            let (p, n, color) = t.phong_inputs(b);
+            let material = ShadingMaterial::at(&scene.objects[t.object].material, color);
             let normal = n.unwrap_or(DVec3::ZERO);
             let lit = |l: &ShadingLight| light_direction(l, p, normal);
             let terms = crate::shading::shade(p, n, eye, &material, &lights, scene.specular_model);

@@ -24,6 +24,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue, Deserializer, ValueDeserializer};
 
 use super::{Material, Scene, ValidationError};
+use crate::files::{self, ReadFailure};
 
 /// The format version this shadelab reads and writes.
 pub const VERSION: i64 = 1;
@@ -283,7 +284,7 @@ pub fn parse_preset_bytes(bytes: &[u8], origin: &Path) -> Result<Preset, PresetE
 /// Reads a preset file: TOML, or a PNG saved with [`save_png_with_preset`].
 /// Only regular files are read, TOML ones up to [`MAX_PRESET_BYTES`].
 pub fn load_preset(path: &Path) -> Result<Preset, PresetError> {
-    let mut file = open_regular(path)?;
+    let (mut file, _) = files::open_regular(path).map_err(|f| read_error(path, f))?;
     let read_error = |e| PresetError::new(path, None, PresetErrorKind::Read(e));
     let mut signature = Vec::with_capacity(PNG_SIGNATURE.len());
     (&mut file)
@@ -296,7 +297,8 @@ pub fn load_preset(path: &Path) -> Result<Preset, PresetError> {
         let text = embedded_preset(BufReader::new(file), path)?;
         return parse_preset(&text, path);
     }
-    let bytes = read_capped(file, signature, MAX_PRESET_BYTES, path)?;
+    let bytes = files::read_capped(file, signature, MAX_PRESET_BYTES)
+        .map_err(|f| self::read_error(path, f))?;
     parse_preset(&utf8(&bytes, path)?, path)
 }
 
@@ -627,65 +629,29 @@ fn find_text_chunk(info: &png::Info<'_>) -> Option<Result<String, png::DecodingE
         .map(|c| Ok(c.text.clone()))
 }
 
-/// The bytes as UTF-8, or an error naming the line of the first bad byte.
-pub(crate) fn utf8(bytes: &[u8], origin: &Path) -> Result<String, PresetError> {
-    String::from_utf8(bytes.to_vec()).map_err(|e| {
-        let valid = &bytes[..e.utf8_error().valid_up_to()];
-        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
-        PresetError::new(
-            origin,
-            Some(Position::line(line)),
-            PresetErrorKind::InvalidUtf8,
-        )
-    })
+/// A failure to read `path` as a preset error about it.
+fn read_error(path: &Path, failure: ReadFailure) -> PresetError {
+    let (line, kind) = match failure {
+        ReadFailure::NotFound => (None, PresetErrorKind::NotFound),
+        ReadFailure::IsDirectory => (None, PresetErrorKind::IsDirectory),
+        ReadFailure::NotRegularFile => (None, PresetErrorKind::NotRegularFile),
+        ReadFailure::TooLarge { limit } => (None, PresetErrorKind::TooLarge { limit }),
+        ReadFailure::Io(e) => (None, PresetErrorKind::Read(e)),
+        ReadFailure::InvalidUtf8 { line } => {
+            (Some(Position::line(line)), PresetErrorKind::InvalidUtf8)
+        }
+    };
+    PresetError::new(path, line, kind)
 }
 
-/// Opens `path` for reading if it is a regular file. Checked before opening:
-/// opening a FIFO blocks, and a device never ends.
-fn open_regular(path: &Path) -> Result<File, PresetError> {
-    let error = |kind| PresetError::new(path, None, kind);
-    let io_error = |e: io::Error| {
-        error(match e.kind() {
-            io::ErrorKind::NotFound => PresetErrorKind::NotFound,
-            _ => PresetErrorKind::Read(e),
-        })
-    };
-    let metadata = fs::metadata(path).map_err(io_error)?;
-    if metadata.is_dir() {
-        return Err(error(PresetErrorKind::IsDirectory));
-    }
-    if !metadata.is_file() {
-        return Err(error(PresetErrorKind::NotRegularFile));
-    }
-    File::open(path).map_err(io_error)
+/// The bytes as UTF-8, or an error naming the line of the first bad byte.
+pub(crate) fn utf8(bytes: &[u8], origin: &Path) -> Result<String, PresetError> {
+    files::utf8(bytes.to_vec()).map_err(|f| read_error(origin, f))
 }
 
 /// Reads a whole regular text file of at most `limit` bytes.
 pub(crate) fn read_text(path: &Path, limit: u64) -> Result<String, PresetError> {
-    let bytes = read_capped(open_regular(path)?, Vec::new(), limit, path)?;
-    utf8(&bytes, path)
-}
-
-/// Appends the rest of `file` to `bytes`, which must stay within `limit`.
-fn read_capped(
-    file: File,
-    mut bytes: Vec<u8>,
-    limit: u64,
-    path: &Path,
-) -> Result<Vec<u8>, PresetError> {
-    // Read one byte past the limit rather than trust the size checked before:
-    // the file may have grown since.
-    file.take((limit + 1).saturating_sub(bytes.len() as u64))
-        .read_to_end(&mut bytes)
-        .map_err(|e| PresetError::new(path, None, PresetErrorKind::Read(e)))?;
-    if bytes.len() as u64 > limit {
-        return Err(PresetError::new(
-            path,
-            None,
-            PresetErrorKind::TooLarge { limit },
-        ));
-    }
-    Ok(bytes)
+    files::read_text(path, limit).map_err(|f| read_error(path, f))
 }
 
 /// Tells apart the temporary files of saves running at once in one process.
