@@ -194,7 +194,7 @@ pub fn with_object(
             let loaded = load_obj(path).map_err(|source| SceneMeshError {
                 index: SUBJECT,
                 name: scene.objects[SUBJECT].name.clone(),
-                source,
+                source: source.into(),
             })?;
             place_model(&mut scene, &loaded);
         }

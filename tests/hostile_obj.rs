@@ -431,3 +431,47 @@ fn the_real_models_load() {
         });
     }
 }
+
+/// A library of `count` materials named `{prefix}{i}`.
+fn write_library(path: &Path, prefix: &str, count: usize) {
+    let text: String = (0..count)
+        .map(|i| format!("newmtl {prefix}{i}\nKd 0.5 0.5 0.5\n"))
+        .collect();
+    fs::write(path, text).expect("write");
+}
+
+#[cfg(unix)]
+#[test]
+fn material_libraries_share_one_budget_and_a_file_counts_once() {
+    use shadelab::mesh::MAX_LIBRARY_MATERIALS;
+    case("library budget", || {
+        let dir = tempfile::tempdir().expect("tempdir");
+        write_library(&dir.path().join("a.mtl"), "a", MAX_LIBRARY_MATERIALS - 1);
+        write_library(&dir.path().join("b.mtl"), "b", 1);
+        write_library(&dir.path().join("c.mtl"), "c", 1);
+        // The same file again, by a link: nothing more to count or load.
+        std::os::unix::fs::symlink("a.mtl", dir.path().join("again.mtl")).expect("link");
+        let path = dir.path().join("model.obj");
+        fs::write(
+            &path,
+            "mtllib a.mtl\nmtllib again.mtl\nmtllib b.mtl\nmtllib c.mtl\n\
+             v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl b0\nf 1 2 3\n",
+        )
+        .expect("write");
+        let loaded = load_obj(&path).expect("the mesh still loads");
+        assert_eq!(loaded.materials.len(), MAX_LIBRARY_MATERIALS);
+        assert_eq!(
+            messages(&loaded.warnings),
+            [format!(
+                "{}:1: library ignored: this `newmtl` is one more than the \
+                 {MAX_LIBRARY_MATERIALS} materials that the libraries of one model (or one MTL \
+                 file) may hold together",
+                dir.path().join("c.mtl").display()
+            )]
+        );
+        assert_eq!(loaded.parts.len(), 1);
+        assert_eq!(loaded.parts[0].material.name, "b0");
+        // A part holds the vertices its faces use, not the whole model's.
+        assert_eq!(loaded.parts[0].mesh.positions.len(), 3);
+    });
+}

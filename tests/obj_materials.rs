@@ -27,14 +27,27 @@ fn the_loader_splits_a_model_by_material() {
         .map(|p| (p.material.name.as_str(), p.mesh.triangle_count()))
         .collect();
     assert_eq!(parts, vec![("red", 2), ("blue", 10)]);
-    // The parts keep the whole model's smooth normals.
-    for (part, whole) in loaded.parts[1]
-        .mesh
-        .normals
+    // The parts keep the whole model's smooth normals, holding only the
+    // vertices their faces use.
+    let whole = &loaded.mesh;
+    let vertices: Vec<usize> = loaded
+        .parts
         .iter()
-        .zip(&loaded.mesh.normals)
-    {
-        assert!((*part - *whole).length() < 1e-6, "{part} vs {whole}");
+        .map(|p| p.mesh.positions.len())
+        .collect();
+    assert_eq!(vertices, [4, 8]);
+    for part in &loaded.parts {
+        for (position, normal) in part.mesh.positions.iter().zip(&part.mesh.normals) {
+            let in_whole = whole
+                .positions
+                .iter()
+                .zip(&whole.normals)
+                .any(|(p, n)| p == position && (*n - *normal).length() < 1e-6);
+            assert!(
+                in_whole,
+                "{position} with {normal} is not a vertex of the whole"
+            );
+        }
     }
 }
 

@@ -147,13 +147,27 @@ fn light() -> impl Strategy<Value = Light> {
         })
 }
 
+/// Any f32 in `[lo, hi]`, both positive.
+fn between(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
+    (lo.to_bits()..=hi.to_bits()).prop_map(f32::from_bits)
+}
+
+/// A torus's radii as validation allows them: the tube from
+/// `max(0.001, major / 1000)` to below the major radius.
+fn torus_radii() -> impl Strategy<Value = (f32, f32)> {
+    between(1e-3f32.next_up(), 1e6).prop_flat_map(|major| {
+        let thinnest = (major / 1e3).max(1e-3);
+        (Just(major), between(thinnest, major.next_down()))
+    })
+}
+
 fn mesh() -> impl Strategy<Value = MeshSource> {
     prop_oneof![
         (1..=512u32).prop_map(|tessellation| MeshSource::Cube { tessellation }),
-        (positive_up_to(f32::MAX), 1..=512u32)
+        (between(1e-3, 1e6), 1..=512u32)
             .prop_map(|(size, tessellation)| MeshSource::Plane { size, tessellation }),
         (2..=512u32).prop_map(|tessellation| MeshSource::Sphere { tessellation }),
-        (ordered_pair(), 3..=512u32).prop_map(|((minor_radius, major_radius), tessellation)| {
+        (torus_radii(), 3..=512u32).prop_map(|((major_radius, minor_radius), tessellation)| {
             MeshSource::Torus {
                 major_radius,
                 minor_radius,
@@ -692,7 +706,7 @@ fn only_regular_files_of_sane_size_are_read() {
     let error = load_preset(&huge).expect_err("too large");
     assert_eq!(
         error.to_string(),
-        format!("{}: the file is over the 16 MiB limit", huge.display())
+        format!("{}: the file is over the 1 MiB limit", huge.display())
     );
 }
 
@@ -1045,4 +1059,40 @@ fn an_invalid_preset_is_not_embedded() {
         "{error}"
     );
     assert!(!path.exists());
+}
+
+#[test]
+fn shapes_the_mesh_builder_cannot_build_are_refused_where_they_are_written() {
+    // Each of these loaded before and crashed the mesh builder (issue 11).
+    let cases = [
+        (
+            "mesh = { type = \"plane\", size = 1e-6, tessellation = 1 }",
+            "objects[0].mesh.size = 1e-6: must be a number from 0.001 to 1000000",
+        ),
+        (
+            "mesh = { type = \"torus\", major_radius = 1e-20, minor_radius = 1e-21, tessellation = 3 }",
+            "objects[0].mesh.major_radius = 1e-20: must be a number from 0.001 to 1000000",
+        ),
+        (
+            "mesh = { type = \"torus\", major_radius = 3e38, minor_radius = 1e38, tessellation = 3 }",
+            "objects[0].mesh.major_radius = 3e38: must be a number from 0.001 to 1000000",
+        ),
+        (
+            "mesh = { type = \"torus\", major_radius = 1000, minor_radius = 0.5, tessellation = 3 }",
+            "objects[0].mesh.minor_radius = 0.5: must be from major_radius / 1000 (and at least \
+             0.001) to below major_radius: here from 1 to below 1000",
+        ),
+    ];
+    for (mesh, message) in cases {
+        let text = format!(
+            "[[objects]]\nname = \"o\"\n{mesh}\n\n[shadelab]\nkind = \"scene\"\nversion = 1\n"
+        );
+        let error = parse_preset_bytes(text.as_bytes(), Path::new("p.toml")).expect_err(mesh);
+        let field = message
+            .split(" = ")
+            .next()
+            .and_then(|f| f.rsplit('.').next());
+        let column = mesh.find(field.expect("a field")).expect("written") + 1;
+        assert_eq!(error.to_string(), format!("p.toml:3:{column}: {message}"));
+    }
 }

@@ -9,10 +9,15 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-pub use obj::{LoadedObj, ObjError, ObjErrorKind, ObjMaterial, load_obj, parse_mtl};
-pub use procedural::{cube, plane, sphere, torus};
+pub use obj::{
+    LoadedObj, MAX_LIBRARY_MATERIALS, MAX_MTL_BYTES, ObjError, ObjErrorKind, ObjMaterial, load_obj,
+    parse_mtl,
+};
+pub use procedural::{cube, plane, procedural_triangles, sphere, torus};
 
-use crate::scene::{MeshSource, Scene};
+use obj::load_obj_within;
+
+use crate::scene::{MeshSource, Scene, ValidationError};
 
 /// Triangles whose doubled area is below this are dropped as degenerate.
 const DEGENERATE_AREA: f32 = 1e-12;
@@ -73,39 +78,64 @@ pub struct Corner {
     pub centroid_color: Vec3,
 }
 
-/// Builds the mesh an object's source describes.
-pub fn build_mesh(source: &MeshSource) -> Result<Mesh, ObjError> {
-    build_with(source, &mut Vec::new())
+/// Most triangles one scene may hold, procedural shapes and OBJ models
+/// together (about 0.6 GB of meshes), checked before any mesh is built.
+pub const MAX_SCENE_TRIANGLES: u64 = 20_000_000;
+
+/// Why an object's mesh could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error(transparent)]
+    Obj(#[from] ObjError),
+    #[error("the shape cannot be built: {0}")]
+    Shape(#[from] MeshError),
+    #[error(transparent)]
+    Budget(#[from] ValidationError),
+}
+
+/// Builds the mesh an object's source describes, an OBJ model within the
+/// whole [`MAX_SCENE_TRIANGLES`].
+pub fn build_mesh(source: &MeshSource) -> Result<Mesh, BuildError> {
+    build_with(source, &mut Vec::new(), MAX_SCENE_TRIANGLES)
 }
 
 /// [`build_mesh`], reading each OBJ file once into `models` however many
-/// of its parts are asked for.
-fn build_with(source: &MeshSource, models: &mut Vec<LoadedObj>) -> Result<Mesh, ObjError> {
+/// of its parts are asked for, with `left` triangles left in the budget.
+fn build_with(
+    source: &MeshSource,
+    models: &mut Vec<LoadedObj>,
+    left: u64,
+) -> Result<Mesh, BuildError> {
     Ok(match source {
-        MeshSource::Cube { tessellation } => cube(*tessellation),
-        MeshSource::Plane { size, tessellation } => plane(*size, *tessellation),
-        MeshSource::Sphere { tessellation } => sphere(*tessellation),
+        MeshSource::Cube { tessellation } => cube(*tessellation)?,
+        MeshSource::Plane { size, tessellation } => plane(*size, *tessellation)?,
+        MeshSource::Sphere { tessellation } => sphere(*tessellation)?,
         MeshSource::Torus {
             major_radius,
             minor_radius,
             tessellation,
-        } => torus(*major_radius, *minor_radius, *tessellation),
+        } => torus(*major_radius, *minor_radius, *tessellation)?,
         MeshSource::Obj { path, part } => {
             let index = match models.iter().position(|m| m.path == *path) {
                 Some(index) => index,
                 None => {
-                    models.push(load_obj(path)?);
+                    // The model is read whole, so the whole must fit.
+                    models.push(load_obj_within(path, left)?);
                     models.len() - 1
                 }
             };
             let model = &models[index];
-            match part {
-                None => model.mesh.clone(),
+            let mesh = match part {
+                None => &model.mesh,
                 Some(name) => model
                     .part(name)
-                    .cloned()
                     .ok_or_else(|| ObjError::unknown_part(path, name))?,
+            };
+            // A model read for an earlier object may not fit what is left.
+            if mesh.triangle_count() as u64 > left {
+                return Err(ObjError::too_many_triangles(path, left).into());
             }
+            mesh.clone()
         }
     })
 }
@@ -121,23 +151,43 @@ pub struct SceneMeshError {
     pub index: usize,
     pub name: String,
     #[source]
-    pub source: ObjError,
+    pub source: BuildError,
 }
 
 impl SceneMeshes {
+    /// Builds every object's mesh within [`MAX_SCENE_TRIANGLES`]: the
+    /// procedural shapes are counted from their parameters, then the OBJ
+    /// models are read within what is left, and only then are the shapes
+    /// built, so that a scene over the budget fails before it costs memory.
     pub fn build(scene: &Scene) -> Result<Self, SceneMeshError> {
+        let error = |index: usize, source| SceneMeshError {
+            index,
+            name: scene.objects[index].name.clone(),
+            source,
+        };
+        let mut left = scene
+            .check_triangle_budget(|_| 0)
+            .map_err(|(index, e)| error(index, e.into()))?;
+        let mut models = Vec::new();
+        let mut built = vec![None; scene.objects.len()];
+        for (index, object) in scene.objects.iter().enumerate() {
+            if procedural_triangles(&object.mesh).is_none() {
+                let mesh =
+                    build_with(&object.mesh, &mut models, left).map_err(|e| error(index, e))?;
+                left -= mesh.triangle_count() as u64;
+                built[index] = Some(Arc::new(mesh));
+            }
+        }
         scene
             .objects
             .iter()
+            .zip(built)
             .enumerate()
-            .map(|(index, object)| {
-                build_mesh(&object.mesh)
+            .map(|(index, (object, built))| match built {
+                Some(mesh) => Ok(mesh),
+                None => build_with(&object.mesh, &mut models, left)
                     .map(Arc::new)
-                    .map_err(|source| SceneMeshError {
-                        index,
-                        name: object.name.clone(),
-                        source,
-                    })
+                    .map_err(|e| error(index, e)),
             })
             .collect::<Result<_, _>>()
             .map(Self)

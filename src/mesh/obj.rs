@@ -9,9 +9,15 @@
 //!
 //! Policies:
 //! - Errors name the file, and the line where one is to blame.
-//! - Material library problems (a rejected path, a missing or malformed file)
-//!   do not fail the OBJ: the mesh loads without those materials and the
-//!   reason is kept in [`LoadedObj::warnings`].
+//! - Material library problems (a rejected path, a missing or malformed file,
+//!   a library over the budget below) do not fail the OBJ: the mesh loads
+//!   without those materials and the reason is kept in [`LoadedObj::warnings`].
+//! - The libraries of one model share one budget, checked before tobj parses
+//!   them: [`MAX_MTL_BYTES`] and [`MAX_LIBRARY_MATERIALS`] together. A file
+//!   reached twice (by another name, or a link to it) is read and counted once.
+//! - A model holds at most the triangles the scene's budget leaves for it
+//!   ([`super::MAX_SCENE_TRIANGLES`]), counted from its faces before tobj
+//!   builds anything.
 //! - `mtllib` resolves only inside the OBJ's folder: no absolute paths, no
 //!   `..`, no symbolic links that lead out, regular files only.
 //! - Indices must refer to elements declared earlier in the file (negative
@@ -27,7 +33,7 @@
 use std::any::Any;
 use std::borrow::Cow;
 use std::cell::RefCell;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fs;
 use std::io;
 use std::panic::{self, AssertUnwindSafe};
@@ -35,13 +41,18 @@ use std::path::{Component, Path, PathBuf};
 
 use glam::Vec3;
 
-use super::{Mesh, MeshError};
+use super::{MAX_SCENE_TRIANGLES, Mesh, MeshError};
 use crate::files::{self, ReadFailure};
 
 /// Largest OBJ file read. tobj needs up to about 15 times this in memory.
 pub const MAX_OBJ_BYTES: u64 = 256 << 20;
-/// Largest material library read.
+/// Most bytes of material library read for one model, all its `mtllib`
+/// files together (and for one MTL file imported alone).
 pub const MAX_MTL_BYTES: u64 = 16 << 20;
+/// Most `newmtl` materials in one model's libraries together: tobj spends
+/// about 640 bytes on each before anything else is checked, and a model
+/// stands in a scene as one object per material.
+pub const MAX_LIBRARY_MATERIALS: usize = 4096;
 /// Distinct `mtllib` files loaded per OBJ: a file naming millions of them
 /// would otherwise cost millions of file reads.
 pub const MAX_MATERIAL_LIBRARIES: usize = 64;
@@ -146,6 +157,12 @@ impl ObjError {
         Self::new(path, None, ObjErrorKind::UnknownPart(name.to_owned()))
     }
 
+    /// A model (or part) with more triangles than the `left` that the
+    /// scene's budget leaves for it.
+    pub fn too_many_triangles(path: &Path, left: u64) -> Self {
+        Self::new(path, None, ObjErrorKind::TooManyTriangles { left })
+    }
+
     /// The file at fault: the OBJ, or a material library it names.
     pub fn path(&self) -> &Path {
         &self.path
@@ -220,6 +237,22 @@ pub enum ObjErrorKind {
         MAX_MATERIAL_LIBRARIES
     )]
     TooManyLibraries,
+    #[error(
+        "material library `{name}` ignored: the libraries of one model may hold {} MiB \
+         together, and {left} bytes of that budget were left for this one",
+        MAX_MTL_BYTES >> 20
+    )]
+    LibraryOverBudget { name: String, left: u64 },
+    #[error(
+        "library ignored: this `newmtl` is one more than the {MAX_LIBRARY_MATERIALS} materials \
+         that the libraries of one model (or one MTL file) may hold together"
+    )]
+    TooManyMaterials,
+    #[error(
+        "more triangles than the {left} left for this model by the scene's budget of \
+         {MAX_SCENE_TRIANGLES} (procedural shapes and OBJ models together)"
+    )]
+    TooManyTriangles { left: u64 },
     #[error("some faces have no normals, so smooth normals were generated for the whole model")]
     PartialNormals,
     #[error("every triangle is degenerate (zero area): {dropped} dropped")]
@@ -234,24 +267,31 @@ pub enum ObjErrorKind {
     Mesh(MeshError),
 }
 
-/// Reads an OBJ file and everything it names. See the module docs for what
-/// is checked and what is only warned about.
+/// Reads an OBJ file and everything it names, within the whole scene's
+/// triangle budget. See the module docs for what is checked and what is
+/// only warned about.
 pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
+    load_obj_within(path, MAX_SCENE_TRIANGLES)
+}
+
+/// [`load_obj`] for a model that may hold at most `max_triangles`.
+pub(super) fn load_obj_within(path: &Path, max_triangles: u64) -> Result<LoadedObj, ObjError> {
     let error = |line, kind| ObjError::new(path, line, kind);
     let text = read_text(path, MAX_OBJ_BYTES)?;
     let text = strip_bom(&text);
     if text.trim().is_empty() {
         return Err(error(None, ObjErrorKind::Empty));
     }
-    let scan = scan(text).map_err(|(line, kind)| error(Some(line), kind))?;
+    let scan = scan(text, max_triangles).map_err(|(line, kind)| error(Some(line), kind))?;
     if scan.faces == 0 {
         return Err(error(None, ObjErrorKind::NoFaces));
     }
 
     let mut warnings = Vec::new();
     let mut libraries = HashMap::new();
+    let mut budget = LibraryBudget::default();
     for (line, name) in &scan.libraries {
-        match load_material_library(path, *line, name) {
+        match load_material_library(path, *line, name, &mut budget) {
             Ok(library) => {
                 libraries.insert(PathBuf::from(name), library);
             }
@@ -318,49 +358,66 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
     })
 }
 
-/// One mesh per material that has faces, and one named "" for the faces
-/// without a material; none at all when no face has a material.
+/// One mesh per material that has faces, in the order of `materials`, and
+/// one named "" for the faces without a material, last; none at all when
+/// no face has a material. Linear in the faces: they are grouped in one
+/// pass, and each part holds only the vertices its faces use.
 fn material_parts(
     whole: &Mesh,
     triangles: &[[u32; 3]],
     triangle_materials: &[Option<usize>],
     materials: &[ObjMaterial],
 ) -> Vec<ObjPart> {
-    if triangle_materials
-        .iter()
-        .all(|m| m.is_none_or(|id| id >= materials.len()))
-    {
+    // Keyed by material index, the faces without one (or with one that did
+    // not load) under `materials.len()`, after the others.
+    let mut groups: BTreeMap<usize, Vec<[u32; 3]>> = BTreeMap::new();
+    for (&triangle, material) in triangles.iter().zip(triangle_materials) {
+        let id = material.filter(|&id| id < materials.len());
+        groups
+            .entry(id.unwrap_or(materials.len()))
+            .or_default()
+            .push(triangle);
+    }
+    if groups.keys().all(|&id| id == materials.len()) {
         return Vec::new();
     }
-    let unassigned = ObjMaterial {
-        name: String::new(),
-        ..ObjMaterial::default()
-    };
-    let groups = materials.iter().enumerate().map(|(id, m)| (Some(id), m));
     groups
-        .chain([(None, &unassigned)])
-        .filter_map(|(id, material)| {
-            let faces: Vec<[u32; 3]> = triangles
-                .iter()
-                .zip(triangle_materials)
-                .filter(|(_, m)| m.filter(|&m| m < materials.len()) == id)
-                .map(|(t, _)| *t)
-                .collect();
+        .into_iter()
+        .filter_map(|(id, faces)| {
             // Degenerate faces drop out as in the whole mesh; a material
             // left with none has no part.
-            let mesh = Mesh::new(
-                whole.positions.clone(),
-                Some(whole.normals.clone()),
-                whole.colors.clone(),
-                faces,
-            )
-            .ok()?;
-            Some(ObjPart {
-                material: material.clone(),
-                mesh,
-            })
+            let mesh = submesh(whole, faces).ok()?;
+            let material = materials.get(id).cloned().unwrap_or_default();
+            Some(ObjPart { material, mesh })
         })
         .collect()
+}
+
+/// The mesh of some of `whole`'s faces, with just the vertices they use
+/// (positions, normals and colors copied from `whole`, so that normals
+/// match where one part meets another).
+fn submesh(whole: &Mesh, faces: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
+    let mut new_index = HashMap::new();
+    let mut used = Vec::new();
+    let faces = faces
+        .into_iter()
+        .map(|face| {
+            face.map(|i| {
+                *new_index.entry(i).or_insert_with(|| {
+                    used.push(i as usize);
+                    // At most as many as `whole` has, which fit in u32.
+                    (used.len() - 1) as u32
+                })
+            })
+        })
+        .collect();
+    let pick = |values: &[Vec3]| used.iter().map(|&i| values[i]).collect::<Vec<_>>();
+    Mesh::new(
+        pick(&whole.positions),
+        Some(pick(&whole.normals)),
+        whole.colors.as_deref().map(pick),
+        faces,
+    )
 }
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.
@@ -405,9 +462,11 @@ const ELEMENTS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
 
 /// Checks every statement that tobj acts on, in tobj's own terms (keywords
 /// split on whitespace, numbers parsed as `f32`, indices as `isize`), and
+/// that the faces, fanned into triangles, are at most `max_triangles`;
 /// returns the 1-based line of the first bad one.
-fn scan(text: &str) -> Result<Scan, (usize, ObjErrorKind)> {
+fn scan(text: &str, max_triangles: u64) -> Result<Scan, (usize, ObjErrorKind)> {
     let mut scan = Scan::default();
+    let mut triangles = 0u64;
     let mut declared = [0; 3];
     let mut colored = None;
     let mut seen_libraries = HashSet::new();
@@ -440,7 +499,14 @@ fn scan(text: &str) -> Result<Scan, (usize, ObjErrorKind)> {
                 (_, Ok(0)) => return Err(at(malformed(keyword, "at least one vertex"))),
                 ("f", Ok(1)) => scan.skipped_points += 1,
                 ("f", Ok(2)) => scan.skipped_lines += 1,
-                ("f", Ok(_)) => scan.faces += 1,
+                ("f", Ok(count)) => {
+                    scan.faces += 1;
+                    triangles += count as u64 - 2;
+                    if triangles > max_triangles {
+                        let left = max_triangles;
+                        return Err(at(ObjErrorKind::TooManyTriangles { left }));
+                    }
+                }
                 (_, Ok(count)) => {
                     scan.skipped_lines += 1;
                     if count >= 3 {
@@ -607,12 +673,32 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
 /// A parsed material library, as tobj's loader callback returns it.
 type MaterialLibrary = (Vec<tobj::Material>, HashMap<String, usize>);
 
+/// What the material libraries of one model may still take.
+struct LibraryBudget {
+    bytes: u64,
+    materials: usize,
+    /// The real paths of the libraries read so far.
+    read: HashSet<PathBuf>,
+}
+
+impl Default for LibraryBudget {
+    fn default() -> Self {
+        Self {
+            bytes: MAX_MTL_BYTES,
+            materials: MAX_LIBRARY_MATERIALS,
+            read: HashSet::new(),
+        }
+    }
+}
+
 /// Resolves `mtllib name` (on `line` of the OBJ at `obj_path`) inside the
-/// OBJ's folder, reads, checks and parses it.
+/// OBJ's folder, reads, checks and parses it within `budget`. A library
+/// already read under another name gives nothing more.
 fn load_material_library(
     obj_path: &Path,
     line: usize,
     name: &str,
+    budget: &mut LibraryBudget,
 ) -> Result<MaterialLibrary, ObjError> {
     let reject = |reason| {
         ObjError::new(
@@ -652,31 +738,61 @@ fn load_material_library(
             )
         })
     };
-    if !real(&full)?.starts_with(real(folder)?) {
+    let real_path = real(&full)?;
+    if !real_path.starts_with(real(folder)?) {
         return Err(reject("it leads out of the model's folder"));
     }
-    let text = read_text(&full, MAX_MTL_BYTES)?;
-    parse_material_library(strip_bom(&text))
-        .map_err(|(line, kind)| ObjError::new(&full, line, kind))
+    if !budget.read.insert(real_path) {
+        return Ok(MaterialLibrary::default());
+    }
+    let text = read_text(&full, budget.bytes).map_err(|e| match e.kind {
+        ObjErrorKind::TooLarge { .. } => ObjError::new(
+            obj_path,
+            Some(line),
+            ObjErrorKind::LibraryOverBudget {
+                name: name.to_owned(),
+                left: budget.bytes,
+            },
+        ),
+        _ => e,
+    })?;
+    budget.bytes -= text.len() as u64;
+    let (library, materials) = parse_material_library(strip_bom(&text), budget.materials)
+        .map_err(|(line, kind)| ObjError::new(&full, line, kind))?;
+    budget.materials -= materials;
+    Ok(library)
 }
 
 /// Reads a material library's text (from `path`, named in errors) by the
-/// same checks and parser as an OBJ's `mtllib`: its materials in file order.
+/// same checks and parser as an OBJ's `mtllib`, with the budget of one
+/// model's libraries: its materials in file order.
 pub fn parse_mtl(path: &Path, text: &str) -> Result<Vec<ObjMaterial>, ObjError> {
-    let (materials, _) = parse_material_library(strip_bom(text))
+    let (library, _) = parse_material_library(strip_bom(text), MAX_LIBRARY_MATERIALS)
         .map_err(|(line, kind)| ObjError::new(path, line, kind))?;
-    Ok(materials.into_iter().map(ObjMaterial::from).collect())
+    Ok(library.0.into_iter().map(ObjMaterial::from).collect())
 }
 
-/// Checks a material library, then has tobj parse it.
-fn parse_material_library(text: &str) -> Result<MaterialLibrary, (Option<usize>, ObjErrorKind)> {
-    check_material_library(text).map_err(|(line, kind)| (Some(line), kind))?;
-    contain(|| tobj::load_mtl_buf(&mut text.as_bytes())).map_err(|kind| (None, kind))
+/// Checks a material library, then has tobj parse it; with how many
+/// materials it holds, at most `max_materials`.
+fn parse_material_library(
+    text: &str,
+    max_materials: usize,
+) -> Result<(MaterialLibrary, usize), (Option<usize>, ObjErrorKind)> {
+    let materials =
+        check_material_library(text, max_materials).map_err(|(line, kind)| (Some(line), kind))?;
+    let library =
+        contain(|| tobj::load_mtl_buf(&mut text.as_bytes())).map_err(|kind| (None, kind))?;
+    Ok((library, materials))
 }
 
 /// Finds the first statement that tobj would fail on (or, for a color with
-/// fewer than 3 numbers, panic on), by the same keyword rules as tobj.
-fn check_material_library(text: &str) -> Result<(), (usize, ObjErrorKind)> {
+/// fewer than 3 numbers, panic on), by the same keyword rules as tobj, or
+/// the `newmtl` past `max_materials`; returns how many `newmtl` there are.
+fn check_material_library(
+    text: &str,
+    max_materials: usize,
+) -> Result<usize, (usize, ObjErrorKind)> {
+    let mut materials = 0;
     for (index, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(keyword) = words.next() else {
@@ -693,7 +809,14 @@ fn check_material_library(text: &str) -> Result<(), (usize, ObjErrorKind)> {
                 .next()
                 .is_none_or(|w| w.parse::<u8>().is_err())
                 .then_some("an integer from 0 to 255"),
-            "newmtl" => words.next().is_none().then_some("a name"),
+            "newmtl" if words.next().is_none() => Some("a name"),
+            "newmtl" if materials == max_materials => {
+                return Err((index + 1, ObjErrorKind::TooManyMaterials));
+            }
+            "newmtl" => {
+                materials += 1;
+                None
+            }
             "map_Ka" | "map_Kd" | "map_Ks" | "map_Bump" | "map_bump" | "map_Ns" | "map_ns"
             | "map_NS" | "bump" | "map_d" => words.next().is_none().then_some("a file name"),
             _ => None,
@@ -702,7 +825,7 @@ fn check_material_library(text: &str) -> Result<(), (usize, ObjErrorKind)> {
             return Err((index + 1, malformed(keyword, expected)));
         }
     }
-    Ok(())
+    Ok(materials)
 }
 
 /// tobj's models merged into one index space.
@@ -781,7 +904,7 @@ mod tests {
     use super::*;
 
     fn scan_error(text: &str) -> (usize, String) {
-        let (line, kind) = scan(text).expect_err("the scan should fail");
+        let (line, kind) = scan(text, MAX_SCENE_TRIANGLES).expect_err("the scan should fail");
         (line, kind.to_string())
     }
 
@@ -830,7 +953,8 @@ mod tests {
             scan_error(text),
             (3, "some vertices have a color and others do not".to_owned())
         );
-        assert!(scan("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n").is_ok());
+        let colored = "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n";
+        assert!(scan(colored, MAX_SCENE_TRIANGLES).is_ok());
     }
 
     #[test]
@@ -883,14 +1007,14 @@ mod tests {
             )
         );
         let good = format!("{head}vt 0 0\nvn 0 0 1\nf -3/1/1 -2//1 -1/-1/-1 1/1/1/\n");
-        assert_eq!(scan(&good).expect("valid").faces, 1);
+        assert_eq!(scan(&good, MAX_SCENE_TRIANGLES).expect("valid").faces, 1);
     }
 
     #[test]
     fn scan_counts_what_is_skipped() {
         let text = "v 0 0 0\r\nv 1 0 0\nv 0 1 0\np 1\nf 1\nf 1 2\nl 1 2\nl 1 2 3\nf 1 2 3\n";
         assert_eq!(
-            scan(text).expect("valid"),
+            scan(text, MAX_SCENE_TRIANGLES).expect("valid"),
             Scan {
                 faces: 1,
                 skipped_points: 2,
@@ -911,7 +1035,7 @@ mod tests {
         for i in 0..MAX_MATERIAL_LIBRARIES + 5 {
             text.push_str(&format!("mtllib {i}.mtl\n"));
         }
-        let scan = scan(&text).expect("valid");
+        let scan = scan(&text, MAX_SCENE_TRIANGLES).expect("valid");
         assert_eq!(scan.libraries.len(), MAX_MATERIAL_LIBRARIES);
         assert_eq!(scan.libraries[0], (1, "a b.mtl".to_owned()));
         assert_eq!(scan.libraries[1], (3, "0.mtl".to_owned()));
@@ -934,11 +1058,13 @@ mod tests {
         ];
         for (bad, message) in cases {
             let text = format!("newmtl a\nKd 1 0 0 extra\n{bad}\n");
-            let (line, kind) = check_material_library(&text).expect_err(bad);
+            let (line, kind) = check_material_library(&text, 1).expect_err(bad);
             assert_eq!((line, kind.to_string()), (3, message.to_owned()));
         }
-        let (materials, names) =
-            parse_material_library("# x\nnewmtl red\nKd 1 0 0\nNs 32\nillum 2\n").expect("valid");
+        let ((materials, names), count) =
+            parse_material_library("# x\nnewmtl red\nKd 1 0 0\nNs 32\nillum 2\n", 1)
+                .expect("valid");
+        assert_eq!(count, 1);
         assert_eq!(names.get("red"), Some(&0));
         assert_eq!(materials[0].diffuse, Some([1.0, 0.0, 0.0]));
     }

@@ -1,17 +1,48 @@
 //! Procedural shapes with exact outward normals. Each takes a tessellation
 //! level `n >= 1` (clamped up to 1): the number of subdivisions along its
 //! shortest parametric direction.
+//!
+//! Sizes and radii that validation accepts always build; others (a plane
+//! whose cells are below the degenerate-triangle threshold, radii whose sum
+//! overflows `f32`) are an error, never a panic.
 
 use std::f32::consts::{PI, TAU};
 
 use glam::Vec3;
 
-use super::Mesh;
+use super::{Mesh, MeshError};
+use crate::scene::MeshSource;
+
+/// How many triangles the builder below makes for `source` (at most: none
+/// of them is degenerate at the sizes validation accepts, beyond the
+/// sphere's poles counted out here), from its parameters alone; `None` for
+/// an OBJ model, which is counted when read.
+pub fn procedural_triangles(source: &MeshSource) -> Option<u64> {
+    let cells = |u: u32, v: u32| 2 * u64::from(u) * u64::from(v);
+    Some(match *source {
+        MeshSource::Cube { tessellation } => 6 * cells(tessellation.max(1), tessellation.max(1)),
+        MeshSource::Plane { tessellation, .. } => cells(tessellation.max(1), tessellation.max(1)),
+        // One triangle of each cell at the two poles collapses.
+        MeshSource::Sphere { tessellation } => {
+            let n = u64::from(tessellation.max(2));
+            4 * n * n - 4 * n
+        }
+        MeshSource::Torus { tessellation, .. } => {
+            let n = tessellation.max(3);
+            cells(2 * n, n)
+        }
+        MeshSource::Obj { .. } => return None,
+    })
+}
 
 /// Builds a grid of `(u_steps + 1) × (v_steps + 1)` vertices from a surface
 /// function `(u, v) in [0, 1]² -> (position, normal)`, two triangles a cell,
 /// wound counter-clockwise when seen from the side the normal points to.
-fn grid(u_steps: u32, v_steps: u32, surface: impl Fn(f32, f32) -> (Vec3, Vec3)) -> Mesh {
+fn grid(
+    u_steps: u32,
+    v_steps: u32,
+    surface: impl Fn(f32, f32) -> (Vec3, Vec3),
+) -> Result<Mesh, MeshError> {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     for j in 0..=v_steps {
@@ -33,14 +64,13 @@ fn grid(u_steps: u32, v_steps: u32, surface: impl Fn(f32, f32) -> (Vec3, Vec3)) 
     }
     // Poles of a sphere collapse one triangle of each cell there; they are
     // dropped (and counted) by `Mesh::new`, so discount them again.
-    let mut mesh = Mesh::new(positions, Some(normals), None, triangles)
-        .expect("procedural grids are finite and in range");
+    let mut mesh = Mesh::new(positions, Some(normals), None, triangles)?;
     mesh.dropped_degenerate = 0;
-    mesh
+    Ok(mesh)
 }
 
 /// Merges meshes into one index space.
-fn merge(parts: impl IntoIterator<Item = Mesh>) -> Mesh {
+fn merge(parts: impl IntoIterator<Item = Mesh>) -> Result<Mesh, MeshError> {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut triangles = Vec::new();
@@ -50,12 +80,12 @@ fn merge(parts: impl IntoIterator<Item = Mesh>) -> Mesh {
         normals.extend(part.normals);
         triangles.extend(part.triangles.iter().map(|t| t.map(|i| i + base)));
     }
-    Mesh::new(positions, Some(normals), None, triangles).expect("merged parts are valid")
+    Mesh::new(positions, Some(normals), None, triangles)
 }
 
 /// A unit cube centred on the origin, each face an `n × n` grid with the
 /// face's own normal (flat faces, as in the lecture).
-pub fn cube(n: u32) -> Mesh {
+pub fn cube(n: u32) -> Result<Mesh, MeshError> {
     let n = n.max(1);
     let faces = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z].map(|normal| {
         // (u, v, normal) right-handed, so u × v = normal: the grid winds outward.
@@ -65,11 +95,11 @@ pub fn cube(n: u32) -> Mesh {
             (0.5 * normal + (s - 0.5) * u + (t - 0.5) * v, normal)
         })
     });
-    merge(faces)
+    merge(faces.into_iter().collect::<Result<Vec<_>, _>>()?)
 }
 
 /// A square of side `size` in the XZ plane, facing +Y, `n × n` cells.
-pub fn plane(size: f32, n: u32) -> Mesh {
+pub fn plane(size: f32, n: u32) -> Result<Mesh, MeshError> {
     let n = n.max(1);
     grid(n, n, |s, t| {
         (Vec3::new((s - 0.5) * size, 0.0, (0.5 - t) * size), Vec3::Y)
@@ -77,7 +107,7 @@ pub fn plane(size: f32, n: u32) -> Mesh {
 }
 
 /// A UV sphere of radius 1 with `n` rings and `2n` segments.
-pub fn sphere(n: u32) -> Mesh {
+pub fn sphere(n: u32) -> Result<Mesh, MeshError> {
     let n = n.max(2);
     grid(2 * n, n, |s, t| {
         // Exact poles and seam, so that the pole cells' collapsed triangles
@@ -98,7 +128,7 @@ pub fn sphere(n: u32) -> Mesh {
 
 /// A torus around the Y axis with major radius `major`, tube radius `minor`,
 /// `2n` segments around the axis and `n` around the tube.
-pub fn torus(major: f32, minor: f32, n: u32) -> Mesh {
+pub fn torus(major: f32, minor: f32, n: u32) -> Result<Mesh, MeshError> {
     let n = n.max(3);
     grid(2 * n, n, |s, t| {
         // fract: the seams (s or t = 1) land exactly on their start.
@@ -132,30 +162,76 @@ mod tests {
     #[test]
     fn shapes_have_outward_unit_normals() {
         for n in [1, 2, 7] {
-            assert_outward(&cube(n), "cube");
-            assert_outward(&plane(10.0, n), "plane");
-            assert_outward(&sphere(n + 2), "sphere");
-            assert_outward(&torus(1.0, 0.3, n + 3), "torus");
+            assert_outward(&cube(n).expect("valid"), "cube");
+            assert_outward(&plane(10.0, n).expect("valid"), "plane");
+            assert_outward(&sphere(n + 2).expect("valid"), "sphere");
+            assert_outward(&torus(1.0, 0.3, n + 3).expect("valid"), "torus");
         }
     }
 
     #[test]
     fn tessellation_sets_the_triangle_count() {
-        assert_eq!(cube(3).triangle_count(), 6 * 2 * 9);
-        assert_eq!(plane(1.0, 4).triangle_count(), 2 * 16);
+        assert_eq!(cube(3).expect("valid").triangle_count(), 6 * 2 * 9);
+        assert_eq!(plane(1.0, 4).expect("valid").triangle_count(), 2 * 16);
         // Two triangles a cell except one at each pole cell.
-        assert_eq!(sphere(8).triangle_count(), 2 * 16 * 8 - 2 * 16);
-        assert_eq!(torus(1.0, 0.25, 6).triangle_count(), 2 * 12 * 6);
+        assert_eq!(
+            sphere(8).expect("valid").triangle_count(),
+            2 * 16 * 8 - 2 * 16
+        );
+        assert_eq!(
+            torus(1.0, 0.25, 6).expect("valid").triangle_count(),
+            2 * 12 * 6
+        );
+    }
+
+    #[test]
+    fn the_count_from_the_parameters_is_the_built_count() {
+        let sources = [
+            MeshSource::Cube { tessellation: 3 },
+            MeshSource::Plane {
+                size: 2.0,
+                tessellation: 5,
+            },
+            MeshSource::Sphere { tessellation: 7 },
+            MeshSource::Torus {
+                major_radius: 1.0,
+                minor_radius: 0.5,
+                tessellation: 4,
+            },
+        ];
+        for source in sources {
+            let built = crate::mesh::build_mesh(&source).expect("valid");
+            assert_eq!(
+                procedural_triangles(&source),
+                Some(built.triangle_count() as u64),
+                "{source:?}"
+            );
+        }
     }
 
     #[test]
     fn shapes_have_their_nominal_size() {
-        let (lo, hi) = cube(2).bounds();
+        let (lo, hi) = cube(2).expect("valid").bounds();
         assert_eq!((lo, hi), (Vec3::splat(-0.5), Vec3::splat(0.5)));
-        for p in &sphere(9).positions {
+        for p in &sphere(9).expect("valid").positions {
             assert!((p.length() - 1.0).abs() < 1e-6);
         }
-        let (lo, hi) = torus(2.0, 0.5, 8).bounds();
+        let (lo, hi) = torus(2.0, 0.5, 8).expect("valid").bounds();
         assert!((hi.x - 2.5).abs() < 1e-5 && (lo.y + 0.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn shapes_that_cannot_be_built_are_errors() {
+        // Every cell below the degenerate-triangle threshold.
+        assert_eq!(plane(1e-6, 1), Err(MeshError::Empty { dropped: 2 }));
+        assert!(matches!(
+            torus(1e-20, 1e-21, 3),
+            Err(MeshError::Empty { .. })
+        ));
+        // major + minor overflows f32.
+        assert!(matches!(
+            torus(3e38, 1e38, 3),
+            Err(MeshError::NonFinitePosition { .. })
+        ));
     }
 }

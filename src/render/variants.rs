@@ -108,7 +108,7 @@ mod tests {
 
     #[test]
     fn a_key_holds_only_what_the_draw_uses() {
-        let mesh = Arc::new(crate::mesh::cube(1));
+        let mesh = Arc::new(crate::mesh::cube(1).expect("a unit cube"));
         let point =
             ShadingLight::from_light(&Light::point(Vec3::Y, Vec3::ONE), 0.0).expect("enabled");
         let matte = Material {

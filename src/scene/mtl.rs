@@ -23,9 +23,9 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::preset::{self, MAX_PRESET_BYTES, Position, PresetError, PresetErrorKind};
+use super::preset::{self, Position, PresetError, PresetErrorKind};
 use super::{Material, ValidationError};
-use crate::mesh::ObjMaterial;
+use crate::mesh::{MAX_MTL_BYTES, ObjMaterial};
 
 /// One `newmtl` entry of a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -110,9 +110,10 @@ pub fn parse_mtl(text: &str, origin: &Path) -> Result<Vec<NamedMaterial>, Preset
         .collect()
 }
 
-/// Reads an MTL file (a regular file, at most [`MAX_PRESET_BYTES`]).
+/// Reads an MTL file: a regular file, within the budget of one model's
+/// material libraries ([`MAX_MTL_BYTES`], and their material count).
 pub fn load_mtl(path: &Path) -> Result<Vec<NamedMaterial>, PresetError> {
-    parse_mtl(&preset::read_text(path, MAX_PRESET_BYTES)?, path)
+    parse_mtl(&preset::read_text(path, MAX_MTL_BYTES)?, path)
 }
 
 /// `material` as an MTL file with one entry, `newmtl name`. Control

@@ -15,7 +15,7 @@
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufRead, BufReader, Cursor, Read, Seek, SeekFrom, Write};
-use std::ops::Range;
+use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -28,8 +28,10 @@ use crate::files::{self, ReadFailure};
 
 /// The format version this shadelab reads and writes.
 pub const VERSION: i64 = 1;
-/// Largest preset (or MTL) text read; real ones are a few KiB.
-pub const MAX_PRESET_BYTES: u64 = 16 << 20;
+/// Largest preset text read, from a file or a PNG, checked before it is
+/// parsed: real presets are a few KiB, and a TOML document costs tens of
+/// times its size in memory once parsed.
+pub const MAX_PRESET_BYTES: u64 = 1 << 20;
 /// The keyword of the PNG text chunk that holds an embedded preset.
 pub const PNG_KEYWORD: &str = "shadelab-preset";
 
@@ -158,6 +160,12 @@ pub enum PresetErrorKind {
     NotRegularFile,
     #[error("the file is over the {} MiB limit", .limit >> 20)]
     TooLarge { limit: u64 },
+    #[error(
+        "the preset is {size} bytes, over the limit of {} MiB for a preset \
+         (real presets are a few KiB)",
+        MAX_PRESET_BYTES >> 20
+    )]
+    PresetTooLarge { size: usize },
     #[error("cannot read the file: {0}")]
     Read(io::Error),
     #[error("not UTF-8 text (a binary file?)")]
@@ -221,6 +229,7 @@ pub enum PresetErrorKind {
 
 /// Reads a preset from text; `origin` names it in errors.
 pub fn parse_preset(text: &str, origin: &Path) -> Result<Preset, PresetError> {
+    check_size(text.len(), origin)?;
     // An editor's byte order mark is no part of the TOML.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let at = |offset: usize, kind| PresetError::at(origin, text, offset, kind);
@@ -242,7 +251,6 @@ pub fn parse_preset(text: &str, origin: &Path) -> Result<Preset, PresetError> {
     if root.is_empty() {
         return Err(at(0, PresetErrorKind::Empty));
     }
-    let locations = Locations::of(&root);
     let Some(header) = root.remove(HEADER) else {
         // Where it should be: after the last thing in the file.
         return Err(at(text.trim_end().len(), PresetErrorKind::MissingHeader));
@@ -259,13 +267,13 @@ pub fn parse_preset(text: &str, origin: &Path) -> Result<Preset, PresetError> {
             .map(|f| Preset::Material(f.material)),
     }
     .map_err(|e| {
-        let (offset, message) = locations.describe(&e);
+        let (offset, message) = Locations::of(text).describe(&e);
         at(offset, PresetErrorKind::Field(message))
     })?;
     preset.validate().map_err(|e| {
         // A value the file leaves out takes its default, which can clash
         // with one it sets: then the nearest enclosing table is to blame.
-        let offset = locations.span_of(&e.field).map_or(0, |s| s.start);
+        let offset = Locations::of(text).span_of(&e.field).map_or(0, |s| s.start);
         at(offset, PresetErrorKind::Invalid(e))
     })?;
     Ok(preset)
@@ -278,7 +286,20 @@ pub fn parse_preset_bytes(bytes: &[u8], origin: &Path) -> Result<Preset, PresetE
         let text = embedded_preset(Cursor::new(bytes), origin)?;
         return parse_preset(&text, origin);
     }
+    check_size(bytes.len(), origin)?;
     parse_preset(&utf8(bytes, origin)?, origin)
+}
+
+/// Refuses a preset of `size` bytes over [`MAX_PRESET_BYTES`].
+fn check_size(size: usize, origin: &Path) -> Result<(), PresetError> {
+    if size as u64 > MAX_PRESET_BYTES {
+        return Err(PresetError::new(
+            origin,
+            None,
+            PresetErrorKind::PresetTooLarge { size },
+        ));
+    }
+    Ok(())
 }
 
 /// Reads a preset file: TOML, or a PNG saved with [`save_png_with_preset`].
@@ -477,56 +498,177 @@ fn read_header(
     Ok(kind)
 }
 
-/// Where each value of a document is written, by the path that validation
-/// uses for it (`lights[1].kind.outer_deg`).
-struct Locations(Vec<Location>);
+/// Where the values of a document are written, by the path that validation
+/// uses for them (`lights[1].kind.outer_deg`). Only an error needs this, so
+/// the text is parsed again then, and only the paths that error is about
+/// are built: a path for every value up front costs O(values × depth),
+/// gigabytes for a deeply nested array.
+struct Locations<'i>(DeValue<'i>);
 
-struct Location {
-    path: String,
+/// One step of a path into a document: a key, or an index into an array.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// A value of the document.
+struct Location<'a> {
+    path: Vec<Step<'a>>,
     /// The key (for an element of an array of tables, its `[[header]]`).
     key: Range<usize>,
     value: Range<usize>,
 }
 
-impl Locations {
-    fn of(root: &DeTable<'_>) -> Self {
-        let mut locations = Self(Vec::new());
-        for (key, value) in root.iter() {
-            locations.walk(key.get_ref().to_string(), key.span(), value);
+/// A path written as validation and serde errors write it.
+fn path_string(path: &[Step<'_>]) -> String {
+    let mut out = String::new();
+    for step in path {
+        match step {
+            Step::Key(key) if out.is_empty() => out.push_str(key),
+            Step::Key(key) => {
+                out.push('.');
+                out.push_str(key);
+            }
+            Step::Index(i) => out.push_str(&format!("[{i}]")),
         }
-        locations
+    }
+    out
+}
+
+/// The steps of a validation path; keys hold no `.` or `[`.
+fn steps(path: &str) -> Vec<Step<'_>> {
+    let mut steps = Vec::new();
+    for part in path.split('.') {
+        let mut pieces = part.split('[');
+        steps.extend(pieces.next().filter(|k| !k.is_empty()).map(Step::Key));
+        steps.extend(pieces.filter_map(|i| i.strip_suffix(']')?.parse().ok().map(Step::Index)));
+    }
+    steps
+}
+
+/// The value that `step` leads to from `value`, with its key's span.
+fn child<'a, 'i>(
+    value: &'a DeValue<'i>,
+    step: Step<'_>,
+) -> Option<(Range<usize>, &'a Spanned<DeValue<'i>>)> {
+    match (value, step) {
+        (DeValue::Table(table), Step::Key(key)) => table
+            .iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map(|(k, v)| (k.span(), v)),
+        (DeValue::Array(array), Step::Index(i)) => array.get(i).map(|v| (v.span(), v)),
+        _ => None,
+    }
+}
+
+/// Called with a value's path, the span of its key and that of the value.
+type Visit<'a, 'f> = dyn FnMut(&[Step<'a>], &Range<usize>, &Range<usize>) -> ControlFlow<()> + 'f;
+
+/// Visits the values under `value` (at `path`), each after those inside
+/// it, and `value` itself last, until `visit` breaks.
+fn walk<'a>(
+    path: &mut Vec<Step<'a>>,
+    key: Range<usize>,
+    value: &'a Spanned<DeValue<'_>>,
+    visit: &mut Visit<'a, '_>,
+) -> ControlFlow<()> {
+    match value.get_ref() {
+        DeValue::Table(table) => {
+            for (k, v) in table.iter() {
+                path.push(Step::Key(k.get_ref()));
+                walk(path, k.span(), v, visit)?;
+                path.pop();
+            }
+        }
+        DeValue::Array(array) => {
+            for (i, v) in array.iter().enumerate() {
+                path.push(Step::Index(i));
+                walk(path, v.span(), v, visit)?;
+                path.pop();
+            }
+        }
+        _ => {}
+    }
+    visit(path, &key, &value.span())
+}
+
+impl<'i> Locations<'i> {
+    /// `text`, which parsed before, parsed again.
+    fn of(text: &'i str) -> Self {
+        Self(DeValue::Table(
+            DeTable::parse(text)
+                .map(Spanned::into_inner)
+                .unwrap_or_default(),
+        ))
     }
 
-    fn walk(&mut self, path: String, key: Range<usize>, value: &Spanned<DeValue<'_>>) {
-        match value.get_ref() {
-            DeValue::Table(table) => {
-                for (k, v) in table.iter() {
-                    self.walk(format!("{path}.{}", k.get_ref()), k.span(), v);
-                }
+    /// Visits every value as [`walk`] does; the root is not visited.
+    fn visit<'a>(&'a self, visit: &mut Visit<'a, '_>) {
+        let DeValue::Table(root) = &self.0 else {
+            return;
+        };
+        let mut path = Vec::new();
+        for (k, v) in root.iter() {
+            path.push(Step::Key(k.get_ref()));
+            if walk(&mut path, k.span(), v, visit).is_break() {
+                return;
             }
-            DeValue::Array(array) => {
-                for (i, v) in array.iter().enumerate() {
-                    self.walk(format!("{path}[{i}]"), v.span(), v);
-                }
-            }
-            _ => {}
+            path.pop();
         }
-        self.0.push(Location {
-            path,
-            key,
-            value: value.span(),
-        });
+    }
+
+    /// The keys along `path` from the root, as far as the document has it.
+    fn along(&self, path: &[Step<'_>]) -> Vec<Range<usize>> {
+        let mut keys = Vec::new();
+        let mut value = &self.0;
+        for &step in path {
+            let Some((key, next)) = child(value, step) else {
+                break;
+            };
+            keys.push(key);
+            value = next.get_ref();
+        }
+        keys
     }
 
     /// The key of `path`, or of the nearest enclosing value the file has.
     fn span_of(&self, path: &str) -> Option<Range<usize>> {
-        let mut path = path;
-        loop {
-            if let Some(found) = self.0.iter().find(|l| l.path == path) {
-                return Some(found.key.clone());
+        self.along(&steps(path)).pop()
+    }
+
+    /// The innermost value whose key is at `span`, else the innermost value
+    /// that holds `span`.
+    fn at(&self, span: &Range<usize>) -> Option<Location<'_>> {
+        let mut found = None;
+        self.visit(&mut |path, key, value| {
+            if key != span {
+                return ControlFlow::Continue(());
             }
-            path = &path[..path.rfind(['.', '['])?];
+            found = Some(Location {
+                path: path.to_vec(),
+                key: key.clone(),
+                value: value.clone(),
+            });
+            ControlFlow::Break(())
+        });
+        if found.is_some() {
+            return found;
         }
+        self.visit(&mut |path, key, value| {
+            let inner = found
+                .as_ref()
+                .is_none_or(|f: &Location<'_>| value.len() < f.value.len());
+            if contains(value, span) && inner {
+                found = Some(Location {
+                    path: path.to_vec(),
+                    key: key.clone(),
+                    value: value.clone(),
+                });
+            }
+            ControlFlow::Continue(())
+        });
+        found
     }
 
     /// Where a deserialization error is, and its message prefixed with the
@@ -536,31 +678,30 @@ impl Locations {
         let Some(span) = error.span() else {
             return (0, message.to_owned());
         };
-        // The key the error's span points at, else the innermost value.
-        let found = self.0.iter().find(|l| l.key == span).or_else(|| {
-            self.0
-                .iter()
-                .filter(|l| contains(&l.value, &span))
-                .min_by_key(|l| l.value.len())
-        });
-        let Some(found) = found else {
+        let Some(found) = self.at(&span) else {
             return (span.start, message.to_owned());
         };
+        let found_path = path_string(&found.path);
         if let Some(name) = unknown_field(message) {
             // Inside a tagged enum (a light's `kind`, an object's `mesh`) the
             // span is the whole table: look for the field in it.
-            let field = if found.path == name || found.path.ends_with(&format!(".{name}")) {
-                Some(found)
+            let field = if found_path == name || found_path.ends_with(&format!(".{name}")) {
+                Some((found_path.clone(), found.key.clone()))
             } else {
-                let inner = format!("{}.{name}", found.path);
-                self.0.iter().find(|l| l.path == inner)
+                let mut inner = found.path.clone();
+                inner.push(Step::Key(name));
+                let keys = self.along(&inner);
+                (keys.len() == inner.len())
+                    .then(|| keys.last().cloned())
+                    .flatten()
+                    .map(|key| (path_string(&inner), key))
             };
-            if let Some(field) = field {
-                let named = message.replacen(&format!("`{name}`"), &format!("`{}`", field.path), 1);
-                return (field.key.start, named);
+            if let Some((path, key)) = field {
+                let named = message.replacen(&format!("`{name}`"), &format!("`{path}`"), 1);
+                return (key.start, named);
             }
         }
-        (span.start, format!("{}: {message}", found.path))
+        (span.start, format!("{found_path}: {message}"))
     }
 }
 

@@ -5,6 +5,7 @@ use glam::Vec3;
 use super::{
     Camera, Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, Transform,
 };
+use crate::mesh::{MAX_SCENE_TRIANGLES, procedural_triangles};
 
 /// Largest accepted color channel and shininess: far past saturation, yet
 /// small enough that no sum of `MAX_LIGHTS` terms overflows `f32`.
@@ -15,6 +16,13 @@ const MAX_TESSELLATION: u32 = 512;
 /// enough that normal matrices stay finite in f32.
 const MIN_SCALE: f32 = 1e-6;
 const MAX_SCALE: f32 = 1e6;
+/// A plane's size and a torus's radii, bounded like `scale` so that every
+/// shape builds: the smallest cells at the finest tessellation stay above
+/// the degenerate-triangle threshold, and no coordinate overflows `f32`.
+const MIN_SIZE: f32 = 1e-3;
+const MAX_SIZE: f32 = 1e6;
+/// A thinner tube than `major_radius / 1000` rounds into its ring in `f32`.
+const MAX_TORUS_RATIO: f32 = 1e3;
 
 /// The first invalid value found: which field, and what it must be.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -119,7 +127,7 @@ impl MeshSource {
                 size,
                 tessellation: n,
             } => {
-                positive(&format!("{at}.size"), *size)?;
+                in_range(&format!("{at}.size"), *size, MIN_SIZE, MAX_SIZE)?;
                 tessellation(&format!("{at}.tessellation"), *n, 1)
             }
             Self::Torus {
@@ -127,13 +135,18 @@ impl MeshSource {
                 minor_radius,
                 tessellation: n,
             } => {
-                positive(&format!("{at}.major_radius"), *major_radius)?;
-                positive(&format!("{at}.minor_radius"), *minor_radius)?;
-                if minor_radius >= major_radius {
+                let (major, minor) = (*major_radius, *minor_radius);
+                in_range(&format!("{at}.major_radius"), major, MIN_SIZE, MAX_SIZE)?;
+                let thinnest = MIN_SIZE.max(major / MAX_TORUS_RATIO);
+                if !(thinnest..major).contains(&minor) {
                     return fail(
                         &format!("{at}.minor_radius"),
-                        minor_radius,
-                        "must be smaller than major_radius",
+                        minor,
+                        &format!(
+                            "must be from major_radius / {MAX_TORUS_RATIO} (and at least \
+                             {MIN_SIZE}) to below major_radius: here from {thinnest} to below \
+                             {major}"
+                        ),
                     );
                 }
                 tessellation(&format!("{at}.tessellation"), *n, 3)
@@ -243,7 +256,8 @@ impl Camera {
 }
 
 impl Scene {
-    /// Checks every value against SPEC.md section 6 and the editor's ranges.
+    /// Checks every value against SPEC.md section 6 and the editor's ranges,
+    /// and the procedural shapes against [`MAX_SCENE_TRIANGLES`].
     pub fn validate(&self) -> Check {
         if self.objects.is_empty() {
             return fail("objects", "[]", "a scene needs at least one object");
@@ -251,6 +265,7 @@ impl Scene {
         for (i, object) in self.objects.iter().enumerate() {
             object.validate(&format!("objects[{i}]"))?;
         }
+        self.check_triangle_budget(|_| 0).map_err(|(_, e)| e)?;
         if self.lights.len() > MAX_LIGHTS {
             return fail(
                 "lights",
@@ -263,6 +278,46 @@ impl Scene {
         }
         self.camera.validate()?;
         color("background", self.background)
+    }
+}
+
+impl Scene {
+    /// Counts the objects' triangles against [`MAX_SCENE_TRIANGLES`] before
+    /// any mesh is built: procedural shapes from their parameters, OBJ
+    /// models by `obj_triangles` (a model's count once read, else 0: its
+    /// loader is given what is left). Returns what is left, or the first
+    /// object that goes over, with the error naming it.
+    pub fn check_triangle_budget(
+        &self,
+        obj_triangles: impl Fn(&MeshSource) -> u64,
+    ) -> Result<u64, (usize, ValidationError)> {
+        let mut total = 0u64;
+        for (i, object) in self.objects.iter().enumerate() {
+            let (count, field) = match procedural_triangles(&object.mesh) {
+                Some(count) => (count, "tessellation"),
+                None => (obj_triangles(&object.mesh), "path"),
+            };
+            total += count;
+            if total > MAX_SCENE_TRIANGLES {
+                let rule = format!(
+                    "brings the scene to {total} triangles, over its budget of \
+                     {MAX_SCENE_TRIANGLES} (procedural shapes and OBJ models together)"
+                );
+                let error = ValidationError {
+                    field: format!("objects[{i}].mesh.{field}"),
+                    value: match &object.mesh {
+                        MeshSource::Obj { path, .. } => format!("{path:?}"),
+                        MeshSource::Cube { tessellation }
+                        | MeshSource::Plane { tessellation, .. }
+                        | MeshSource::Sphere { tessellation }
+                        | MeshSource::Torus { tessellation, .. } => tessellation.to_string(),
+                    },
+                    rule,
+                };
+                return Err((i, error));
+            }
+        }
+        Ok(MAX_SCENE_TRIANGLES - total)
     }
 }
 
