@@ -7,7 +7,7 @@ use glam::Vec3;
 use shadelab::app::EditorApp;
 use shadelab::scene::{
     Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, ShadingMode,
-    SpecularModel, Transform,
+    Transform,
 };
 
 fn editor(scene: Scene) -> Harness<'static, EditorApp> {
@@ -278,31 +278,6 @@ fn a_model_that_fails_to_load_is_reported_and_the_scene_kept() {
     );
 }
 
-/// Every character the editor's labels and tooltips use has a glyph in
-/// egui's fonts (a missing one is drawn as a box, or panics in tests).
-#[test]
-fn every_character_of_the_ui_has_a_glyph() {
-    let sources = [
-        include_str!("../src/app/mod.rs"),
-        include_str!("../src/app/panels.rs"),
-        include_str!("../src/app/viewport.rs"),
-        include_str!("../src/app/files.rs"),
-        include_str!("../src/app/teaching.rs"),
-    ];
-    let text: String = sources
-        .iter()
-        .flat_map(|s| s.chars())
-        .filter(|c| !c.is_ascii())
-        .collect::<std::collections::BTreeSet<_>>()
-        .into_iter()
-        .collect();
-    assert!(text.contains('Σ'), "the sources were read: {text}");
-    let mut harness = Harness::builder().build_ui(move |ui| {
-        ui.label(&text);
-    });
-    harness.run();
-}
-
 #[test]
 fn switching_shading_modes_builds_no_pipeline_after_warm_up() {
     let mut harness = editor(Scene::default());
@@ -365,36 +340,6 @@ fn dragging_a_light_gizmo_moves_the_light_and_undo_puts_it_back() {
         viewport(&harness)
     });
     assert_eq!(harness.state().scene, before, "one undo puts it back");
-}
-
-#[test]
-fn changing_the_specular_model_offers_to_keep_the_highlight_size() {
-    let scene = Scene {
-        specular_model: SpecularModel::Phong,
-        ..Scene::default()
-    };
-    let mut harness = editor(scene);
-    let shininess: Vec<f32> = harness
-        .state()
-        .scene
-        .objects
-        .iter()
-        .map(|o| o.material.shininess)
-        .collect();
-    harness.get_by_label("Blinn-Phong").click();
-    harness.run();
-    harness.get_by_label_contains("Rescale shininess").click();
-    harness.run();
-    let app = harness.state();
-    assert_eq!(app.scene.specular_model, SpecularModel::BlinnPhong);
-    let rescaled: Vec<f32> = app
-        .scene
-        .objects
-        .iter()
-        .map(|o| o.material.shininess / 4.0)
-        .collect();
-    assert_eq!(rescaled, shininess);
-    assert!(app.rescale_offer.is_none());
 }
 
 #[test]

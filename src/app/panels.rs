@@ -8,13 +8,19 @@ use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
-    Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Orbit, OutputEncoding, Scene,
-    ShadingMode, SpecularModel, TermView,
+    Camera, Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Orbit, OutputEncoding,
+    Scene, ShadingMode, SpecularModel, TermView, Transform,
 };
+
+mod color;
+use color::{ColorSpace, color_edit};
 
 /// Largest value the number fields offer (the validation limit).
 const MAX_VALUE: f32 = 1e6;
 pub const MAX_SHININESS_SLIDER: f32 = 1e4;
+/// The smallest scale a field drags to: smaller ones (down to 1e-6) are typed
+/// in files; at 0 the object would vanish and the scene be invalid.
+const MIN_FIELD_SCALE: f32 = 1e-3;
 
 pub fn specular_name(model: SpecularModel) -> &'static str {
     match model {
@@ -63,43 +69,124 @@ fn term_tooltip(view: TermView) -> &'static str {
     }
 }
 
-/// A color: a picker for display values in [0, 1] and typed channels that
-/// may go past 1 (which saturates).
-fn color_row(ui: &mut egui::Ui, label: &str, color: &mut Color, tooltip: &str) {
+/// Width of a row's label, so that the fields of every row line up.
+const LABEL_WIDTH: f32 = 84.0;
+/// Width of every number field: `panel_number` writes at most seven
+/// characters, so that typing a large value widens nothing.
+const FIELD_WIDTH: f32 = 62.0;
+
+/// `text` without the sign of a negative zero: `-0.000` is `0.000`.
+pub(super) fn no_negative_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
+/// `x` with `decimals` decimals, never `-0.000`.
+pub(super) fn fixed(x: f64, decimals: usize) -> String {
+    no_negative_zero(format!("{x:.decimals$}"))
+}
+
+/// The panel's number format: egui's, without `-0`, with at most five
+/// significant digits (exponent notation from 10⁵), so that a field's width
+/// does not depend on its value.
+fn panel_number(x: f64, decimals: std::ops::RangeInclusive<usize>) -> String {
+    if x.abs() >= 1e5 {
+        return format!("{x:.1e}");
+    }
+    let integer_digits = if x.abs() < 1.0 {
+        1
+    } else {
+        x.abs().log10().floor() as usize + 1
+    };
+    let most = (*decimals.end()).min(5 - integer_digits);
+    let least = (*decimals.start()).min(most);
+    no_negative_zero(egui::emath::format_with_decimals_in_range(x, least..=most))
+}
+
+/// A row: a label of fixed width (its tooltip says what it drives), then
+/// the controls `add` puts there.
+fn row<R>(
+    ui: &mut egui::Ui,
+    label: &str,
+    tooltip: &str,
+    add: impl FnOnce(&mut egui::Ui, egui::Id) -> R,
+) -> R {
     ui.horizontal(|ui| {
-        ui.label(label).on_hover_text(tooltip);
-        let mut rgb = color.clamp(Vec3::ZERO, Vec3::ONE).to_array();
-        if egui::color_picker::color_edit_button_rgb(ui, &mut rgb)
-            .on_hover_text(tooltip)
-            .changed()
-        {
-            *color = Vec3::from_array(rgb);
-        }
-        for (channel, value) in ["r", "g", "b"].iter().zip(color.as_mut()) {
-            ui.add(
-                egui::DragValue::new(value)
-                    .speed(0.005)
-                    .range(0.0..=MAX_VALUE)
-                    .max_decimals(3)
-                    .prefix(format!("{channel} ")),
+        let size = egui::vec2(LABEL_WIDTH, ui.spacing().interact_size.y);
+        let label = ui
+            .allocate_ui_with_layout(
+                size,
+                egui::Layout::left_to_right(egui::Align::Center),
+                |ui| {
+                    ui.set_min_size(size);
+                    ui.add(egui::Label::new(label).truncate())
+                },
             )
-            .on_hover_text(format!("{label}, {channel} channel: {tooltip}"));
+            .inner
+            .on_hover_text(tooltip);
+        add(ui, label.id)
+    })
+    .inner
+}
+
+/// A number field of fixed width, called `name` by screen readers (and tests).
+fn field(
+    ui: &mut egui::Ui,
+    value: &mut f32,
+    range: std::ops::RangeInclusive<f32>,
+    speed: f64,
+    (prefix, name): (&str, &str),
+    tooltip: &str,
+) -> egui::Response {
+    ui.add(
+        egui::DragValue::new(value)
+            .range(range)
+            .speed(speed)
+            .prefix(prefix)
+            .clip_text(true)
+            .min_size(egui::vec2(FIELD_WIDTH, ui.spacing().interact_size.y)),
+    )
+    .accessible_name(name)
+    .on_hover_text(tooltip)
+}
+
+/// A color: a swatch showing it as the viewport does (a click opens a
+/// picker), and typed channels that may go past 1 (which saturates).
+fn color_row(ui: &mut egui::Ui, label: &str, color: &mut Color, space: ColorSpace, tooltip: &str) {
+    row(ui, label, tooltip, |ui, _| {
+        color_edit(ui, &format!("{label} color"), color, space);
+        for (channel, value) in ["r", "g", "b"].iter().zip(color.as_mut()) {
+            field(
+                ui,
+                value,
+                0.0..=MAX_VALUE,
+                0.005,
+                (&format!("{channel} "), &format!("{label} {channel}")),
+                &format!("{label}, {channel} channel: {tooltip}"),
+            );
         }
     });
 }
 
-fn vec3_row(ui: &mut egui::Ui, label: &str, v: &mut Vec3, speed: f32, tooltip: &str) {
-    ui.horizontal(|ui| {
-        ui.label(label).on_hover_text(tooltip);
+fn vec3_row(
+    ui: &mut egui::Ui,
+    label: &str,
+    v: &mut Vec3,
+    (range, speed): (std::ops::RangeInclusive<f32>, f64),
+    tooltip: &str,
+) {
+    row(ui, label, tooltip, |ui, _| {
         for (axis, value) in ["x", "y", "z"].iter().zip(v.as_mut()) {
-            ui.add(
-                egui::DragValue::new(value)
-                    .speed(speed)
-                    .range(-MAX_VALUE..=MAX_VALUE)
-                    .max_decimals(3)
-                    .prefix(format!("{axis} ")),
-            )
-            .on_hover_text(format!("{label} {axis}: {tooltip}"));
+            field(
+                ui,
+                value,
+                range.clone(),
+                speed,
+                (&format!("{axis} "), &format!("{label} {axis}")),
+                &format!("{label} {axis}: {tooltip}"),
+            );
         }
     });
 }
@@ -109,62 +196,132 @@ fn number(
     label: &str,
     value: &mut f32,
     range: std::ops::RangeInclusive<f32>,
-    speed: f32,
-    suffix: &str,
+    speed: f64,
     tooltip: &str,
 ) {
-    ui.horizontal(|ui| {
-        ui.label(label).on_hover_text(tooltip);
-        ui.add(
-            egui::DragValue::new(value)
-                .speed(speed)
-                .range(range)
-                .max_decimals(4)
-                .suffix(suffix),
-        )
-        .on_hover_text(tooltip);
+    row(ui, label, tooltip, |ui, _| {
+        field(ui, value, range, speed, ("", label), tooltip);
     });
 }
 
-pub fn material_ui(ui: &mut egui::Ui, m: &mut Material) {
+/// World lengths and positions.
+const WORLD: (std::ops::RangeInclusive<f32>, f64) = (-MAX_VALUE..=MAX_VALUE, 0.05);
+
+/// The slider's shininess at `t` in `[0, 1]` (and past 1 for typed values):
+/// 0 to 1 over the first tenth, 1 to 256 (the useful range) logarithmic over
+/// the next eight tenths, 256 to 10⁴ over the last tenth.
+pub fn shininess_at(t: f64) -> f64 {
+    if t <= 0.1 {
+        (t / 0.1).max(0.0)
+    } else if t <= 0.9 {
+        256f64.powf((t - 0.1) / 0.8)
+    } else {
+        256.0 * (f64::from(MAX_SHININESS_SLIDER) / 256.0).powf((t - 0.9) / 0.1)
+    }
+}
+
+/// The inverse of [`shininess_at`].
+pub fn shininess_position(s: f64) -> f64 {
+    if s <= 1.0 {
+        0.1 * s.max(0.0)
+    } else if s <= 256.0 {
+        0.1 + 0.8 * s.log(256.0)
+    } else {
+        0.9 + 0.1 * (s / 256.0).ln() / (f64::from(MAX_SHININESS_SLIDER) / 256.0).ln()
+    }
+}
+
+fn shininess_row(ui: &mut egui::Ui, shininess: &mut f32) {
+    let tooltip = "s — specular exponent, in max(0, N·H)^s (Blinn-Phong) or max(0, R·V)^s \
+                   (Phong); larger s, smaller highlight. The slider gives 1 to 256 most of its \
+                   length and reaches 10⁴; type a value to go up to 10⁶.";
+    row(ui, "Shininess s", tooltip, |ui, label| {
+        let spacing = ui.spacing().item_spacing.x;
+        ui.spacing_mut().slider_width = (ui.available_width() - FIELD_WIDTH - spacing).max(60.0);
+        let mut position = shininess_position(f64::from(*shininess));
+        let slider = ui
+            .add(
+                egui::Slider::new(&mut position, 0.0..=1.0)
+                    .show_value(false)
+                    .clamping(egui::SliderClamping::Never),
+            )
+            .labelled_by(label)
+            .on_hover_text(tooltip);
+        if slider.changed() {
+            // Round to what the field shows, so that a drag gives round values.
+            let s = shininess_at(position.clamp(0.0, 1.0));
+            *shininess = panel_number(s, 0..=2).parse().unwrap_or(s as f32);
+        }
+        let speed = (f64::from(*shininess) * 0.01).max(0.01);
+        field(
+            ui,
+            shininess,
+            0.0..=MAX_VALUE,
+            speed,
+            ("", "Shininess s"),
+            tooltip,
+        );
+    });
+}
+
+/// The material of one object; `space` is how its colors reach the screen.
+pub fn material_ui(ui: &mut egui::Ui, m: &mut Material, space: ColorSpace) {
     color_row(
         ui,
         "Ambient Ka",
         &mut m.ambient,
+        space,
         "Ka — ambient color, in Σ Ka×A (not attenuated)",
     );
     color_row(
         ui,
         "Diffuse Kd",
         &mut m.diffuse,
+        space,
         "Kd — diffuse color, in att·spot·Kd×C·max(0, N·L)",
     );
     color_row(
         ui,
         "Specular Ks",
         &mut m.specular,
+        space,
         "Ks — specular color, in att·spot·Ks×C·spec",
     );
     color_row(
         ui,
         "Emissive Ke",
         &mut m.emissive,
+        space,
         "Ke — emissive color, added once: color = Ke + Σ …",
     );
-    ui.add(
-        egui::Slider::new(&mut m.shininess, 0.0..=MAX_SHININESS_SLIDER)
-            .logarithmic(true)
-            .smallest_positive(0.01)
-            .clamping(egui::SliderClamping::Never)
-            .text("Shininess s"),
-    )
-    .on_hover_text(
-        "s — specular exponent, in max(0, N·H)^s (Blinn-Phong) or max(0, R·V)^s (Phong); \
-         larger s, smaller highlight. Type a value to go past the slider (up to 10⁶).",
-    );
-    m.shininess = m.shininess.clamp(0.0, MAX_VALUE);
+    shininess_row(ui, &mut m.shininess);
     ui.checkbox(&mut m.use_vertex_colors, "Use vertex colors")
         .on_hover_text("Kd and Ka are multiplied by the mesh's per-vertex color c: Kd×c, Ka×c");
+}
+
+/// Where an object stands: scale, then rotate, then translate.
+fn transform_ui(ui: &mut egui::Ui, t: &mut Transform) {
+    vec3_row(
+        ui,
+        "Translation",
+        &mut t.translation,
+        WORLD,
+        "Where the object's origin is, in world units",
+    );
+    vec3_row(
+        ui,
+        "Rotation °",
+        &mut t.rotation_deg,
+        (-MAX_VALUE..=MAX_VALUE, 0.5),
+        "Rotation about x, then y, then z, in degrees (after scaling, before translation)",
+    );
+    vec3_row(
+        ui,
+        "Scale",
+        &mut t.scale,
+        (MIN_FIELD_SCALE..=MAX_VALUE, 0.01),
+        "Size along the object's own x, y and z (1 = as built); normals follow",
+    );
 }
 
 fn light_kind_name(kind: &LightKind) -> &'static str {
@@ -175,23 +332,30 @@ fn light_kind_name(kind: &LightKind) -> &'static str {
     }
 }
 
-/// Converts a light to another kind, keeping its position and direction.
-fn set_kind(light: &mut Light, kind: &str) {
-    let position = light.position_at(0.0).unwrap_or(Vec3::new(0.0, 3.0, 0.0));
+/// Converts a light to another kind, keeping its position, direction and
+/// orbit. A directional light cannot orbit: its orbit waits in `parked`
+/// until the light has a position again.
+fn set_kind(light: &mut Light, kind: &str, parked: &mut Option<Orbit>) {
+    let position = match light.kind {
+        LightKind::Point { position } | LightKind::Spot { position, .. } => position,
+        LightKind::Directional { direction } => -direction.normalize_or_zero() * 3.0,
+    };
     let direction = match light.kind {
         LightKind::Directional { direction } | LightKind::Spot { direction, .. } => direction,
-        LightKind::Point { position } => -position,
+        LightKind::Point { .. } => -light.position_at(0.0).unwrap_or(position),
     };
     let direction = if direction.length_squared() > 1e-12 {
         direction
     } else {
         -Vec3::Y
     };
+    if kind == "directional" {
+        *parked = light.orbit.take().or(parked.take());
+    } else if light.orbit.is_none() {
+        light.orbit = parked.take();
+    }
     light.kind = match kind {
-        "directional" => {
-            light.orbit = None;
-            LightKind::Directional { direction }
-        }
+        "directional" => LightKind::Directional { direction },
         "point" => LightKind::Point { position },
         _ => LightKind::Spot {
             position,
@@ -209,133 +373,55 @@ fn position_row(ui: &mut egui::Ui, position: &mut Vec3) {
         ui,
         "Position Q",
         position,
-        0.05,
-        "Q — light position; L = normalize(Q - P), d = |Q - P|",
+        WORLD,
+        "Q — light position in world units; L = normalize(Q - P), d = |Q - P|",
     );
 }
 
-fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
-    ui.checkbox(&mut light.enabled, "Enabled")
-        .on_hover_text("A disabled light adds nothing, not even ambient");
-    ui.horizontal(|ui| {
-        ui.label("Kind").on_hover_text("Directional: L = -D, no attenuation; point: L = normalize(Q - P); spot: a point light with a cone");
-        let current = light_kind_name(&light.kind);
-        for kind in ["directional", "point", "spot"] {
-            if ui.selectable_label(current == kind, kind).clicked() && current != kind {
-                set_kind(light, kind);
-            }
-        }
-    });
-    color_row(
-        ui,
-        "Color C",
-        &mut light.color,
-        "C — light color (diffuse and specular intensity), in Kd×C and Ks×C",
-    );
-    color_row(
-        ui,
-        "Ambient A",
-        &mut light.ambient,
-        "A — light ambient color, in Ka×A",
-    );
-    match &mut light.kind {
-        LightKind::Directional { direction } => {
-            vec3_row(
-                ui,
-                "Direction D",
-                direction,
-                0.01,
-                "D — the way the light travels; L = normalize(-D)",
-            );
-        }
-        LightKind::Point { position } => {
-            if light.orbit.is_none() {
-                position_row(ui, position);
-            }
-        }
-        LightKind::Spot {
-            position,
-            direction,
-            inner_deg,
-            outer_deg,
-            falloff,
-        } => {
-            if light.orbit.is_none() {
-                position_row(ui, position);
-            }
-            vec3_row(
-                ui,
-                "Axis D",
-                direction,
-                0.01,
-                "D — the way the spot shines; cosα = -L·normalize(D)",
-            );
-            let cone = "spot = clamp((cosα - cos θout) / (cos θin - cos θout), 0, 1)^f";
-            ui.add(
-                egui::Slider::new(inner_deg, 0.0..=90.0)
-                    .suffix("°")
-                    .text("Inner angle θin"),
-            )
-            .on_hover_text(format!("θin — full light inside this half-angle; {cone}"));
-            ui.add(
-                egui::Slider::new(outer_deg, 0.0..=90.0)
-                    .suffix("°")
-                    .text("Outer angle θout"),
-            )
-            .on_hover_text(format!(
-                "θout — no light outside this half-angle (θin ≥ θout: a hard edge); {cone}"
-            ));
-            number(
-                ui,
-                "Falloff f",
-                falloff,
-                0.0..=1e3,
-                0.05,
-                "",
-                &format!("f — falloff exponent, in {cone}"),
-            );
-        }
-    }
-    if !matches!(light.kind, LightKind::Directional { .. }) {
-        let att = "att = 1/(kc + kl·d + kq·d²)";
-        number(
+/// kc, kl and kq on one row; none may reach 0 while the other two are 0
+/// (SPEC.md section 6), so the field stops just above it.
+fn attenuation_row(ui: &mut egui::Ui, light: &mut Light) {
+    let att = "att = 1/(kc + kl·d + kq·d²), d in world units; kc, kl and kq cannot all be 0";
+    row(ui, "Attenuation", att, |ui, _| {
+        let least = 1e-3;
+        let floor = |others: f32| if others > 0.0 { 0.0 } else { least };
+        let (kc, kl, kq) = (light.kc, light.kl, light.kq);
+        field(
             ui,
-            "kc",
             &mut light.kc,
-            0.0..=MAX_VALUE,
+            floor(kl + kq)..=MAX_VALUE,
             0.01,
-            "",
+            ("kc ", "kc"),
             &format!("kc — constant attenuation, in {att}"),
         );
-        number(
+        field(
             ui,
-            "kl",
             &mut light.kl,
-            0.0..=MAX_VALUE,
+            floor(kc + kq)..=MAX_VALUE,
             0.005,
-            "",
+            ("kl ", "kl"),
             &format!("kl — linear attenuation, in {att}"),
         );
-        number(
+        field(
             ui,
-            "kq",
             &mut light.kq,
-            0.0..=MAX_VALUE,
+            floor(kc + kl)..=MAX_VALUE,
             0.001,
-            "",
+            ("kq ", "kq"),
             &format!("kq — quadratic attenuation, in {att}"),
         );
-        if light.kc == 0.0 && light.kl == 0.0 && light.kq == 0.0 {
-            ui.colored_label(
-                ui.visuals().warn_fg_color,
-                "kc, kl and kq cannot all be 0; kc is set back to 1",
-            );
-            light.kc = 1.0;
-        }
+    });
+}
+
+fn orbit_ui(ui: &mut egui::Ui, light: &mut Light) {
+    let tooltip = "Moves the light on a circle of radius r, h above its center, over time (Play); \
+                   world units";
+    row(ui, "Orbit", tooltip, |ui, _| {
         let mut orbiting = light.orbit.is_some();
         if ui
-            .checkbox(&mut orbiting, "Orbit")
-            .on_hover_text("Moves the light on a circle around a center over time (Play)")
+            .checkbox(&mut orbiting, "")
+            .accessible_name("Orbit")
+            .on_hover_text(tooltip)
             .changed()
         {
             light.orbit = orbiting.then(|| {
@@ -349,60 +435,203 @@ fn light_ui(ui: &mut egui::Ui, light: &mut Light) {
             });
         }
         if let Some(orbit) = &mut light.orbit {
-            number(
+            field(
                 ui,
-                "Speed",
-                &mut orbit.speed,
-                -1e3..=1e3,
-                0.01,
-                " rad/s",
-                "Angular speed; positive is counter-clockwise seen from above",
-            );
-            number(
-                ui,
-                "Radius",
                 &mut orbit.radius,
                 0.0..=MAX_VALUE,
                 0.05,
-                "",
-                "Distance from the orbit's center, in the horizontal plane",
+                ("r ", "Orbit radius"),
+                "Radius: distance from the orbit's center in the horizontal plane, world units",
             );
-            number(
+            field(
                 ui,
-                "Height",
                 &mut orbit.height,
                 -MAX_VALUE..=MAX_VALUE,
                 0.05,
-                "",
-                "Height above the orbit's center",
+                ("h ", "Orbit height"),
+                "Height above the orbit's center, world units",
+            );
+        }
+    });
+    let Some(orbit) = &mut light.orbit else {
+        return;
+    };
+    row(
+        ui,
+        "Motion °",
+        "ω: how fast it goes round, in degrees per second (positive: counter-clockwise seen \
+         from above); φ: where it is at time 0, in degrees (0 is +x, 90 is -z)",
+        |ui, _| {
+            let mut speed = orbit.speed.to_degrees();
+            if field(
+                ui,
+                &mut speed,
+                -1e3f32.to_degrees()..=1e3f32.to_degrees(),
+                0.5,
+                ("ω ", "Orbit speed"),
+                "Angular speed in degrees per second; positive is counter-clockwise seen from above",
+            )
+            .changed()
+            {
+                orbit.speed = speed.to_radians();
+            }
+            let mut phase = orbit.phase.to_degrees();
+            if field(
+                ui,
+                &mut phase,
+                -1e6f32.to_degrees()..=1e6f32.to_degrees(),
+                0.5,
+                ("φ ", "Orbit phase"),
+                "Angle at time 0, in degrees (0 is +x, 90 is -z)",
+            )
+            .changed()
+            {
+                orbit.phase = phase.to_radians();
+            }
+        },
+    );
+}
+
+fn light_ui(ui: &mut egui::Ui, light: &mut Light, space: ColorSpace, parked: &mut Option<Orbit>) {
+    row(
+        ui,
+        "Kind",
+        "Directional: L = -D, no attenuation; point: L = normalize(Q - P); spot: a point light \
+         with a cone",
+        |ui, _| {
+            let current = light_kind_name(&light.kind);
+            for kind in ["directional", "point", "spot"] {
+                if ui.selectable_label(current == kind, kind).clicked() && current != kind {
+                    set_kind(light, kind, parked);
+                }
+            }
+        },
+    );
+    color_row(
+        ui,
+        "Color C",
+        &mut light.color,
+        space,
+        "C — light color (diffuse and specular intensity), in Kd×C and Ks×C",
+    );
+    color_row(
+        ui,
+        "Ambient A",
+        &mut light.ambient,
+        space,
+        "A — light ambient color, in Ka×A",
+    );
+    let orbiting = light.orbit.is_some();
+    match &mut light.kind {
+        LightKind::Directional { direction } => {
+            vec3_row(
+                ui,
+                "Direction D",
+                direction,
+                (-MAX_VALUE..=MAX_VALUE, 0.01),
+                "D — the way the light travels; L = normalize(-D)",
+            );
+        }
+        LightKind::Point { position } => {
+            if !orbiting {
+                position_row(ui, position);
+            }
+        }
+        LightKind::Spot {
+            position,
+            direction,
+            inner_deg,
+            outer_deg,
+            falloff,
+        } => {
+            if !orbiting {
+                position_row(ui, position);
+            }
+            vec3_row(
+                ui,
+                "Axis D",
+                direction,
+                (-MAX_VALUE..=MAX_VALUE, 0.01),
+                "D — the way the spot shines; cosα = -L·normalize(D)",
+            );
+            let cone = "spot = clamp((cosα - cos θout) / (cos θin - cos θout), 0, 1)^f";
+            row(
+                ui,
+                "Cone °",
+                &format!(
+                    "Half-angles in degrees: full light inside θin, none outside θout; {cone}"
+                ),
+                |ui, _| {
+                    field(
+                        ui,
+                        inner_deg,
+                        0.0..=90.0,
+                        0.25,
+                        ("in ", "Inner angle θin"),
+                        &format!("θin — full light inside this half-angle, degrees; {cone}"),
+                    );
+                    field(
+                        ui,
+                        outer_deg,
+                        0.0..=90.0,
+                        0.25,
+                        ("out ", "Outer angle θout"),
+                        &format!(
+                            "θout — no light outside this half-angle, degrees (θin ≥ θout: a \
+                             hard edge); {cone}"
+                        ),
+                    );
+                },
             );
             number(
                 ui,
-                "Phase",
-                &mut orbit.phase,
-                -1e6..=1e6,
-                0.01,
-                " rad",
-                "Angle at time 0",
+                "Falloff f",
+                falloff,
+                0.0..=1e3,
+                0.05,
+                &format!("f — falloff exponent, in {cone}"),
             );
         }
     }
+    if !matches!(light.kind, LightKind::Directional { .. }) {
+        attenuation_row(ui, light);
+        orbit_ui(ui, light);
+    }
 }
 
-fn lights_ui(ui: &mut egui::Ui, scene: &mut Scene) {
+/// A new light where the camera sees it: above and to the right of the
+/// middle of the view, a little nearer than what the camera looks at. Its
+/// color is a 60% white: the scene's lights already light it, and a full
+/// white one more burns the floor under it white.
+pub fn new_light(camera: &Camera) -> Light {
+    let depth = camera.distance * 0.6;
+    let half_height = (camera.fov_y_deg.to_radians() * 0.5).tan() * depth;
+    let in_view = Vec3::new(0.3 * half_height, 0.45 * half_height, -depth);
+    let position = camera.view_from_world().inverse().transform_point3(in_view);
+    let mut light = Light::point(position, Vec3::splat(0.6));
+    light.kl = 0.05;
+    light.kq = 0.02;
+    light
+}
+
+fn lights_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    let space = color_space(app.scene.encoding);
+    let scene = &mut app.scene;
     ui.horizontal(|ui| {
         let room = scene.lights.len() < MAX_LIGHTS;
         if ui
             .add_enabled(room, egui::Button::new("Add light"))
-            .on_hover_text("Adds a white point light above the scene")
+            .on_hover_text(
+                "Adds a point light in front of the camera, above and right of what it looks \
+                 at, at 60% white so that the floor does not burn out",
+            )
             .on_disabled_hover_text(format!(
                 "At most {MAX_LIGHTS} lights: the renderer's light array holds {MAX_LIGHTS}"
             ))
             .clicked()
         {
-            let mut light = Light::point(Vec3::new(0.0, 3.0, 2.0), Vec3::ONE);
-            light.kq = 0.02;
-            scene.lights.push(light);
+            scene.lights.push(new_light(&scene.camera));
+            app.plot_light = scene.lights.len() - 1;
         }
         ui.label(format!("{} of {MAX_LIGHTS}", scene.lights.len()));
     });
@@ -410,12 +639,18 @@ fn lights_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     let mut remove = None;
     for (i, light) in scene.lights.iter_mut().enumerate() {
         let title = format!("Light {} ({})", i + 1, light_kind_name(&light.kind));
-        egui::CollapsingHeader::new(title)
+        let parked_id = egui::Id::unique(("parked orbit", i));
+        let mut parked = ui
+            .data(|d| d.get_temp::<Option<Orbit>>(parked_id))
+            .flatten();
+        // Only the selected light starts open: the sections below stay in reach.
+        let section = egui::CollapsingHeader::new(title)
             .id_salt(("light", i))
-            .default_open(i < 2)
+            .default_open(i == app.plot_light)
             .show(ui, |ui| {
-                light_ui(ui, light);
                 ui.horizontal(|ui| {
+                    ui.checkbox(&mut light.enabled, "Enabled")
+                        .on_hover_text("A disabled light adds nothing, not even ambient");
                     if ui
                         .button(format!("Duplicate light {}", i + 1))
                         .on_hover_text("Adds a copy of this light")
@@ -431,7 +666,12 @@ fn lights_ui(ui: &mut egui::Ui, scene: &mut Scene) {
                         remove = Some(i);
                     }
                 });
+                light_ui(ui, light, space, &mut parked);
             });
+        ui.data_mut(|d| d.insert_temp(parked_id, parked));
+        if section.header_response.clicked() {
+            app.plot_light = i;
+        }
     }
     if let Some(i) = duplicate
         && scene.lights.len() < MAX_LIGHTS
@@ -441,6 +681,14 @@ fn lights_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     }
     if let Some(i) = remove {
         scene.lights.remove(i);
+    }
+}
+
+/// How the scene's colors reach the screen under `encoding`.
+fn color_space(encoding: OutputEncoding) -> ColorSpace {
+    match encoding {
+        OutputEncoding::Classic => ColorSpace::Display,
+        OutputEncoding::Srgb => ColorSpace::Linear,
     }
 }
 
@@ -538,11 +786,13 @@ fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
         ui.selectable_value(&mut scene.encoding, OutputEncoding::Srgb, "sRGB")
             .on_hover_text("Treated as linear and encoded to sRGB on write");
     });
+    // The background is cleared as it is, in either encoding.
     color_row(
         ui,
         "Background",
         &mut scene.background,
-        "The color where no object is",
+        ColorSpace::Display,
+        "The color where no object is (written as it is in either encoding)",
     );
 }
 
@@ -550,21 +800,19 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     let camera = &mut scene.camera;
     number(
         ui,
-        "Yaw",
+        "Yaw °",
         &mut camera.yaw_deg,
         -1e6..=1e6,
         0.5,
-        "°",
-        "Rotation about +Y; drag in the viewport or use Left/Right",
+        "Rotation about +Y in degrees; drag in the viewport or use Left/Right",
     );
     number(
         ui,
-        "Pitch",
+        "Pitch °",
         &mut camera.pitch_deg,
         -89.0..=89.0,
         0.5,
-        "°",
-        "Elevation above the target; drag in the viewport or use Up/Down",
+        "Elevation above the target in degrees; drag in the viewport or use Up/Down",
     );
     number(
         ui,
@@ -572,17 +820,15 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
         &mut camera.distance,
         1e-3..=1e5,
         0.05,
-        "",
-        "From the eye to the target; the mouse wheel or Page Up/Down",
+        "From the eye to the target, in world units; the mouse wheel or Page Up/Down",
     );
     number(
         ui,
-        "Field of view",
+        "Field of view °",
         &mut camera.fov_y_deg,
         1.0..=170.0,
         0.5,
-        "°",
-        "Vertical field of view",
+        "Vertical field of view in degrees",
     );
     if ui
         .button("Reset camera")
@@ -613,9 +859,11 @@ fn animation_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     });
 }
 
-/// After a change of specular model: offer to rescale every shininess so
-/// that highlights keep their size.
-fn rescale_offer_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+/// After a change of specular model: offer to rescale the selected
+/// object's shininess (or every object's) so that its highlight keeps its
+/// size. The offer floats below `anchor`, the specular row, so that the
+/// controls under it do not move.
+fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
     let Some((from, to)) = app.rescale_offer else {
         return;
     };
@@ -623,33 +871,63 @@ fn rescale_offer_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         SpecularModel::BlinnPhong => format!("×{BLINN_PHONG_PER_PHONG}"),
         SpecularModel::Phong => format!("÷{BLINN_PHONG_PER_PHONG}"),
     };
-    ui.label(format!(
-        "At the same s, {}'s highlight is {} than {}'s.",
-        specular_name(to),
-        if to == SpecularModel::BlinnPhong {
-            "wider"
-        } else {
-            "narrower"
-        },
-        specular_name(from)
-    ));
-    ui.horizontal(|ui| {
-        if ui
-            .button(format!("Rescale shininess {factor}"))
-            .on_hover_text(
-                "N·H's angle is about half R·V's: s about 4× as large keeps the highlight's size",
-            )
-            .clicked()
-        {
-            for object in &mut app.scene.objects {
-                object.material.shininess = rescaled_shininess(object.material.shininess, from, to);
-            }
-            app.rescale_offer = None;
-        }
-        if ui.button("Keep shininess").clicked() {
-            app.rescale_offer = None;
-        }
-    });
+    let selected = app
+        .selected_object
+        .min(app.scene.objects.len().saturating_sub(1));
+    let name = app
+        .scene
+        .objects
+        .get(selected)
+        .map_or_else(String::new, |o| o.name.clone());
+    let mut answered = false;
+    egui::Area::new(egui::Id::unique("rescale offer"))
+        .order(egui::Order::Foreground)
+        .fixed_pos(anchor.left_bottom() + egui::vec2(0.0, 2.0))
+        .show(ui.ctx(), |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.set_max_width(anchor.width().max(260.0));
+                ui.label(format!(
+                    "At the same s, {}'s highlight is {} than {}'s.",
+                    specular_name(to),
+                    if to == SpecularModel::BlinnPhong {
+                        "wider"
+                    } else {
+                        "narrower"
+                    },
+                    specular_name(from)
+                ));
+                let why = "N·H's angle is about half R·V's: s about 4× as large keeps the \
+                           highlight's size";
+                ui.horizontal_wrapped(|ui| {
+                    if ui
+                        .button(format!("Rescale {name}'s shininess {factor}"))
+                        .on_hover_text(format!("{why}; the other objects keep theirs"))
+                        .clicked()
+                    {
+                        if let Some(object) = app.scene.objects.get_mut(selected) {
+                            let m = &mut object.material;
+                            m.shininess = rescaled_shininess(m.shininess, from, to);
+                        }
+                        answered = true;
+                    }
+                    if ui
+                        .button(format!("Every object {factor}"))
+                        .on_hover_text(why)
+                        .clicked()
+                    {
+                        for object in &mut app.scene.objects {
+                            let m = &mut object.material;
+                            m.shininess = rescaled_shininess(m.shininess, from, to);
+                        }
+                        answered = true;
+                    }
+                    answered |= ui.button("Keep shininess").clicked();
+                });
+            });
+        });
+    if answered {
+        app.rescale_offer = None;
+    }
 }
 
 /// The split viewport: off, against another shading mode, or against the
@@ -745,8 +1023,69 @@ fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
         &app.scene,
         (count > 0).then_some(app.plot_light),
         shininess,
+        scene_reach(app),
         probed_distance,
     );
+}
+
+/// The shading mode and the specular model on one row, and the offer to
+/// rescale shininess when the model changes.
+fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+    let model_before = app.scene.specular_model;
+    let modes = ui.horizontal(|ui| {
+        for mode in ShadingMode::ALL {
+            ui.selectable_value(&mut app.scene.shading, mode, shading_name(mode))
+                .on_hover_text(format!(
+                    "{} (Space cycles the modes)",
+                    shading_tooltip(mode)
+                ));
+        }
+        ui.separator();
+        ui.selectable_value(
+            &mut app.scene.specular_model,
+            SpecularModel::BlinnPhong,
+            "Blinn-Phong",
+        )
+        .on_hover_text("Specular term: spec = max(0, N·H)^s, H = normalize(L + V)");
+        ui.selectable_value(&mut app.scene.specular_model, SpecularModel::Phong, "Phong")
+            .on_hover_text("Specular term: spec = max(0, R·V)^s, R = 2(N·L)N - L");
+    });
+    if app.scene.specular_model != model_before {
+        app.rescale_offer = Some((model_before, app.scene.specular_model));
+    }
+    rescale_offer_ui(ui, modes.response.rect, app);
+}
+
+/// The distance from the plotted light to the farthest corner of the
+/// scene's bounds (0 without meshes or a positioned light).
+fn scene_reach(app: &EditorApp) -> f64 {
+    let light = app.scene.lights.get(app.plot_light);
+    let (Some(position), Some(meshes)) =
+        (light.and_then(|l| l.position_at(app.time)), app.meshes())
+    else {
+        return 0.0;
+    };
+    let corners = app
+        .scene
+        .objects
+        .iter()
+        .zip(&meshes.0)
+        .flat_map(|(object, mesh)| {
+            let (lo, hi) = mesh.bounds();
+            let world_from_local = object.transform.world_from_local();
+            (0..8).map(move |i| {
+                let pick = |bit: u32, a: f32, b: f32| if i & bit == 0 { a } else { b };
+                world_from_local.transform_point3(Vec3::new(
+                    pick(1, lo.x, hi.x),
+                    pick(2, lo.y, hi.y),
+                    pick(4, lo.z, hi.z),
+                ))
+            })
+        });
+    corners
+        .map(|c| f64::from(c.distance(position)))
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max)
 }
 
 pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
@@ -754,6 +1093,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
         .resizable(true)
         .default_size(380.0)
         .show(ui, |ui| {
+            ui.style_mut().number_formatter = egui::style::NumberFormatter::new(panel_number);
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.horizontal(|ui| {
                     if ui
@@ -774,42 +1114,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                 egui::CollapsingHeader::new("Presets").show(ui, |ui| app.presets_ui(ui));
                 egui::CollapsingHeader::new("Shading")
                     .default_open(true)
-                    .show(ui, |ui| {
-                        ui.horizontal(|ui| {
-                            for mode in ShadingMode::ALL {
-                                ui.selectable_value(
-                                    &mut app.scene.shading,
-                                    mode,
-                                    shading_name(mode),
-                                )
-                                .on_hover_text(format!(
-                                    "{} (Space cycles the modes)",
-                                    shading_tooltip(mode)
-                                ));
-                            }
-                        });
-                        let model_before = app.scene.specular_model;
-                        ui.horizontal(|ui| {
-                            ui.label("Specular")
-                                .on_hover_text("The lighting model's specular term");
-                            ui.selectable_value(
-                                &mut app.scene.specular_model,
-                                SpecularModel::BlinnPhong,
-                                "Blinn-Phong",
-                            )
-                            .on_hover_text("spec = max(0, N·H)^s, H = normalize(L + V)");
-                            ui.selectable_value(
-                                &mut app.scene.specular_model,
-                                SpecularModel::Phong,
-                                "Phong",
-                            )
-                            .on_hover_text("spec = max(0, R·V)^s, R = 2(N·L)N - L");
-                        });
-                        if app.scene.specular_model != model_before {
-                            app.rescale_offer = Some((model_before, app.scene.specular_model));
-                        }
-                        rescale_offer_ui(ui, app);
-                    });
+                    .show(ui, |ui| shading_ui(ui, app));
                 egui::CollapsingHeader::new("Material")
                     .default_open(true)
                     .show(ui, |ui| {
@@ -826,30 +1131,106 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                                     ui.selectable_value(&mut app.selected_object, i, name);
                                 }
                             });
+                        let space = color_space(app.scene.encoding);
                         if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                            material_ui(ui, &mut object.material);
+                            material_ui(ui, &mut object.material, space);
+                            egui::CollapsingHeader::new("Transform")
+                                .id_salt("transform")
+                                .show(ui, |ui| transform_ui(ui, &mut object.transform));
                         }
                     });
                 egui::CollapsingHeader::new("Lights")
                     .default_open(true)
-                    .show(ui, |ui| {
-                        lights_ui(ui, &mut app.scene);
-                    });
-                egui::CollapsingHeader::new("Scene")
-                    .default_open(true)
-                    .show(ui, |ui| scene_ui(ui, app));
+                    .show(ui, |ui| lights_ui(ui, app));
+                // View, Compare and Plots come before the Scene: in reach
+                // without scrolling at 1280×800.
                 egui::CollapsingHeader::new("View")
                     .default_open(true)
                     .show(ui, |ui| {
                         view_ui(ui, &mut app.scene);
                         compare_ui(ui, app);
-                        diagnostics_ui(ui, app);
                     });
                 egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
+                egui::CollapsingHeader::new("Overlays")
+                    .default_open(true)
+                    .show(ui, |ui| diagnostics_ui(ui, app));
+                egui::CollapsingHeader::new("Scene")
+                    .default_open(true)
+                    .show(ui, |ui| scene_ui(ui, app));
                 egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));
                 egui::CollapsingHeader::new("Animation")
                     .default_open(true)
                     .show(ui, |ui| animation_ui(ui, app));
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_never_read_negative_zero_and_keep_their_width() {
+        assert_eq!(fixed(-0.0001, 3), "0.000");
+        assert_eq!(fixed(-0.0, 1), "0.0");
+        assert_eq!(fixed(-0.25, 1), "-0.2");
+        assert_eq!(panel_number(-0.0001, 0..=3), "0.000");
+        assert_eq!(panel_number(-1e-9, 3..=3), "0.000");
+        assert_eq!(panel_number(0.31, 0..=3), "0.31");
+        for x in [
+            -999_999.9,
+            123_456.8,
+            -99_999.99,
+            0.001_25,
+            -1.0 / 3.0,
+            12_345.678,
+        ] {
+            let text = panel_number(x, 0..=6);
+            assert!(text.len() <= 7, "{x}: {text}");
+            let back: f64 = text.parse().expect("parses back");
+            assert!((back - x).abs() <= x.abs() * 0.05 + 1e-3, "{x}: {text}");
+        }
+    }
+
+    #[test]
+    fn the_shininess_slider_gives_1_to_256_eight_tenths_of_its_length() {
+        assert_eq!(shininess_at(0.0), 0.0);
+        assert!((shininess_at(0.1) - 1.0).abs() < 1e-12);
+        assert!((shininess_at(0.5) - 16.0).abs() < 1e-9);
+        assert!((shininess_at(0.9) - 256.0).abs() < 1e-9);
+        assert!((shininess_at(1.0) - f64::from(MAX_SHININESS_SLIDER)).abs() < 1e-6);
+        for s in [0.0, 0.5, 1.0, 7.0, 64.0, 256.0, 1000.0, 1e4, 1e6] {
+            let back = shininess_at(shininess_position(s));
+            assert!((back - s).abs() <= s * 1e-9 + 1e-12, "{s} -> {back}");
+        }
+    }
+
+    #[test]
+    fn a_new_light_stands_in_front_of_the_camera_off_its_axis() {
+        let camera = Camera {
+            target: Vec3::new(4.0, 0.0, -7.0),
+            yaw_deg: 123.0,
+            pitch_deg: -10.0,
+            ..Camera::default()
+        };
+        let LightKind::Point { position } = new_light(&camera).kind else {
+            panic!("a point light");
+        };
+        let clip = camera.clip_from_world(1.0) * position.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        assert!(clip.w > 0.0 && ndc.x > 0.1 && ndc.x < 0.5, "{ndc}");
+        assert!(ndc.y > 0.2 && ndc.y < 0.7, "above the middle: {ndc}");
+    }
+
+    #[test]
+    fn switching_to_directional_and_back_keeps_the_orbit() {
+        let mut light = Scene::default().lights[0].clone();
+        let orbit = light.orbit.clone();
+        let mut parked = None;
+        set_kind(&mut light, "directional", &mut parked);
+        assert!(light.orbit.is_none(), "a directional light cannot orbit");
+        set_kind(&mut light, "spot", &mut parked);
+        assert_eq!(light.orbit, orbit);
+        assert!(light.validate("light").is_ok());
+    }
 }

@@ -4,6 +4,7 @@
 use glam::{DVec3, Vec3};
 
 use super::EditorApp;
+use super::panels::fixed;
 use crate::reference::probe::{EvaluationPoint, LightProbe, Probe, probe};
 use crate::scene::SpecularModel;
 use crate::shading::Terms;
@@ -29,43 +30,87 @@ pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
     let Some(origin) = to_screen(point.p) else {
         return;
     };
-    let arrow = |v: DVec3, label: &str, color: egui::Color32| {
-        if let Some(tip) = to_screen(point.p + v * GLYPH_LENGTH) {
-            painter.arrow(origin, tip - origin, egui::Stroke::new(2.0, color));
-            painter.text(
-                tip,
-                egui::Align2::LEFT_BOTTOM,
-                label,
-                egui::FontId::proportional(13.0),
-                color,
-            );
-        }
-    };
+    let mut arrows: Vec<(DVec3, String, egui::Color32)> = Vec::new();
     if let Some(n) = point.n {
-        arrow(n, "N", egui::Color32::WHITE);
+        arrows.push((n, "N".into(), egui::Color32::WHITE));
     }
-    arrow(point.v, "V", egui::Color32::LIGHT_GRAY);
+    arrows.push((point.v, "V".into(), egui::Color32::LIGHT_GRAY));
     for light in &point.lights {
         let i = light.index + 1;
-        arrow(light.l, &format!("L{i}"), egui::Color32::YELLOW);
+        arrows.push((light.l, format!("L{i}"), egui::Color32::YELLOW));
         match probe.specular_model {
             SpecularModel::BlinnPhong => {
                 if let Some(h) = light.h {
-                    arrow(h, &format!("H{i}"), egui::Color32::LIGHT_BLUE);
+                    arrows.push((h, format!("H{i}"), egui::Color32::LIGHT_BLUE));
                 }
             }
-            SpecularModel::Phong => arrow(
+            SpecularModel::Phong => arrows.push((
                 light.r,
-                &format!("R{i}"),
+                format!("R{i}"),
                 egui::Color32::from_rgb(255, 120, 220),
-            ),
+            )),
         }
+    }
+    let font = egui::FontId::proportional(13.0);
+    let drawn: Vec<_> = arrows
+        .into_iter()
+        .filter_map(|(v, label, color)| {
+            let tip = to_screen(point.p + v * GLYPH_LENGTH)?;
+            painter.arrow(origin, tip - origin, egui::Stroke::new(2.0, color));
+            let galley = painter.layout_no_wrap(label, font.clone(), color);
+            Some((tip, tip - origin, galley))
+        })
+        .collect();
+    let places = place_labels(
+        origin,
+        &drawn
+            .iter()
+            .map(|(tip, direction, galley)| (*tip, *direction, galley.size()))
+            .collect::<Vec<_>>(),
+    );
+    for ((_, _, galley), place) in drawn.into_iter().zip(places) {
+        painter.galley(place.min, galley, egui::Color32::WHITE);
     }
     painter.circle_filled(origin, 3.0, egui::Color32::WHITE);
 }
 
+/// Where each arrow's label goes: just beyond its tip, on the side the
+/// arrow points to, then pushed further out along the arrow until it
+/// overlaps neither a label placed before it nor the point at `origin`
+/// (arrows close in direction, like N and H near a highlight, would
+/// otherwise print their names over each other).
+fn place_labels(
+    origin: egui::Pos2,
+    arrows: &[(egui::Pos2, egui::Vec2, egui::Vec2)],
+) -> Vec<egui::Rect> {
+    let mut placed: Vec<egui::Rect> = Vec::with_capacity(arrows.len());
+    let dot = egui::Rect::from_center_size(origin, egui::Vec2::splat(8.0));
+    for &(tip, direction, size) in arrows {
+        let outward = direction.normalized();
+        let outward = if outward.is_finite() && outward != egui::Vec2::ZERO {
+            outward
+        } else {
+            egui::Vec2::X
+        };
+        // The label's center sits beyond the tip, far enough that its box
+        // clears the tip in the arrow's direction.
+        let clearance = (size.x * outward.x.abs() + size.y * outward.y.abs()) * 0.5 + 3.0;
+        let step = size.y.max(size.x) * 0.5 + 1.0;
+        let mut rect = egui::Rect::from_center_size(tip + outward * clearance, size);
+        for _ in 0..64 {
+            let clear = !rect.intersects(dot) && placed.iter().all(|p| !p.intersects(rect));
+            if clear {
+                break;
+            }
+            rect = rect.translate(outward * step);
+        }
+        placed.push(rect);
+    }
+    placed
+}
+
 fn v3(v: DVec3) -> String {
-    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+    format!("({}, {}, {})", fixed(v.x, 3), fixed(v.y, 3), fixed(v.z, 3))
 }
 
 /// Where the probe looks, and what it found there.
@@ -166,45 +211,54 @@ fn terms_bar(ui: &mut egui::Ui, terms: &Terms) {
 fn light_ui(ui: &mut egui::Ui, light: &LightProbe, point: &EvaluationPoint, model: SpecularModel) {
     let m = &point.material;
     ui.label(format!(
-        "L = {}  d = {:.3}  N·L = {:.4}  att·spot = {:.4}",
+        "L = {}  d = {}  N·L = {}  att·spot = {}",
         v3(light.l),
-        light.d,
-        light.n_dot_l,
-        light.falloff
+        fixed(light.d, 3),
+        fixed(light.n_dot_l, 4),
+        fixed(light.falloff, 4)
     ));
     match model {
         SpecularModel::BlinnPhong => ui.label(format!(
-            "H = {}  N·H = {}  spec = max(0, N·H)^{} = {:.4}",
+            "H = {}  N·H = {}  spec = max(0, N·H)^{} = {}",
             light
                 .h
                 .map_or_else(|| "undefined (L + V ≈ 0)".to_owned(), v3),
             light
                 .n_dot_h
-                .map_or_else(|| "-".to_owned(), |x| format!("{x:.4}")),
+                .map_or_else(|| "-".to_owned(), |x| fixed(x, 4)),
             m.s,
-            light.spec
+            fixed(light.spec, 4)
         )),
         SpecularModel::Phong => ui.label(format!(
-            "R = {}  R·V = {:.4}  spec = max(0, R·V)^{} = {:.4}",
+            "R = {}  R·V = {}  spec = max(0, R·V)^{} = {}",
             v3(light.r),
-            light.r_dot_v,
+            fixed(light.r_dot_v, 4),
             m.s,
-            light.spec
+            fixed(light.spec, 4)
         )),
     };
     ui.label(format!("ambient  Ka×A = {}", v3(light.terms.ambient)));
+    if light.n_dot_l <= 0.0 {
+        ui.label(format!(
+            "diffuse = specular = 0: N·L = {} ≤ 0, the light is behind the surface \
+             (whatever att·spot = {} is)",
+            fixed(light.n_dot_l, 4),
+            fixed(light.falloff, 4)
+        ));
+        return;
+    }
     ui.label(format!(
-        "diffuse  att·spot·Kd×C·max(0, N·L) = {:.4} × {} × {:.4} = {}",
-        light.falloff,
+        "diffuse  att·spot·Kd×C·max(0, N·L) = {} × {} × {} = {}",
+        fixed(light.falloff, 4),
         v3(m.kd),
-        light.n_dot_l.max(0.0),
+        fixed(light.n_dot_l, 4),
         v3(light.terms.diffuse)
     ));
     ui.label(format!(
-        "specular  att·spot·Ks×C·spec = {:.4} × {} × {:.4} = {}",
-        light.falloff,
+        "specular  att·spot·Ks×C·spec = {} × {} × {} = {}",
+        fixed(light.falloff, 4),
         v3(m.ks),
-        light.spec,
+        fixed(light.spec, 4),
         v3(light.terms.specular)
     ));
 }
@@ -247,9 +301,9 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
                 .show(ui, |ui| {
                     for (k, point) in probe.points.iter().enumerate() {
                         egui::CollapsingHeader::new(format!(
-                            "Point {} (weight {:.4})",
+                            "Point {} (weight {})",
                             k + 1,
-                            point.weight
+                            fixed(point.weight, 4)
                         ))
                         .default_open(k == 0)
                         .show(ui, |ui| {
@@ -427,6 +481,39 @@ impl EditorApp {
             });
         } else {
             self.diagnostics = None;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_of_arrows_that_point_alike_do_not_overlap() {
+        let origin = egui::pos2(100.0, 100.0);
+        let size = egui::vec2(16.0, 14.0);
+        // N, H1 and L1 nearly along each other, V elsewhere, R from the origin's side.
+        let arrows = [
+            (egui::pos2(100.0, 40.0), egui::vec2(0.0, -60.0), size),
+            (egui::pos2(102.0, 41.0), egui::vec2(2.0, -59.0), size),
+            (egui::pos2(101.0, 42.0), egui::vec2(1.0, -58.0), size),
+            (egui::pos2(160.0, 100.0), egui::vec2(60.0, 0.0), size),
+            (origin, egui::Vec2::ZERO, size),
+        ];
+        let places = place_labels(origin, &arrows);
+        for (i, a) in places.iter().enumerate() {
+            for b in &places[i + 1..] {
+                assert!(!a.intersects(*b), "{a:?} and {b:?} overlap");
+            }
+            assert!(!a.contains(origin), "{a:?} covers the point");
+        }
+        // Each label stays by its own arrow's tip.
+        for ((tip, _, _), place) in arrows.iter().zip(&places) {
+            assert!(
+                place.center().distance(*tip) < 80.0,
+                "{place:?} far from {tip:?}"
+            );
         }
     }
 }

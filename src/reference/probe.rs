@@ -27,7 +27,7 @@ pub struct LightProbe {
     pub n_dot_l: f64,
     pub n_dot_h: Option<f64>,
     pub r_dot_v: f64,
-    /// `att · spot`.
+    /// `att · spot`, also where `N·L <= 0` (diffuse and specular are 0 there).
     pub falloff: f64,
     /// `max(0, N·H)^s` or `max(0, R·V)^s`, 0 where N·L <= 0.
     pub spec: f64,
@@ -183,11 +183,9 @@ fn light_probe(
         n_dot_l,
         n_dot_h: h.map(|h| normal.dot(h)),
         r_dot_v: r.dot(v),
-        falloff: if n_dot_l > 0.0 {
-            light_falloff(light, l, d)
-        } else {
-            0.0
-        },
+        // The light's reach is what it is whichever way the surface faces:
+        // N·L <= 0 zeroes diffuse and specular, not att·spot.
+        falloff: light_falloff(light, l, d),
         spec,
         terms: Terms {
             emissive: DVec3::ZERO,
@@ -287,4 +285,32 @@ pub fn diagnose(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::scene::{Light, Material};
+
+    #[test]
+    fn att_spot_is_the_lights_own_where_the_surface_faces_away() {
+        // A point light 2 below a floor facing up: N·L = -1.
+        let mut light = Light::point(Vec3::new(0.0, -2.0, 0.0), Vec3::ONE);
+        light.kq = 0.25;
+        let light = ShadingLight::from_light(&light, 0.0).expect("enabled");
+        let material = ShadingMaterial::at(&Material::default(), DVec3::ONE);
+        let (p, n, v) = (DVec3::ZERO, Some(DVec3::Y), DVec3::Y);
+        let before = Terms::default();
+        let mut after = before;
+        let model = SpecularModel::BlinnPhong;
+        shade_light(&mut after, &light, p, n, v, &material, model);
+        let probed = light_probe(0, &light, p, n, v, &material, model, after, before);
+        assert_eq!(probed.n_dot_l, -1.0);
+        // att = 1 / (1 + 0.25 · 2²) = 0.5; no cone.
+        assert!((probed.falloff - 0.5).abs() < 1e-12, "{}", probed.falloff);
+        assert_eq!(probed.terms.diffuse, DVec3::ZERO);
+        assert_eq!(probed.terms.specular, DVec3::ZERO);
+    }
 }
