@@ -301,7 +301,7 @@ impl EditorApp {
     /// nothing is lost and the scene stays drawable.
     fn sync_meshes(&mut self, before: &Scene) {
         self.place_new_model(before);
-        let sources = self.mesh_sources();
+        let mut sources = self.mesh_sources();
         if sources == self.synced_sources && self.meshes.is_some() {
             return;
         }
@@ -337,6 +337,17 @@ impl EditorApp {
     fn shortcuts(&mut self, ctx: &egui::Context) {
         // Typing in a field owns the keyboard: space is a character there.
         if ctx.text_edit_focused() {
+        // Before any mesh is built: a change (a tessellation slider) that
+        // would take the scene over its triangle budget is undone.
+        let over_budget = self.scene.check_triangle_budget(|source| {
+            let cached = self.mesh_cache.iter().find(|(s, _)| s == source);
+            cached.map_or(0, |(_, mesh)| mesh.triangle_count() as u64)
+        });
+        if let Err((_, error)) = over_budget {
+            self.errors.push(error.to_string());
+            self.scene.objects = before.objects.clone();
+            sources = self.mesh_sources();
+        }
             return;
         }
         let (space, undo, redo, play) = ctx.input_mut(|i| {

@@ -384,6 +384,28 @@ mod tests {
     }
 
     #[test]
+    fn the_triangle_budget_counts_models_as_they_are_known() {
+        let mut s = Scene::default();
+        let left = MAX_SCENE_TRIANGLES - 2 * 32 * 32 - 6 * 2 * 8 * 8;
+        assert_eq!(s.check_triangle_budget(|_| 0), Ok(left));
+        s.objects[1].mesh = MeshSource::Obj {
+            path: "model.obj".into(),
+            part: None,
+        };
+        let left = MAX_SCENE_TRIANGLES - 2 * 32 * 32;
+        assert_eq!(s.check_triangle_budget(|_| left), Ok(0));
+        let (index, error) = s
+            .check_triangle_budget(|_| left + 1)
+            .expect_err("one too many");
+        assert_eq!(index, 1);
+        assert_eq!(
+            error.to_string(),
+            "objects[1].mesh.path = \"model.obj\": brings the scene to 20000001 triangles, over \
+             its budget of 20000000 (procedural shapes and OBJ models together)"
+        );
+    }
+
+    #[test]
     fn zero_shininess_and_hard_spot_edges_are_allowed() {
         let mut s = Scene::default();
         s.objects[0].material.shininess = 0.0;
