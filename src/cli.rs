@@ -245,13 +245,33 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             }))
         }),
     )
-    .map_err(|e| {
-        format!(
-            "cannot open the editor window: {e}. The editor needs a GPU adapter: install a \
-             Vulkan driver (apt-get install mesa-vulkan-drivers for the software one); \
-             `shadelab render --cpu` renders without any"
-        )
-    })
+    .map_err(|e| window_error(&e))
+}
+
+/// Why the window did not open, in words: a missing display is not the
+/// GPU's fault, and says so.
+fn window_error(error: &eframe::Error) -> String {
+    let windowing = matches!(
+        error,
+        eframe::Error::Winit(_) | eframe::Error::WinitEventLoop(_)
+    );
+    let display = ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|name| std::env::var_os(name).is_some_and(|v| !v.is_empty()));
+    if windowing && !display && cfg!(all(unix, not(target_os = "macos"))) {
+        return "no display: neither DISPLAY nor WAYLAND_DISPLAY is set, so the editor has \
+                no window to open. `shadelab render` works headless; `xvfb-run shadelab` \
+                (apt-get install xvfb) gives the editor a virtual display"
+            .to_owned();
+    }
+    if windowing {
+        return format!("cannot open the editor window: {error}");
+    }
+    format!(
+        "cannot open the editor window: {error}. The editor needs a GPU adapter: install a \
+         Vulkan driver (apt-get install mesa-vulkan-drivers for the software one); \
+         `shadelab render --cpu` renders without any"
+    )
 }
 
 /// Runs `shadelab render`; returns a line saying what was used.

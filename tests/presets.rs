@@ -303,7 +303,15 @@ proptest! {
     })]
 
     #[test]
-    fn a_random_valid_scene_saved_and_loaded_is_equal(scene in scene()) {
+    fn a_random_valid_scene_saved_and_loaded_is_equal(mut scene in scene()) {
+        // A model's path is written relative to the preset's folder where it
+        // can be: here the models are in a folder of their own that no
+        // preset is in, so their paths are written as they are.
+        for object in &mut scene.objects {
+            if let MeshSource::Obj { path, .. } = &mut object.mesh {
+                *path = PathBuf::from(format!("/nonexistent/{}", path.display()));
+            }
+        }
         let folder = tempfile::tempdir().expect("temporary folder");
         let path = folder.path().join("scene.toml");
         let preset = Preset::Scene(scene);
@@ -586,6 +594,12 @@ fn saves_survive_sigkill() {
         started.elapsed().as_secs_f64()
     );
     assert!(seen["A"] > 0 && seen["B"] > 0, "{seen:?}");
+    save_preset(&path, &a).expect("a save after the kills");
+    assert_eq!(
+        temporary_files(folder.path()),
+        Vec::<String>::new(),
+        "the next save removes what the killed ones left"
+    );
 }
 
 // ---------------------------------------------------------------------------

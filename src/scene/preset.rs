@@ -11,19 +11,21 @@
 //!   (`lights[1].kc`) back to where that value, or its nearest enclosing
 //!   table, is written.
 //! - Saves are atomic and keep the previous file as `FILE.bak`.
+//! - A model's path is relative to the preset's folder (absolute where the
+//!   two share nothing but the root), so a preset moves with its model.
 //! - A PNG screenshot can carry a preset in an `iTXt` chunk.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufRead, BufReader, Cursor, Read, Seek, SeekFrom, Write};
 use std::ops::{ControlFlow, Range};
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue, Deserializer, ValueDeserializer};
 
-use super::{Material, Scene, ValidationError};
+use super::{Material, MeshSource, Scene, ValidationError};
 use crate::files::{self, ReadFailure};
 
 /// The format version this shadelab reads and writes.
@@ -276,7 +278,7 @@ pub fn parse_preset(text: &str, origin: &Path) -> Result<Preset, PresetError> {
         let offset = Locations::of(text).span_of(&e.field).map_or(0, |s| s.start);
         at(offset, PresetErrorKind::Invalid(e))
     })?;
-    Ok(preset)
+    Ok(resolve_mesh_paths(preset, origin))
 }
 
 /// Reads a preset from a file's bytes: TOML text, or a PNG with an embedded
@@ -741,8 +743,82 @@ fn checked_toml(path: &Path, preset: &Preset) -> Result<String, PresetError> {
     preset
         .validate()
         .map_err(|e| PresetError::new(path, None, PresetErrorKind::Invalid(e)))?;
-    to_toml(preset)
+    to_toml(&portable_mesh_paths(preset, path))
         .map_err(|e| PresetError::new(path, None, PresetErrorKind::Serialize(e.to_string())))
+}
+
+/// A model's path in a file is relative to the file's folder, as in every
+/// scene format, so that a folder holding a preset and its model can move;
+/// in memory it is relative to the current folder, or absolute.
+fn resolve_mesh_paths(mut preset: Preset, origin: &Path) -> Preset {
+    let folder = origin.parent().unwrap_or(Path::new(""));
+    for path in obj_paths(&mut preset) {
+        if path.is_relative() {
+            *path = folder.join(&*path);
+        }
+    }
+    preset
+}
+
+/// `preset` as written to `file`: each model's path relative to the file's
+/// folder where one leads there without going through the root, else absolute.
+fn portable_mesh_paths(preset: &Preset, file: &Path) -> Preset {
+    let mut preset = preset.clone();
+    let folder = match file.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => folder,
+        _ => Path::new("."),
+    };
+    // Real locations (symbolic links followed), so that `..` in the written
+    // path means the parent that the file system will find.
+    let folder = fs::canonicalize(folder).ok();
+    for path in obj_paths(&mut preset) {
+        let Ok(model) = std::path::absolute(&*path) else {
+            continue;
+        };
+        let real = model
+            .parent()
+            .and_then(|parent| fs::canonicalize(parent).ok())
+            .zip(model.file_name())
+            .map(|(parent, name)| parent.join(name));
+        *path = match (&folder, real) {
+            (Some(folder), Some(real)) => relative_path(folder, &real).unwrap_or(real),
+            _ => model,
+        };
+    }
+    preset
+}
+
+fn obj_paths(preset: &mut Preset) -> impl Iterator<Item = &mut PathBuf> {
+    let objects = match preset {
+        Preset::Scene(scene) => scene.objects.as_mut_slice(),
+        Preset::Material(_) => &mut [],
+    };
+    objects
+        .iter_mut()
+        .filter_map(|object| match &mut object.mesh {
+            MeshSource::Obj { path, .. } => Some(path),
+            _ => None,
+        })
+}
+
+/// The path from the folder `from` to `to`, both absolute and free of `.`
+/// and `..`; `None` when they share nothing but the root.
+fn relative_path(from: &Path, to: &Path) -> Option<PathBuf> {
+    let from: Vec<Component<'_>> = from.components().collect();
+    let to: Vec<Component<'_>> = to.components().collect();
+    let common = from.iter().zip(&to).take_while(|(a, b)| a == b).count();
+    let shared_folder = to[..common]
+        .iter()
+        .any(|c| matches!(c, Component::Normal(_)));
+    if !shared_folder {
+        return None;
+    }
+    let mut relative: PathBuf = from[common..]
+        .iter()
+        .map(|_| Component::ParentDir)
+        .collect();
+    relative.extend(&to[common..]);
+    Some(relative)
 }
 
 /// The text of a preset embedded in a PNG: from the chunks before the image
@@ -810,7 +886,8 @@ static TEMPORARY_COUNTER: AtomicU64 = AtomicU64::new(0);
 ///    renames themselves are on disk.
 ///
 /// The old file is never opened for writing. A symbolic link at `path` is
-/// followed, so the link stays and its target is replaced.
+/// followed, so the link stays and its target is replaced. Temporary files
+/// of earlier saves of `path` that were killed midway are removed.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PresetError> {
     let fail = |e| PresetError::new(path, None, PresetErrorKind::Write(e));
     let target = match fs::symlink_metadata(path) {
@@ -840,7 +917,9 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PresetEr
         .file_name()
         .ok_or_else(|| fail(io::Error::new(io::ErrorKind::InvalidInput, "no file name")))?;
 
-    let (mut temporary, mut file) = Temporary::create(folder, name).map_err(fail)?;
+    let mut temporary = Temporary::create(folder, name).map_err(fail)?;
+    remove_abandoned_temporaries(folder, name);
+    let file = &mut temporary.file;
     file.write_all(bytes).map_err(fail)?;
     file.flush().map_err(fail)?;
     if let Some(metadata) = &existing {
@@ -848,7 +927,6 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PresetEr
         fs::set_permissions(&temporary.path, metadata.permissions()).map_err(fail)?;
     }
     file.sync_all().map_err(fail)?;
-    drop(file);
 
     if existing.is_some() {
         let mut backup = name.to_os_string();
@@ -875,18 +953,25 @@ fn keep_backup(
     let mut copy = loop {
         let path = temporary_path(folder, name);
         match fs::hard_link(target, &path) {
-            Ok(()) => break Temporary::at(path),
+            Ok(()) => match Temporary::lock(path, |p: &Path| File::open(p))? {
+                Some(link) => break link,
+                None => continue,
+            },
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
             Err(_) => {
-                let (copy, _) = Temporary::create(folder, name)?;
-                fs::copy(target, &copy.path)?;
-                File::open(&copy.path)?.sync_all()?;
+                let mut copy = Temporary::create(folder, name)?;
+                io::copy(&mut File::open(target)?, &mut copy.file)?;
+                fs::set_permissions(&copy.path, fs::metadata(target)?.permissions())?;
+                copy.file.sync_all()?;
                 break copy;
             }
         }
     };
     fs::rename(&copy.path, backup)?;
-    copy.renamed = true;
+    // Renaming a link over another link to the same file does nothing (a
+    // save killed between its two renames leaves `PATH.bak` linked to
+    // `PATH`): then the temporary name is still there, and drop removes it.
+    copy.renamed = !copy.path.exists();
     Ok(())
 }
 
@@ -914,32 +999,79 @@ fn temporary_path(folder: &Path, name: &std::ffi::OsStr) -> PathBuf {
 }
 
 /// A temporary file, removed on drop unless renamed away (on an error, and
-/// on unwinding). A process that is killed leaves it behind.
+/// on unwinding). It stays locked while the save runs: a process that is
+/// killed leaves it behind unlocked, for the next save to remove.
 struct Temporary {
     path: PathBuf,
+    /// Open and locked until the temporary is renamed or removed.
+    file: File,
     renamed: bool,
 }
 
 impl Temporary {
-    fn at(path: PathBuf) -> Self {
-        Self {
-            path,
-            renamed: false,
-        }
-    }
-
     /// Creates a new temporary file, never reusing an existing one.
-    fn create(folder: &Path, name: &std::ffi::OsStr) -> io::Result<(Self, File)> {
+    fn create(folder: &Path, name: &std::ffi::OsStr) -> io::Result<Self> {
         loop {
             let path = temporary_path(folder, name);
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(file) => return Ok((Self::at(path), file)),
+            let create = |path: &Path| OpenOptions::new().write(true).create_new(true).open(path);
+            match Self::lock(path, create) {
+                Ok(Some(temporary)) => return Ok(temporary),
+                Ok(None) => continue,
                 // Left by a killed process that had the same id.
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
                 Err(e) => return Err(e),
             }
         }
     }
+
+    /// Opens `path` with `open` and locks it; `None` when another save
+    /// removed it as abandoned before the lock was taken.
+    fn lock(path: PathBuf, open: impl Fn(&Path) -> io::Result<File>) -> io::Result<Option<Self>> {
+        let file = open(&path)?;
+        file.lock()?;
+        let temporary = Self {
+            path,
+            file,
+            renamed: false,
+        };
+        Ok(temporary.path.exists().then_some(temporary))
+    }
+}
+
+/// Removes the temporary files that earlier saves of `name` in `folder`
+/// left when they were killed: those nobody holds locked. A failure here
+/// costs only a stray file, so it is not reported.
+fn remove_abandoned_temporaries(folder: &Path, name: &std::ffi::OsStr) {
+    let Ok(entries) = fs::read_dir(folder) else {
+        return;
+    };
+    let mut prefix = std::ffi::OsString::from(".");
+    prefix.push(name);
+    prefix.push(".");
+    let prefix = prefix.to_string_lossy().into_owned();
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(counter) = file_name
+            .to_str()
+            .and_then(|n| n.strip_prefix(prefix.as_str()))
+            .and_then(|n| n.strip_suffix(".tmp"))
+        else {
+            continue;
+        };
+        let ours = counter
+            .split_once('-')
+            .is_some_and(|(pid, n)| is_number(pid) && is_number(n));
+        if ours
+            && let Ok(file) = File::open(entry.path())
+            && file.try_lock().is_ok()
+        {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
+fn is_number(text: &str) -> bool {
+    !text.is_empty() && text.bytes().all(|b| b.is_ascii_digit())
 }
 
 impl Drop for Temporary {
