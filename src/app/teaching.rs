@@ -43,15 +43,15 @@ fn plot(id: &str, height: f32, x_label: &str, y_label: &str) -> Plot<'static> {
         .include_y(1.0)
 }
 
-/// Ticks every 1, 2, 5, 10, 15 or 30 degrees, six or fewer over the axis,
-/// all of one step: egui_plot's own spacer gave a narrow angle axis only
-/// its 0 label.
+/// Ticks of one round step in degrees, four or fewer over the axis:
+/// egui_plot labels only ticks 60 points apart, and its own spacer left a
+/// side panel's angle axis with its 0 alone.
 fn degree_marks(input: GridInput) -> Vec<GridMark> {
     let (lo, hi) = input.bounds;
-    let step = [1.0, 2.0, 5.0, 10.0, 15.0, 30.0]
+    let step = [1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0]
         .into_iter()
-        .find(|step| (hi - lo) / step <= 6.0)
-        .unwrap_or(30.0);
+        .find(|step| (hi - lo) / step <= 4.0)
+        .unwrap_or(45.0);
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     (first..=last)
