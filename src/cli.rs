@@ -212,6 +212,17 @@ fn recent_files_store() -> Option<PathBuf> {
     Some(config.join("shadelab").join("recent.txt"))
 }
 
+/// Where the editor keeps its autosave: `$XDG_DATA_HOME/shadelab/autosave.toml`,
+/// or under `~/.local/share`.
+fn recovery_store() -> Option<PathBuf> {
+    let data = std::env::var_os("XDG_DATA_HOME")
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".local/share"))
+        })?;
+    Some(data.join("shadelab").join("autosave.toml"))
+}
+
 /// Opens the editor window on `scene` (blocks until it closes).
 /// A preset that does not load is reported in the window, on the default scene.
 pub fn run_editor(start: EditorStart) -> Result<(), String> {
@@ -229,6 +240,12 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             let mut app = EditorApp::new(cc, Scene::default());
             if let Some(store) = recent_files_store() {
                 app = app.with_recent_files(store);
+            }
+            // A scripted screenshot neither shows nor keeps a recovery.
+            if start.screenshot.is_none()
+                && let Some(store) = recovery_store()
+            {
+                app = app.with_recovery(store);
             }
             if let Some(path) = &start.preset {
                 app.open_preset(path);

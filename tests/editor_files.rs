@@ -240,3 +240,351 @@ fn an_opened_scene_is_drawn_with_its_own_meshes() {
         .expect("render");
     assert_eq!(renderer.read_rgba8(&target).expect("readback"), shown);
 }
+
+/// Scrolls `label` into view and clicks it.
+fn press(harness: &mut Harness<'static, EditorApp>, label: &str) {
+    harness.get_by_label(label).scroll_to_me();
+    harness.run();
+    harness.get_by_label(label).click();
+    harness.run();
+}
+
+fn open_menu_entry(harness: &mut Harness<'static, EditorApp>, entry: &str) {
+    harness.get_by_label("File").click();
+    harness.run();
+    harness.get_by_label_contains(entry).click();
+    harness.run();
+}
+
+/// A mouse click at `pos`, wherever it lands.
+fn click_at(harness: &mut Harness<'static, EditorApp>, pos: egui::Pos2) {
+    harness.hover_at(pos);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+    harness.run();
+}
+
+/// Runs frames until the editor is idle, and returns the window commands
+/// it sent on the way (kittest runs no real window to obey them).
+fn run_collecting_commands(
+    harness: &mut Harness<'static, EditorApp>,
+) -> Vec<egui::ViewportCommand> {
+    let mut commands = Vec::new();
+    for _ in 0..50 {
+        harness.step();
+        let output = &harness.output().viewport_output[&egui::ViewportId::ROOT];
+        commands.extend(output.commands.iter().cloned());
+        if output.repaint_delay != std::time::Duration::ZERO {
+            break;
+        }
+    }
+    commands
+}
+
+/// What the window's close button does: a close request, as eframe sends it.
+fn request_close(harness: &mut Harness<'static, EditorApp>) -> Vec<egui::ViewportCommand> {
+    harness
+        .input_mut()
+        .viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .events
+        .push(egui::ViewportEvent::Close);
+    run_collecting_commands(harness)
+}
+
+/// Typed as a keyboard types: each key's press, its text, its release.
+fn type_keys(harness: &mut Harness<'static, EditorApp>, keys: &[(Key, &str)]) {
+    for &(key, text) in keys {
+        harness.key_down(key);
+        harness.event(egui::Event::Text(text.to_owned()));
+        harness.key_up(key);
+        harness.run();
+    }
+}
+
+#[test]
+fn the_file_dialog_takes_the_keyboard_when_it_opens() {
+    let mut harness = editor();
+    open_menu_entry(&mut harness, "Export material");
+    type_keys(&mut harness, &[(Key::P, "p"), (Key::Space, " ")]);
+    let app = harness.state();
+    assert_eq!(
+        app.file_dialog.as_ref().map(|d| d.path.as_str()),
+        Some("p "),
+        "the keys went into the path"
+    );
+    assert!(!app.playing, "P typed into the path does not play");
+    assert_eq!(app.scene.shading, ShadingMode::Gouraud, "nor Space shade");
+}
+
+#[test]
+fn the_file_dialog_stays_in_place_and_closes_only_when_asked() {
+    let empty = tempfile::tempdir().expect("tempdir");
+    let mut harness = editor();
+    // The crate's folder, full of entries, is listed first.
+    open_menu_entry(&mut harness, "Save as…");
+    let save = harness.get_by_label("Save").rect();
+    let field = || by().role(egui::accesskit::Role::TextInput).label("Path");
+    let typed = format!("{}/", empty.path().display());
+    harness.get(field()).type_text(&typed);
+    harness.run();
+    assert_eq!(
+        harness.get_by_label("Save").rect(),
+        save,
+        "an empty folder's list"
+    );
+
+    click_at(&mut harness, egui::pos2(8.0, 792.0));
+    assert_eq!(
+        harness
+            .state()
+            .file_dialog
+            .as_ref()
+            .map(|d| d.path.as_str()),
+        Some(typed.as_str()),
+        "a click beside the dialog loses nothing"
+    );
+    harness.key_press(Key::Escape);
+    harness.run();
+    assert!(harness.state().file_dialog.is_none(), "Escape cancels");
+}
+
+/// A scene from the library has no file: Ctrl+S asks where instead of
+/// writing it over the file opened before.
+#[test]
+fn ctrl_s_after_a_builtin_scene_asks_where_to_save() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mine = dir.path().join("my.toml");
+    save_preset(&mine, &Preset::Scene(phong_scene())).expect("saved");
+    let mut harness = editor();
+    harness.state_mut().open_preset(&mine);
+    harness.run();
+    press(&mut harness, "Presets");
+    press(&mut harness, "Lecture scene");
+    assert_eq!(harness.state().current_file, None, "untitled");
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    harness.run();
+    assert_eq!(
+        load_preset(&mine).expect("still there"),
+        Preset::Scene(phong_scene())
+    );
+    assert_eq!(
+        harness.state().file_dialog.as_ref().map(|d| d.action),
+        Some(shadelab::app::FileAction::SavePresetAs)
+    );
+}
+
+type Trigger = fn(&mut Harness<'static, EditorApp>, &Path);
+
+/// New, the default scene, a built-in scene, Open, a dropped preset: each
+/// asks before unsaved changes go; Cancel and Escape keep them.
+#[test]
+fn unsaved_changes_are_asked_about_before_the_scene_is_replaced() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let other = dir.path().join("other.toml");
+    save_preset(&other, &Preset::Scene(phong_scene())).expect("saved");
+    let mut harness = editor();
+    press(&mut harness, "Presets");
+    let triggers: [(&str, Trigger); 6] = [
+        ("File › New", |h, _| open_menu_entry(h, "New")),
+        ("Ctrl+N", |h, _| {
+            h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+            h.run();
+        }),
+        ("Default scene", |h, _| press(h, "Default scene")),
+        ("a built-in scene", |h, _| press(h, "Lecture scene")),
+        ("Open", |h, path| {
+            file_dialog(h, "Open preset…", path, "Open")
+        }),
+        ("a dropped preset", |h, path| {
+            h.input_mut()
+                .dropped_files
+                .push(Arc::new(Dropped(path.to_owned())));
+            h.run();
+        }),
+    ];
+    for (what, trigger) in triggers {
+        harness.state_mut().scene.shading = ShadingMode::Flat;
+        harness.run();
+        assert!(harness.state().unsaved(), "{what}: a change");
+        trigger(&mut harness, &other);
+        assert!(harness.query_by_label("Discard").is_some(), "{what} asks");
+        harness.get_by_label("Cancel").click();
+        harness.run();
+        trigger(&mut harness, &other);
+        harness.key_press(Key::Escape);
+        harness.run();
+        assert!(
+            harness.query_by_label("Discard").is_none(),
+            "{what}: answered"
+        );
+        assert_eq!(
+            harness.state().scene.shading,
+            ShadingMode::Flat,
+            "{what}: Cancel and Escape keep the changes"
+        );
+        trigger(&mut harness, &other);
+        harness.get_by_label("Discard").click();
+        harness.run();
+        assert_ne!(
+            harness.state().scene.shading,
+            ShadingMode::Flat,
+            "{what}: Discard replaces the scene"
+        );
+        assert!(!harness.state().unsaved(), "{what}");
+    }
+}
+
+/// The window's close button with unsaved changes: held open, asked;
+/// Save on an untitled scene asks where, saves, then closes.
+#[test]
+fn closing_the_window_asks_about_unsaved_changes_and_saves_them() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("kept.toml");
+    let mut harness = editor();
+    harness.state_mut().scene.shading = ShadingMode::Flat;
+    harness.run();
+    let commands = request_close(&mut harness);
+    assert!(
+        commands.contains(&egui::ViewportCommand::CancelClose),
+        "unsaved changes hold the window open: {commands:?}"
+    );
+    harness.run();
+    harness.get_by_label("Save").click();
+    harness.run();
+    let field = || by().role(egui::accesskit::Role::TextInput).label("Path");
+    harness
+        .get(field())
+        .type_text(path.to_str().expect("utf-8"));
+    harness.run();
+    harness.get_by_label("Save").click();
+    let commands = run_collecting_commands(&mut harness);
+    assert!(
+        commands.contains(&egui::ViewportCommand::Close),
+        "saved, then closed: {commands:?}"
+    );
+    let Preset::Scene(saved) = load_preset(&path).expect("saved") else {
+        panic!("a scene")
+    };
+    assert_eq!(saved.shading, ShadingMode::Flat);
+    let commands = request_close(&mut harness);
+    assert!(!commands.contains(&egui::ViewportCommand::CancelClose));
+}
+
+#[test]
+fn quit_asks_about_unsaved_changes_and_cancel_keeps_the_window() {
+    let mut harness = editor();
+    harness.state_mut().scene.shading = ShadingMode::Flat;
+    harness.run();
+    open_menu_entry(&mut harness, "Quit");
+    harness.get_by_label("Cancel").click();
+    let commands = run_collecting_commands(&mut harness);
+    assert!(
+        !commands.contains(&egui::ViewportCommand::Close),
+        "{commands:?}"
+    );
+    open_menu_entry(&mut harness, "Quit");
+    harness.get_by_label("Discard").click();
+    let commands = run_collecting_commands(&mut harness);
+    assert!(
+        commands.contains(&egui::ViewportCommand::Close),
+        "{commands:?}"
+    );
+    let commands = request_close(&mut harness);
+    assert!(!commands.contains(&egui::ViewportCommand::CancelClose));
+}
+
+#[test]
+fn exports_say_where_they_wrote() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut harness = editor();
+    for (entry, name) in [("Export material", "look.mtl"), ("Export PNG", "view.png")] {
+        let path = dir.path().join(name);
+        file_dialog(&mut harness, entry, &path, "Save");
+        assert!(path.is_file(), "{entry} wrote {}", path.display());
+        harness.get_by_label_contains(&path.display().to_string());
+    }
+}
+
+fn editor_keeping(store: &Path) -> Harness<'static, EditorApp> {
+    let store = store.to_owned();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(move |cc| EditorApp::new(cc, Scene::default()).with_recovery(store));
+    harness.run();
+    harness
+}
+
+/// A session killed with unsaved changes leaves them for the next start to
+/// offer back; the offer answered with Restore brings the scene back.
+#[test]
+fn after_a_crash_the_next_start_offers_the_unsaved_scene() {
+    let data = tempfile::tempdir().expect("tempdir");
+    let store = data.path().join("shadelab/autosave.toml");
+    let mut harness = editor_keeping(&store);
+    harness.key_press(Key::Space); // Gouraud -> Phong
+    harness.run();
+    assert!(store.is_file(), "an autosave is kept");
+    drop(harness); // killed: no close request
+    let mut harness = editor_keeping(&store);
+    assert!(harness.query_by_label("Restore").is_some(), "offered");
+    request_close(&mut harness);
+    assert!(store.is_file(), "an offer not answered is made again");
+    drop(harness);
+    let mut harness = editor_keeping(&store);
+    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    harness.key_press(Key::Space);
+    harness.run();
+    assert_eq!(
+        harness.state().scene.shading,
+        ShadingMode::Gouraud,
+        "the offer holds the keyboard"
+    );
+    harness.get_by_label("Restore").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.scene.shading, ShadingMode::Phong, "restored");
+    assert!(
+        app.unsaved() && app.current_file.is_none(),
+        "untitled, unsaved"
+    );
+}
+
+/// Quitting cleanly, or saving, leaves nothing to recover.
+#[test]
+fn a_clean_quit_leaves_nothing_to_recover() {
+    let data = tempfile::tempdir().expect("tempdir");
+    let store = data.path().join("autosave.toml");
+    let mut harness = editor_keeping(&store);
+    harness.key_press(Key::Space);
+    harness.run();
+    assert!(store.is_file(), "an autosave is kept");
+    file_dialog(
+        &mut harness,
+        "Save as…",
+        &data.path().join("mine.toml"),
+        "Save",
+    );
+    assert!(!store.exists(), "saved: nothing to recover");
+    harness.key_press(Key::Space);
+    harness.run();
+    open_menu_entry(&mut harness, "Quit");
+    harness.get_by_label("Discard").click();
+    run_collecting_commands(&mut harness);
+    request_close(&mut harness);
+    assert!(!store.exists(), "quit: nothing to recover");
+    drop(harness);
+    let harness = editor_keeping(&store);
+    assert!(
+        harness.query_by_label("Restore").is_none(),
+        "nothing offered"
+    );
+}

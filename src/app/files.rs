@@ -1,6 +1,8 @@
-//! Files: opening and saving presets (File menu, Ctrl+O / Ctrl+S, drag and
-//! drop, `--preset`), the built-in library, recent files, MTL import and
-//! export, and PNG screenshots that carry their scene.
+//! Files: opening and saving presets (File menu, Ctrl+N / Ctrl+O / Ctrl+S,
+//! drag and drop, `--preset`), the built-in library, recent files, MTL
+//! import and export, and PNG screenshots that carry their scene; the
+//! question about unsaved changes before anything replaces the scene or
+//! the window closes.
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +13,11 @@ use crate::scene::preset::{
     Preset, builtin_presets, load_preset, save_png_with_preset, save_preset,
 };
 use crate::scene::subject::{Subject, set_subject};
+
+/// "Wrote WHAT to PATH": where an export went.
+fn wrote(path: &Path, what: &str) -> String {
+    format!("Wrote {what} to {}", path.display())
+}
 
 /// How many recent files the Presets panel lists.
 const RECENT: usize = 8;
@@ -55,6 +62,46 @@ impl FileAction {
 pub struct FileDialog {
     pub action: FileAction,
     pub path: String,
+    /// The path field has been given the keyboard (on the first frame).
+    focused: bool,
+}
+
+/// The file dialog's size: fixed, so that nothing in it moves as the
+/// folder's list grows or shrinks.
+const DIALOG_WIDTH: f32 = 560.0;
+const LIST_HEIGHT: f32 = 220.0;
+
+/// What waits for the answer to "save the changes?".
+enum Pending {
+    Quit,
+    /// Put `scene` in place of the scene; `opened` is the file it came
+    /// from (remembered, and the current file when it is TOML), `None`
+    /// for a new, default or built-in scene, which starts untitled.
+    Replace {
+        scene: Box<Scene>,
+        opened: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy)]
+enum Answer {
+    Save,
+    Discard,
+    Cancel,
+}
+
+/// The question about unsaved changes and what it guards.
+#[derive(Default)]
+pub(super) struct Guard {
+    /// Asked now: the prompt is on screen.
+    asking: Option<Pending>,
+    /// Answered "Save" for an untitled scene: runs once the Save-as dialog
+    /// has saved it; dropped if that dialog is cancelled or the save fails.
+    after_save: Option<Pending>,
+    /// The user agreed to close: the next close request goes through.
+    quit_approved: bool,
+    /// Where the last save or export went, shown in the menu bar.
+    notice: Option<String>,
 }
 
 /// The system file dialog (xdg-desktop-portal); `None` when cancelled or
@@ -79,25 +126,30 @@ impl EditorApp {
             }
             _ => String::new(),
         };
-        self.file_dialog = Some(FileDialog { action, path });
+        self.file_dialog = Some(FileDialog {
+            action,
+            path,
+            focused: false,
+        });
+    }
+
+    /// Shows `notice` in the menu bar, in place of the last one.
+    pub(super) fn show_notice(&mut self, notice: String) {
+        self.guard.notice = Some(notice);
+    }
+
+    /// Whether a dialog or question holds the keyboard: the editor's
+    /// shortcuts wait until it is answered.
+    pub fn modal_open(&self) -> bool {
+        self.file_dialog.is_some() || self.guard.asking.is_some() || self.recovery_offered()
     }
 
     /// Opens a preset (TOML, or a PNG made by shadelab): a scene replaces the
-    /// scene, a material goes to the selected object. Errors are shown and
-    /// change nothing.
+    /// scene (once unsaved changes are saved or discarded), a material goes
+    /// to the selected object. Errors are shown and change nothing.
     pub fn open_preset(&mut self, path: &Path) {
         match load_preset(path) {
-            Ok(Preset::Scene(scene)) => {
-                self.scene = scene;
-                self.request_warm_up();
-                self.selected_object = self
-                    .selected_object
-                    .min(self.scene.objects.len().saturating_sub(1));
-                self.current_file =
-                    (path.extension().is_some_and(|e| e == "toml")).then(|| path.to_owned());
-                self.saved_scene = self.current_file.as_ref().map(|_| self.scene.clone());
-                self.remember(path);
-            }
+            Ok(Preset::Scene(scene)) => self.replace_scene(scene, Some(path.to_owned())),
             Ok(Preset::Material(material)) => {
                 self.apply_material(material);
                 self.remember(path);
@@ -110,6 +162,82 @@ impl EditorApp {
     pub fn apply_material(&mut self, material: crate::scene::Material) {
         if let Some(object) = self.scene.objects.get_mut(self.selected_object) {
             object.material = material;
+        }
+    }
+
+    /// File › New: the default scene, untitled.
+    pub fn new_scene(&mut self) {
+        self.replace_scene(Scene::default(), None);
+    }
+
+    /// Puts `scene` in place of the scene, first asking about unsaved changes.
+    fn replace_scene(&mut self, scene: Scene, opened: Option<PathBuf>) {
+        let replace = Pending::Replace {
+            scene: Box::new(scene),
+            opened,
+        };
+        if self.unsaved() {
+            self.guard.asking = Some(replace);
+        } else {
+            self.proceed(replace, None);
+        }
+    }
+
+    /// Shows `scene` in place of the scene, as it is: no question asked.
+    pub(super) fn put_scene(&mut self, scene: Scene) {
+        self.scene = scene;
+        self.request_warm_up();
+        self.selected_object = self
+            .selected_object
+            .min(self.scene.objects.len().saturating_sub(1));
+    }
+
+    /// File › Quit: closes the window, first asking about unsaved changes.
+    fn quit(&mut self, ctx: &egui::Context) {
+        if self.unsaved() {
+            self.guard.asking = Some(Pending::Quit);
+        } else {
+            self.proceed(Pending::Quit, Some(ctx));
+        }
+    }
+
+    /// Does what waited for the question (or needed none).
+    fn proceed(&mut self, pending: Pending, ctx: Option<&egui::Context>) {
+        match pending {
+            Pending::Quit => {
+                self.guard.quit_approved = true;
+                if let Some(ctx) = ctx {
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+            Pending::Replace { scene, opened } => {
+                self.put_scene(*scene);
+                // A scene from a PNG or the library has no file to save to:
+                // Ctrl+S asks where, instead of overwriting the last file.
+                self.current_file = opened
+                    .clone()
+                    .filter(|p| p.extension().is_some_and(|e| e == "toml"));
+                // Whatever it came from still holds it: nothing is unsaved.
+                self.saved_scene = Some(self.scene.clone());
+                if let Some(path) = opened {
+                    self.remember(&path);
+                }
+            }
+        }
+    }
+
+    /// A close request (the window's close button, or Quit): cancelled
+    /// while there are unsaved changes, which are asked about; otherwise a
+    /// clean exit, which leaves nothing to recover.
+    pub(super) fn close_requests(&mut self, ctx: &egui::Context) {
+        if !ctx.input(|i| i.viewport().close_requested()) {
+            return;
+        }
+        if self.guard.quit_approved || !self.unsaved() {
+            self.discard_autosave();
+        } else {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.guard.asking = Some(Pending::Quit);
         }
     }
 
@@ -127,6 +255,7 @@ impl EditorApp {
             Ok(()) => {
                 self.current_file = Some(path.to_owned());
                 self.saved_scene = Some(self.scene.clone());
+                self.show_notice(format!("Saved {}", path.display()));
                 self.remember(path);
             }
             Err(error) => self.errors.push(error.to_string()),
@@ -195,16 +324,16 @@ impl EditorApp {
                 let Some(object) = self.scene.objects.get(self.selected_object) else {
                     return;
                 };
-                if let Err(error) = save_mtl(path, &object.name, &object.material) {
-                    self.errors.push(error.to_string());
+                match save_mtl(path, &object.name, &object.material) {
+                    Ok(()) => self.show_notice(wrote(path, "the material")),
+                    Err(error) => self.errors.push(error.to_string()),
                 }
             }
             FileAction::ExportPng => match self.viewport_image() {
                 Some(image) => {
-                    if let Err(error) =
-                        save_png_with_preset(path, &image, &Preset::Scene(self.scene.clone()))
-                    {
-                        self.errors.push(error.to_string());
+                    match save_png_with_preset(path, &image, &Preset::Scene(self.scene.clone())) {
+                        Ok(()) => self.show_notice(wrote(path, "the viewport")),
+                        Err(error) => self.errors.push(error.to_string()),
                     }
                 }
                 None => self
@@ -239,8 +368,12 @@ impl EditorApp {
     }
 
     pub(super) fn file_shortcuts(&mut self, ctx: &egui::Context) {
-        let (open, save_as, save) = ctx.input_mut(|i| {
+        if self.modal_open() {
+            return;
+        }
+        let (new, open, save_as, save) = ctx.input_mut(|i| {
             (
+                i.consume_key(egui::Modifiers::COMMAND, egui::Key::N),
                 i.consume_key(egui::Modifiers::COMMAND, egui::Key::O),
                 i.consume_key(
                     egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
@@ -249,6 +382,9 @@ impl EditorApp {
                 i.consume_key(egui::Modifiers::COMMAND, egui::Key::S),
             )
         });
+        if new {
+            self.new_scene();
+        }
         if open {
             self.open_dialog(FileAction::OpenPreset);
         }
@@ -271,6 +407,13 @@ impl EditorApp {
                         ("Export PNG with the scene…", "", FileAction::ExportPng),
                     ];
                     if ui
+                        .add(egui::Button::new("New").shortcut_text("Ctrl+N"))
+                        .on_hover_text("The default scene, untitled")
+                        .clicked()
+                    {
+                        self.new_scene();
+                    }
+                    if ui
                         .add(egui::Button::new("Save").shortcut_text("Ctrl+S"))
                         .clicked()
                     {
@@ -287,7 +430,7 @@ impl EditorApp {
                     }
                     ui.separator();
                     if ui.button("Quit").clicked() {
-                        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                        self.quit(ui.ctx());
                     }
                 });
                 let name = self
@@ -300,24 +443,43 @@ impl EditorApp {
                     );
                 let marker = if self.unsaved() { " (modified)" } else { "" };
                 ui.label(format!("{name}{marker}"));
+                if let Some(notice) = &self.guard.notice {
+                    ui.separator();
+                    ui.label(notice);
+                }
             });
         });
     }
 
-    pub(super) fn file_dialog_ui(&mut self, ctx: &egui::Context) {
+    /// The dialogs and questions of files, top one last: the file dialog,
+    /// the question about unsaved changes, the offer to recover.
+    pub(super) fn file_modals(&mut self, ctx: &egui::Context) {
+        self.file_dialog_ui(ctx);
+        self.unsaved_prompt_ui(ctx);
+        self.recovery_offer_ui(ctx);
+    }
+
+    fn file_dialog_ui(&mut self, ctx: &egui::Context) {
+        // Escape answers the question above the dialog, when one is asked.
+        let on_top = self.guard.asking.is_none() && !self.recovery_offered();
         let Some(dialog) = &mut self.file_dialog else {
             return;
         };
         let action = dialog.action;
         let mut chosen = None;
         let mut close = false;
-        let modal = egui::Modal::new(egui::Id::unique("file dialog")).show(ctx, |ui| {
+        egui::Modal::new(egui::Id::unique("file dialog")).show(ctx, |ui| {
+            ui.set_width(DIALOG_WIDTH);
             ui.heading(action.title());
             ui.horizontal(|ui| {
                 let label = ui.label("Path");
                 let field = ui
                     .add(egui::TextEdit::singleline(&mut dialog.path).desired_width(420.0))
                     .labelled_by(label.id);
+                if !std::mem::replace(&mut dialog.focused, true) {
+                    // Typing goes to the path at once, not to the editor's keys.
+                    field.request_focus();
+                }
                 if field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                     chosen = Some(PathBuf::from(dialog.path.trim()));
                 }
@@ -331,9 +493,11 @@ impl EditorApp {
                     .filter(|p| p.is_dir())
                     .map_or_else(|| PathBuf::from("."), Path::to_owned)
             };
-            ui.label(format!("In {}:", folder.display()));
+            ui.add(egui::Label::new(format!("In {}:", folder.display())).truncate());
             egui::ScrollArea::vertical()
-                .max_height(220.0)
+                .min_scrolled_height(LIST_HEIGHT)
+                .max_height(LIST_HEIGHT)
+                .auto_shrink(false)
                 .show(ui, |ui| {
                     let mut entries: Vec<PathBuf> = std::fs::read_dir(&folder)
                         .map(|dir| dir.filter_map(|e| e.ok().map(|e| e.path())).collect())
@@ -380,19 +544,97 @@ impl EditorApp {
                         }
                     }
                 }
-                if ui.button("Cancel").clicked() {
+                if ui.button("Cancel").on_hover_text("Escape").clicked() {
                     close = true;
                 }
             });
         });
-        if modal.should_close() {
+        // A click beside the dialog does not throw away what was typed.
+        if on_top && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape)) {
             close = true;
         }
         if let Some(path) = chosen {
             self.file_dialog = None;
             self.run_file_action(action, &path);
+            let saved = action == FileAction::SavePresetAs && !self.unsaved();
+            if let Some(pending) = self.guard.after_save.take()
+                && saved
+            {
+                self.proceed(pending, Some(ctx));
+            }
         } else if close {
             self.file_dialog = None;
+            self.guard.after_save = None;
+        }
+    }
+
+    /// Save / Discard / Cancel, before unsaved changes would be lost.
+    fn unsaved_prompt_ui(&mut self, ctx: &egui::Context) {
+        let Some(pending) = &self.guard.asking else {
+            return;
+        };
+        let name = self
+            .current_file
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or_else(
+                || "The scene".to_owned(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+        let then = match pending {
+            Pending::Quit => "before quitting".to_owned(),
+            Pending::Replace {
+                opened: Some(path), ..
+            } => format!("before opening {}", path.display()),
+            Pending::Replace { opened: None, .. } => "before replacing the scene".to_owned(),
+        };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("unsaved changes")).show(ctx, |ui| {
+            ui.set_max_width(DIALOG_WIDTH);
+            ui.heading("Unsaved changes");
+            ui.label(format!(
+                "{name} has changes that are not saved. Save them {then}?"
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    answer = Some(Answer::Save);
+                }
+                if ui
+                    .button("Discard")
+                    .on_hover_text("Lose the changes")
+                    .clicked()
+                {
+                    answer = Some(Answer::Discard);
+                }
+                if ui.button("Cancel").on_hover_text("Escape").clicked() {
+                    answer = Some(Answer::Cancel);
+                }
+            });
+        });
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape)) {
+            answer = Some(Answer::Cancel);
+        }
+        let Some(answer) = answer else {
+            return;
+        };
+        let Some(pending) = self.guard.asking.take() else {
+            return;
+        };
+        match answer {
+            Answer::Cancel => {}
+            Answer::Discard => self.proceed(pending, Some(ctx)),
+            Answer::Save => match self.current_file.clone() {
+                Some(path) => {
+                    self.save_as(&path);
+                    if !self.unsaved() {
+                        self.proceed(pending, Some(ctx));
+                    }
+                }
+                None => {
+                    self.guard.after_save = Some(pending);
+                    self.open_dialog(FileAction::SavePresetAs);
+                }
+            },
         }
     }
 
@@ -415,10 +657,7 @@ impl EditorApp {
                 };
                 if ui.button(name).on_hover_text(tooltip).clicked() {
                     match preset {
-                        Preset::Scene(scene) => {
-                            self.scene = scene;
-                            self.request_warm_up();
-                        }
+                        Preset::Scene(scene) => self.replace_scene(scene, None),
                         Preset::Material(material) => self.apply_material(material),
                     }
                 }
@@ -446,10 +685,10 @@ impl EditorApp {
         }
         if ui
             .button("Default scene")
-            .on_hover_text("Back to the lecture's scene (Ctrl+Z undoes it)")
+            .on_hover_text("Back to the lecture's scene, untitled (Ctrl+Z undoes it)")
             .clicked()
         {
-            self.scene = Scene::default();
+            self.new_scene();
         }
     }
 }

@@ -6,6 +6,7 @@ mod files;
 pub mod history;
 mod panels;
 mod probe_panel;
+mod recovery;
 mod teaching;
 mod viewport;
 
@@ -125,6 +126,10 @@ pub struct EditorApp {
     pub recent: Vec<PathBuf>,
     recent_store: Option<PathBuf>,
     pub file_dialog: Option<FileDialog>,
+    /// The question about unsaved changes, and notices of where files went.
+    guard: files::Guard,
+    /// The autosave, and the offer to restore the last session's.
+    recovery: recovery::Recovery,
     /// Build the pipelines of every shading mode before the next render.
     warm_up_pending: bool,
     /// The specular model just changed (from, to): offer to rescale shininess.
@@ -196,6 +201,8 @@ impl EditorApp {
             recent: Vec::new(),
             recent_store: None,
             file_dialog: None,
+            guard: files::Guard::default(),
+            recovery: recovery::Recovery::default(),
             warm_up_pending: true,
             rescale_offer: None,
             plot_light: 0,
@@ -335,8 +342,9 @@ impl EditorApp {
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
-        // Typing in a field owns the keyboard: space is a character there.
-        if ctx.text_edit_focused() {
+        // Typing in a field owns the keyboard: space is a character there;
+        // a dialog or question holds it until answered.
+        if ctx.text_edit_focused() || self.modal_open() {
         // Before any mesh is built: a change (a tessellation slider) that
         // would take the scene over its triangle budget is undone.
         let over_budget = self.scene.check_triangle_budget(|source| {
@@ -482,6 +490,7 @@ impl EditorApp {
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.close_requests(&ctx);
         self.shortcuts(&ctx);
         self.apply_history();
         let before = self.scene.clone();
@@ -495,7 +504,7 @@ impl eframe::App for EditorApp {
         // changed in the panels (or a scene opened) is built first.
         self.sync_meshes(&before);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
-        self.file_dialog_ui(&ctx);
+        self.file_modals(&ctx);
         probe_panel::probe_window(&ctx, self);
 
         self.sync_meshes(&before);
@@ -514,6 +523,7 @@ impl eframe::App for EditorApp {
             // The change shows in the next frame.
             ctx.request_repaint();
         }
+        self.autosave(&ctx);
         self.take_screenshot_when_due(&ctx);
     }
 }
