@@ -48,8 +48,9 @@ struct Object {
     light_indices: array<vec4<u32>, 4>,
 }
 
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(0) var<uniform> object: Object;
+// Read-only storage, not uniform: see `Renderer::from_device`.
+@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(1) @binding(0) var<storage, read> object: Object;
 
 // Twin of `GpuVertex` (src/render/gpu_types.rs): one corner of a triangle.
 struct VertexIn {

@@ -211,14 +211,21 @@ impl Renderer {
             label: Some("mesh.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let uniform_layout = |label, dynamic| {
+        // The frame and object blocks are read-only storage, not uniform
+        // buffers: they steer the shaders' control flow (the light loop,
+        // the term view, the generic specular model), and Mesa 22.3's
+        // lavapipe inlines uniforms that do so into a vertex shader compiled
+        // anew at every draw and never freed; Flat and Gouraud grew by
+        // megabytes a second while animating. Storage is not inlined, and
+        // costs the fragment-lit Phong nothing measurable there.
+        let block_layout = |label, dynamic| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some(label),
                 entries: &[wgpu::BindGroupLayoutEntry {
                     binding: 0,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
                         has_dynamic_offset: dynamic,
                         min_binding_size: None,
                     },
@@ -226,17 +233,17 @@ impl Renderer {
                 }],
             })
         };
-        let frame_layout = uniform_layout("frame layout", false);
-        let object_layout = uniform_layout("object layout", true);
+        let frame_layout = block_layout("frame layout", false);
+        let object_layout = block_layout("object layout", true);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh pipeline layout"),
             bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
             immediate_size: 0,
         });
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame uniforms"),
+            label: Some("frame block"),
             size: size_of::<GpuFrame>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -247,7 +254,7 @@ impl Renderer {
                 resource: frame_buffer.as_entire_binding(),
             }],
         });
-        let alignment = u64::from(device.limits().min_uniform_buffer_offset_alignment);
+        let alignment = u64::from(device.limits().min_storage_buffer_offset_alignment);
         let object_stride = (size_of::<GpuObject>() as u64).div_ceil(alignment) * alignment;
         let (object_buffer, object_bind_group) =
             Self::object_storage(&device, &object_layout, object_stride, 1);
@@ -301,9 +308,9 @@ impl Renderer {
         capacity: usize,
     ) -> (wgpu::Buffer, wgpu::BindGroup) {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("object uniforms"),
+            label: Some("object blocks"),
             size: stride * capacity as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
