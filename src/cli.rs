@@ -37,6 +37,9 @@ pub struct Cli {
     /// Editor: start probing this pixel of the viewport (physical pixels).
     #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
     pub probe: Option<(u32, u32)>,
+    /// Editor: start with the animation playing (the lights orbit).
+    #[arg(long)]
+    pub play: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -71,6 +74,7 @@ pub struct EditorStart {
     pub screenshot: Option<ScreenshotRequest>,
     pub compare: Option<Compare>,
     pub probe: Option<(u32, u32)>,
+    pub play: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -256,6 +260,7 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             if let Some(pixel) = start.probe {
                 app.probe_pixel(pixel);
             }
+            app.playing = start.play;
             Ok(Box::new(match start.screenshot {
                 Some(request) => app.with_screenshot(request),
                 None => app,

@@ -28,6 +28,7 @@ fn main() -> ExitCode {
                 screenshot,
                 compare: cli.compare.map(Into::into),
                 probe: cli.probe,
+                play: cli.play,
             })
         }
     };

@@ -433,6 +433,7 @@ impl EditorApp {
                         self.quit(ui.ctx());
                     }
                 });
+                self.view_and_help_menus(ui);
                 let name = self
                     .current_file
                     .as_ref()

@@ -2,12 +2,15 @@
 //! every scene parameter. The viewport is the [`Renderer`]'s offscreen
 //! target, shown as an egui image: the pixels `shadelab render` writes.
 
+mod clock;
 mod files;
 pub mod history;
+mod overlays;
 mod panels;
 mod probe_panel;
 mod recovery;
 mod teaching;
+mod toolbar;
 mod viewport;
 
 use std::path::PathBuf;
@@ -23,7 +26,7 @@ use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
 use files::FileDialog;
 use history::History;
-pub use probe_panel::HEATMAP_SCALE;
+pub use overlays::HEATMAP_SCALE;
 use viewport::Viewport;
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
@@ -66,6 +69,14 @@ pub enum Compare {
 }
 
 impl Compare {
+    pub const ALL: [Self; 5] = [
+        Self::Off,
+        Self::Shading(crate::scene::ShadingMode::Flat),
+        Self::Shading(crate::scene::ShadingMode::Gouraud),
+        Self::Shading(crate::scene::ShadingMode::Phong),
+        Self::SpecularModels,
+    ];
+
     /// The right half's scene, or `None` when not comparing.
     pub fn variant(self, scene: &Scene) -> Option<Scene> {
         use crate::scene::SpecularModel;
@@ -110,6 +121,9 @@ pub struct EditorApp {
     /// Messages shown in the window until dismissed, newest last.
     pub errors: Vec<String>,
     pub playing: bool,
+    /// Whether the last frame played: its step belongs to the animation.
+    was_playing: bool,
+    frame_clock: clock::FrameClock,
     /// Animation time in seconds.
     pub time: f32,
     pub stats: Stats,
@@ -140,10 +154,12 @@ pub struct EditorApp {
     pub probe: Option<probe_panel::ProbeState>,
     /// Mark the pixels that are black or white for a reason.
     pub show_diagnostics: bool,
-    diagnostics: Option<probe_panel::Overlay>,
     /// Show |this mode's image - the exact image| in false color.
     pub show_heatmap: bool,
-    heatmap: Option<probe_panel::Overlay>,
+    /// The keyboard shortcuts window (F1) is open.
+    pub show_shortcuts: bool,
+    /// The heatmap and diagnostics images, computed in the background.
+    overlays: overlays::Overlays,
 }
 
 impl EditorApp {
@@ -190,6 +206,8 @@ impl EditorApp {
             history: History::default(),
             errors,
             playing: false,
+            was_playing: false,
+            frame_clock: clock::FrameClock::default(),
             time: 0.0,
             stats: Stats::default(),
             selected_object: SUBJECT,
@@ -208,9 +226,9 @@ impl EditorApp {
             plot_light: 0,
             probe: None,
             show_diagnostics: false,
-            diagnostics: None,
             show_heatmap: false,
-            heatmap: None,
+            show_shortcuts: false,
+            overlays: overlays::Overlays::default(),
         };
         app.sync_meshes(&Scene::default());
         app
@@ -230,6 +248,13 @@ impl EditorApp {
     /// Builds the pipelines of every shading mode before the next render.
     pub fn request_warm_up(&mut self) {
         self.warm_up_pending = true;
+    }
+
+    /// Live object counts of the editor's wgpu device (shared with egui).
+    pub fn gpu_counters(&self) -> Option<wgpu::InternalCounters> {
+        self.renderer
+            .as_ref()
+            .map(|r| r.device().get_internal_counters())
     }
 
     pub fn adapter_description(&self) -> Option<String> {
@@ -312,6 +337,17 @@ impl EditorApp {
         if sources == self.synced_sources && self.meshes.is_some() {
             return;
         }
+        // Before any mesh is built: a change (a tessellation slider) that
+        // would take the scene over its triangle budget is undone.
+        let over_budget = self.scene.check_triangle_budget(|source| {
+            let cached = self.mesh_cache.iter().find(|(s, _)| s == source);
+            cached.map_or(0, |(_, mesh)| mesh.triangle_count() as u64)
+        });
+        if let Err((_, error)) = over_budget {
+            self.errors.push(error.to_string());
+            self.scene.objects = before.objects.clone();
+            sources = self.mesh_sources();
+        }
         let mut meshes = Vec::with_capacity(sources.len());
         for (index, source) in sources.iter().enumerate() {
             match self.mesh_for(source) {
@@ -345,17 +381,6 @@ impl EditorApp {
         // Typing in a field owns the keyboard: space is a character there;
         // a dialog or question holds it until answered.
         if ctx.text_edit_focused() || self.modal_open() {
-        // Before any mesh is built: a change (a tessellation slider) that
-        // would take the scene over its triangle budget is undone.
-        let over_budget = self.scene.check_triangle_budget(|source| {
-            let cached = self.mesh_cache.iter().find(|(s, _)| s == source);
-            cached.map_or(0, |(_, mesh)| mesh.triangle_count() as u64)
-        });
-        if let Err((_, error)) = over_budget {
-            self.errors.push(error.to_string());
-            self.scene.objects = before.objects.clone();
-            sources = self.mesh_sources();
-        }
             return;
         }
         let (space, undo, redo, play) = ctx.input_mut(|i| {
@@ -430,32 +455,56 @@ impl EditorApp {
         });
     }
 
+    /// What is shown and how fast, most important first: at 800 points
+    /// wide everything but the adapter's name fits, and that is shortened.
     fn status_bar(&self, ui: &mut egui::Ui) {
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
+                // Changing numbers get fixed widths: nothing moves as they tick.
+                let fixed = |ui: &mut egui::Ui, width: f32, text: String| {
+                    ui.add_sized(
+                        [width, ui.spacing().interact_size.y],
+                        egui::Label::new(text),
+                    )
+                };
+                ui.label(format!("{:?}", self.scene.shading))
+                    .on_hover_text("Shading mode (Space: next)");
+                ui.separator();
+                ui.label(panels::specular_name(self.scene.specular_model))
+                    .on_hover_text("Specular model");
+                ui.separator();
+                fixed(ui, 74.0, format!("t = {:.2} s", self.time))
+                    .on_hover_text("Animation time: the orbiting lights follow wall time");
+                ui.separator();
+                let fps = self
+                    .frame_clock
+                    .fps()
+                    .map_or_else(|| "idle".to_owned(), |f| format!("{f:.0} fps"));
+                fixed(ui, 52.0, fps).on_hover_text(
+                    "Frames per second of the window over the last second; \
+                     idle: it renders only on input or animation",
+                );
+                ui.separator();
+                fixed(ui, 84.0, format!("GPU {:.1} ms", self.stats.last_render_ms))
+                    .on_hover_text("GPU time of the last viewport render, submit to completion");
+                ui.separator();
+                let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
+                ui.label(format!("{triangles} tris"))
+                    .on_hover_text("Triangles in the scene");
+                ui.separator();
+                let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
+                let drawn = self.render_stats().map_or(0, |s| s.lights_uploaded);
+                ui.label(format!("{lights} lights, {drawn} drawn"))
+                    .on_hover_text(
+                        "Lights enabled, and those drawn: a light whose contribution cannot \
+                     reach any object (below 1/512) is not drawn",
+                    );
+                ui.separator();
                 let adapter = self
                     .adapter_description()
                     .unwrap_or_else(|| "no adapter".into());
-                let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
-                let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
-                ui.label(adapter).on_hover_text("wgpu adapter and backend");
-                ui.separator();
-                ui.label(format!("{triangles} triangles"));
-                ui.separator();
-                let drawn = self.render_stats().map_or(0, |s| s.lights_uploaded);
-                ui.label(format!("{lights} active lights, {drawn} drawn")).on_hover_text(
-                    "Lights whose contribution cannot reach any object (below 1/512) are not drawn",
-                );
-                ui.separator();
-                ui.label(format!("{:?} shading", self.scene.shading));
-                ui.separator();
-                ui.label(panels::specular_name(self.scene.specular_model));
-                ui.separator();
-                ui.label(format!("t = {:.2} s", self.time));
-                ui.separator();
-                // Last: its changing width moves nothing else.
-                ui.label(format!("{:.1} ms", self.stats.last_render_ms))
-                    .on_hover_text("GPU time of the last viewport render, submit to completion");
+                ui.add(egui::Label::new(adapter.clone()).truncate())
+                    .on_hover_text(format!("wgpu adapter and backend: {adapter}"));
             });
         });
     }
@@ -503,11 +552,19 @@ impl eframe::App for EditorApp {
         // The viewport draws this frame's meshes: a shape or tessellation
         // changed in the panels (or a scene opened) is built first.
         self.sync_meshes(&before);
-        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            self.toolbar(ui);
+            self.viewport_ui(ui);
+        });
         self.file_modals(&ctx);
+        self.shortcuts_window(&ctx);
         probe_panel::probe_window(&ctx, self);
 
         self.sync_meshes(&before);
+        if self.scene.specular_model != before.specular_model {
+            // From the panel or the toolbar: offer to keep the highlight's size.
+            self.rescale_offer = Some((before.specular_model, self.scene.specular_model));
+        }
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
         self.history.track(&before, &self.scene, gesture);
         if self.history_request.is_some() {
@@ -516,13 +573,20 @@ impl eframe::App for EditorApp {
             self.sync_meshes(&before);
             ctx.request_repaint();
         }
+        let since_last_frame = self.frame_clock.tick(ctx.input(|i| i.time));
         if self.playing {
-            self.time += ctx.input(|i| i.stable_dt).min(0.1);
+            // Wall time, not frame time: a slow frame drops frames, it
+            // does not slow the lights. The frame that starts playing
+            // follows a pause and adds nothing.
+            if self.was_playing {
+                self.time += since_last_frame;
+            }
             ctx.request_repaint();
         } else if self.scene != before {
             // The change shows in the next frame.
             ctx.request_repaint();
         }
+        self.was_playing = self.playing;
         self.autosave(&ctx);
         self.take_screenshot_when_due(&ctx);
     }

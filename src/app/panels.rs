@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use super::probe_panel::{DIAGNOSIS_COLORS, HEATMAP_SCALE, false_color};
+use super::overlays::{DIAGNOSIS_COLORS, HEATMAP_SCALE, false_color};
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
@@ -29,7 +29,7 @@ pub fn specular_name(model: SpecularModel) -> &'static str {
     }
 }
 
-fn shading_name(mode: ShadingMode) -> &'static str {
+pub(super) fn shading_name(mode: ShadingMode) -> &'static str {
     match mode {
         ShadingMode::Flat => "Flat",
         ShadingMode::Gouraud => "Gouraud",
@@ -37,7 +37,7 @@ fn shading_name(mode: ShadingMode) -> &'static str {
     }
 }
 
-fn shading_tooltip(mode: ShadingMode) -> &'static str {
+pub(super) fn shading_tooltip(mode: ShadingMode) -> &'static str {
     match mode {
         ShadingMode::Flat => {
             "Flat — one color per triangle, lit at its centroid with its face normal"
@@ -49,7 +49,7 @@ fn shading_tooltip(mode: ShadingMode) -> &'static str {
     }
 }
 
-fn term_name(view: TermView) -> &'static str {
+pub(super) fn term_name(view: TermView) -> &'static str {
     match view {
         TermView::Full => "Full color",
         TermView::Emissive => "Emissive only",
@@ -59,7 +59,7 @@ fn term_name(view: TermView) -> &'static str {
     }
 }
 
-fn term_tooltip(view: TermView) -> &'static str {
+pub(super) fn term_tooltip(view: TermView) -> &'static str {
     match view {
         TermView::Full => "Ke + Σ [Ka×A + att·spot·(Kd×C·max(0,N·L) + Ks×C·spec)]",
         TermView::Emissive => "Ke — added once, not per light",

@@ -139,11 +139,17 @@ impl EditorApp {
     pub(super) fn update_probe(&mut self, size: [u32; 2]) {
         let Some(meshes) = &self.meshes else { return };
         let key = (self.scene.clone(), self.time, size);
-        let image = self.viewport_image();
-        let Some(state) = &mut self.probe else { return };
-        if state.key.as_ref() == Some(&key) {
+        if self
+            .probe
+            .as_ref()
+            .is_none_or(|s| s.key.as_ref() == Some(&key))
+        {
             return;
         }
+        // Read back only when the probed image changed: a readback is a
+        // GPU round trip.
+        let image = self.viewport_image();
+        let Some(state) = &mut self.probe else { return };
         state.result = probe(
             &self.scene,
             meshes,
@@ -351,137 +357,6 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
         });
     if !open {
         app.probe = None;
-    }
-}
-
-/// The overlay's colors: what each answer to "why is it black or white" looks like.
-pub const DIAGNOSIS_COLORS: [(&str, [u8; 4]); 4] = [
-    ("saturated: the sum is clamped at 1", [255, 40, 40, 150]),
-    ("N·L <= 0 for every light", [40, 90, 255, 120]),
-    ("outside every spot cone", [180, 60, 255, 120]),
-    (
-        "attenuation below 1/256 for every light",
-        [40, 200, 90, 120],
-    ),
-];
-
-/// An image painted over the viewport at half its resolution, recomputed
-/// when the scene, the time or the size changes.
-pub struct Overlay {
-    key: (crate::scene::Scene, f32, [u32; 2]),
-    texture: egui::TextureHandle,
-}
-
-/// The heatmap's scale: errors from 0 to this (and above) span the colors.
-pub const HEATMAP_SCALE: f64 = 16.0 / 255.0;
-
-/// A false color for `t` in `[0, 1]`: black, blue, green, yellow, red.
-pub fn false_color(t: f64) -> egui::Color32 {
-    const STOPS: [[f64; 3]; 5] = [
-        [0.0, 0.0, 0.0],
-        [0.1, 0.2, 0.9],
-        [0.1, 0.8, 0.3],
-        [0.95, 0.9, 0.1],
-        [0.9, 0.1, 0.1],
-    ];
-    let t = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
-    let i = (t.floor() as usize).min(STOPS.len() - 2);
-    let f = t - i as f64;
-    let [r, g, b] =
-        [0, 1, 2].map(|c| ((STOPS[i][c] * (1.0 - f) + STOPS[i + 1][c] * f) * 255.0).round() as u8);
-    egui::Color32::from_rgb(r, g, b)
-}
-
-/// Paints `overlay` over `rect`, recomputing it first with `make` when its
-/// key is stale; `make` gives the half-size image's pixels, or `None`.
-fn paint_overlay(
-    ui: &egui::Ui,
-    rect: egui::Rect,
-    overlay: &mut Option<Overlay>,
-    key: (crate::scene::Scene, f32, [u32; 2]),
-    name: &str,
-    make: impl FnOnce() -> Option<Vec<egui::Color32>>,
-) {
-    let half = key.2;
-    if overlay.as_ref().is_none_or(|o| o.key != key) {
-        *overlay = None;
-        let Some(pixels) = make().filter(|p| p.len() == (half[0] * half[1]) as usize) else {
-            return;
-        };
-        let image = egui::ColorImage::new([half[0] as usize, half[1] as usize], pixels);
-        let texture = ui
-            .ctx()
-            .load_texture(name, image, egui::TextureOptions::NEAREST);
-        *overlay = Some(Overlay { key, texture });
-    }
-    if let Some(o) = overlay {
-        egui::Image::new((o.texture.id(), rect.size())).paint_at(ui, rect);
-    }
-}
-
-impl EditorApp {
-    /// The error heatmap (|this mode's image − the exact image|, false
-    /// color) and the diagnostics overlay, where they are on.
-    pub(super) fn overlays(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
-        let half = [size[0].div_ceil(2).max(1), size[1].div_ceil(2).max(1)];
-        let Some(meshes) = self.meshes.clone() else {
-            return;
-        };
-        if self.show_heatmap {
-            // Exactly half, so that each exact pixel covers 2×2 shown ones.
-            let half = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
-            let (scene, time) = (&self.scene, self.time);
-            let key = (scene.clone(), time, half);
-            let stale = self.heatmap.as_ref().is_none_or(|o| o.key != key);
-            let shown = if stale { self.viewport_image() } else { None };
-            paint_overlay(ui, rect, &mut self.heatmap, key, "error heatmap", || {
-                let shown = shown?;
-                let exact =
-                    crate::reference::render_exact(scene, &meshes, time, half[0], half[1]).ok()?;
-                let errors = crate::metrics::error_map(&shown, &exact);
-                // Pixels with no exact surface (models, background) stay clear.
-                Some(
-                    errors
-                        .iter()
-                        .map(|e| {
-                            e.map_or(egui::Color32::TRANSPARENT, |e| {
-                                false_color(e / HEATMAP_SCALE)
-                            })
-                        })
-                        .collect(),
-                )
-            });
-        } else {
-            self.heatmap = None;
-        }
-        if self.show_diagnostics {
-            let (scene, time) = (&self.scene, self.time);
-            let key = (scene.clone(), time, half);
-            paint_overlay(ui, rect, &mut self.diagnostics, key, "diagnostics", || {
-                let found =
-                    crate::reference::probe::diagnose(scene, &meshes, time, (half[0], half[1]));
-                Some(
-                    found
-                        .iter()
-                        .map(|d| {
-                            let Some(d) = d else {
-                                return egui::Color32::TRANSPARENT;
-                            };
-                            let flags = [d.saturated, d.facing_away, d.outside_cones, d.dim];
-                            flags
-                                .iter()
-                                .zip(DIAGNOSIS_COLORS)
-                                .find(|(on, _)| **on)
-                                .map_or(egui::Color32::TRANSPARENT, |(_, (_, [r, g, b, a]))| {
-                                    egui::Color32::from_rgba_unmultiplied(r, g, b, a)
-                                })
-                        })
-                        .collect(),
-                )
-            });
-        } else {
-            self.diagnostics = None;
-        }
     }
 }
 

@@ -10,6 +10,7 @@ use super::panels::specular_name;
 use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{Camera, LightKind, Scene};
 use glam::Vec3;
+use std::f32::consts::TAU;
 
 pub struct Viewport {
     pub target: RenderTarget,
@@ -156,10 +157,13 @@ impl EditorApp {
                     self.probe_pixel((at.x as u32, at.y as u32));
                 }
                 self.update_probe(size);
-                self.overlays(ui, *half, size);
             }
             if let Some(viewport) = &self.views[slot].viewport {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
+            }
+            if slot == 0 {
+                // Over the image: painted before it, they were covered.
+                self.overlays(ui, *half, size);
             }
             if scenes.len() > 1 {
                 let label = format!(
@@ -178,11 +182,6 @@ impl EditorApp {
         }
         self.light_gizmos(ui, halves[0]);
         super::probe_panel::vector_glyphs(self, ui, halves[0]);
-        let response = response.on_hover_text(
-            "Click: probe the pixel · Drag: orbit · Shift+drag or right-drag: pan · Wheel: zoom · \
-             Arrows, Page Up/Down, Home: the same from the keyboard · Space: next shading mode",
-        );
-        drop(response);
     }
 }
 
@@ -206,25 +205,75 @@ pub(super) fn project(camera: &Camera, rect: egui::Rect, p: glam::DVec3) -> Opti
 /// Length of a spot gizmo's axis and cone, in world units.
 const SPOT_GLYPH_LENGTH: f32 = 0.75;
 
-/// Radius of a light's gizmo, in points.
+/// A directional light's gizmo stands this far from the camera's target,
+/// up its light, with an arrow this long along the light.
+const SUN_DISTANCE: f32 = 2.5;
+const SUN_ARROW_LENGTH: f32 = 0.9;
+
+/// Radius of a light's gizmo, and of a spot's aiming handle, in points.
 const GIZMO_RADIUS: f32 = 7.0;
+const TIP_RADIUS: f32 = 4.5;
+
+/// Points sampled along an orbit's path.
+const ORBIT_SAMPLES: usize = 72;
+
+/// The world-space move of a point at `at` that follows a drag of `delta`
+/// points in the view plane.
+fn view_plane_move(camera: &Camera, rect: egui::Rect, at: Vec3, delta: egui::Vec2) -> Vec3 {
+    let view = camera.view_from_world();
+    let (right, up) = (view.row(0).truncate(), view.row(1).truncate());
+    let eye = camera.eye();
+    let depth = (at - eye).dot(camera.target - eye).abs() / camera.distance.max(1e-6);
+    let scale = depth * (camera.fov_y_deg.to_radians() * 0.5).tan() * 2.0 / rect.height().max(1.0);
+    (delta.x * right - delta.y * up) * scale
+}
+
+/// Where a light's gizmo stands: its position, or for a directional light
+/// a point up the light from the camera's target.
+fn gizmo_anchor(light: &crate::scene::Light, time: f32, target: Vec3) -> Vec3 {
+    match light.kind {
+        LightKind::Directional { direction } => {
+            target - direction.normalize_or_zero() * SUN_DISTANCE
+        }
+        _ => light.position_at(time).unwrap_or(target),
+    }
+}
 
 impl EditorApp {
-    /// Each point and spot light drawn where it is (spots with their axis),
-    /// and dragged to move it in the view plane (an orbiting light moves
-    /// its orbit's center).
+    /// Every light drawn where it is, over its orbit's path: points and
+    /// spots at their position (spots with their axis and outer cone, and a
+    /// handle at the axis' tip to aim them), directional lights as an arrow
+    /// along the light. Dragging a gizmo moves its light in the view plane
+    /// (an orbiting light moves its orbit's center; a directional light
+    /// turns to shine from where it is dropped).
     fn light_gizmos(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
         let camera = self.scene.camera.clone();
         let to_screen = |p: Vec3| project(&camera, rect, p.as_dvec3());
-        let view = camera.view_from_world();
-        let (right, up) = (view.row(0).truncate(), view.row(1).truncate());
-        let eye = camera.eye();
         let painter = ui.painter_at(rect);
+        let time = self.time;
         for (i, light) in self.scene.lights.iter_mut().enumerate() {
-            let Some(position) = light.position_at(self.time) else {
-                continue;
+            let c = (light.color.clamp(Vec3::ZERO, Vec3::ONE) * 255.0).as_uvec3();
+            let fill = if light.enabled {
+                egui::Color32::from_rgb(c.x as u8, c.y as u8, c.z as u8)
+            } else {
+                egui::Color32::DARK_GRAY
             };
-            let Some(center) = to_screen(position).filter(|c| rect.contains(*c)) else {
+            if let (Some(orbit), false) = (
+                &light.orbit,
+                matches!(light.kind, LightKind::Directional { .. }),
+            ) {
+                let path: Vec<egui::Pos2> = (0..=ORBIT_SAMPLES)
+                    .filter_map(|k| {
+                        to_screen(orbit.at_angle(k as f32 / ORBIT_SAMPLES as f32 * TAU))
+                    })
+                    .collect();
+                painter.add(egui::Shape::line(
+                    path,
+                    egui::Stroke::new(1.0, fill.gamma_multiply(0.55)),
+                ));
+            }
+            let anchor = gizmo_anchor(light, time, camera.target);
+            let Some(center) = to_screen(anchor).filter(|c| rect.contains(*c)) else {
                 continue;
             };
             let name = format!("Light {}", i + 1);
@@ -237,7 +286,12 @@ impl EditorApp {
                     ui.scope_id().with(("light gizmo", i)),
                     egui::Sense::drag(),
                 )
-                .on_hover_text(format!("{name}: drag to move it in the view plane"));
+                .on_hover_text(match light.kind {
+                    LightKind::Directional { .. } => {
+                        format!("{name}: drag to turn it; it shines from where you drop it")
+                    }
+                    _ => format!("{name}: drag to move it in the view plane"),
+                });
             response.widget_info(|| {
                 egui::WidgetInfo::labeled(
                     egui::Role::Button,
@@ -245,54 +299,96 @@ impl EditorApp {
                     format!("{name} gizmo"),
                 )
             });
-            let c = (light.color.clamp(Vec3::ZERO, Vec3::ONE) * 255.0).as_uvec3();
-            let fill = egui::Color32::from_rgb(c.x as u8, c.y as u8, c.z as u8);
             let outline = if response.hovered() || response.dragged() {
                 egui::Color32::YELLOW
             } else {
                 egui::Color32::WHITE
             };
-            if let LightKind::Spot {
-                direction,
-                outer_deg,
-                ..
-            } = light.kind
-            {
-                let axis = direction.normalize_or_zero();
-                if let Some(tip) = to_screen(position + axis * SPOT_GLYPH_LENGTH) {
-                    painter.arrow(center, tip - center, egui::Stroke::new(1.5, outline));
-                }
-                // The outer cone: its rim at the axis' tip, and two sides.
-                let (u, v) = axis.any_orthonormal_pair();
-                let radius = SPOT_GLYPH_LENGTH * outer_deg.clamp(0.0, 89.0).to_radians().tan();
-                let rim: Vec<egui::Pos2> = (0..=24)
-                    .filter_map(|k| {
-                        let a = k as f32 / 24.0 * std::f32::consts::TAU;
-                        to_screen(
-                            position
-                                + axis * SPOT_GLYPH_LENGTH
-                                + (u * a.cos() + v * a.sin()) * radius,
-                        )
-                    })
-                    .collect();
-                let cone = egui::Stroke::new(1.0, outline.gamma_multiply(0.6));
-                for side in [0, 12] {
-                    if let Some(&p) = rim.get(side) {
-                        painter.line_segment([center, p], cone);
+            match &mut light.kind {
+                LightKind::Directional { direction } => {
+                    let along = direction.normalize_or_zero();
+                    if let Some(head) = to_screen(anchor + along * SUN_ARROW_LENGTH) {
+                        painter.arrow(center, head - center, egui::Stroke::new(2.0, outline));
+                    }
+                    // Rays around the disc: a sun, not a bulb.
+                    for k in 0..8 {
+                        let a = k as f32 / 8.0 * TAU;
+                        let dir = egui::vec2(a.cos(), a.sin());
+                        painter.line_segment(
+                            [
+                                center + dir * (GIZMO_RADIUS + 2.0),
+                                center + dir * (GIZMO_RADIUS + 5.0),
+                            ],
+                            egui::Stroke::new(1.5, outline),
+                        );
                     }
                 }
-                painter.add(egui::Shape::line(rim, cone));
+                LightKind::Spot {
+                    position,
+                    direction,
+                    outer_deg,
+                    ..
+                } => {
+                    let axis = direction.normalize_or_zero();
+                    let tip_world = anchor + axis * SPOT_GLYPH_LENGTH;
+                    // The outer cone: its rim at the axis' tip, and two sides.
+                    let (u, v) = axis.any_orthonormal_pair();
+                    let radius = SPOT_GLYPH_LENGTH * outer_deg.clamp(0.0, 89.0).to_radians().tan();
+                    let rim: Vec<egui::Pos2> = (0..=24)
+                        .filter_map(|k| {
+                            let a = k as f32 / 24.0 * TAU;
+                            to_screen(tip_world + (u * a.cos() + v * a.sin()) * radius)
+                        })
+                        .collect();
+                    let cone = egui::Stroke::new(1.0, outline.gamma_multiply(0.6));
+                    for side in [0, 12] {
+                        if let Some(&p) = rim.get(side) {
+                            painter.line_segment([center, p], cone);
+                        }
+                    }
+                    painter.add(egui::Shape::line(rim, cone));
+                    if let Some(tip) = to_screen(tip_world) {
+                        painter.arrow(center, tip - center, egui::Stroke::new(1.5, outline));
+                        let aim = ui
+                            .interact(
+                                egui::Rect::from_center_size(
+                                    tip,
+                                    egui::Vec2::splat(TIP_RADIUS * 2.0 + 4.0),
+                                ),
+                                ui.scope_id().with(("spot aim", i)),
+                                egui::Sense::drag(),
+                            )
+                            .on_hover_text(format!("{name}: drag the tip to aim the spot"));
+                        aim.widget_info(|| {
+                            egui::WidgetInfo::labeled(
+                                egui::Role::Button,
+                                true,
+                                format!("{name} aim"),
+                            )
+                        });
+                        let active = aim.hovered() || aim.dragged();
+                        painter.circle(
+                            tip,
+                            TIP_RADIUS,
+                            if active {
+                                egui::Color32::YELLOW
+                            } else {
+                                egui::Color32::TRANSPARENT
+                            },
+                            egui::Stroke::new(1.5, outline),
+                        );
+                        if aim.dragged() {
+                            let moved = view_plane_move(&camera, rect, tip_world, aim.drag_delta());
+                            let aimed = (tip_world + moved - *position).normalize_or_zero();
+                            if aimed != Vec3::ZERO {
+                                *direction = aimed;
+                            }
+                        }
+                    }
+                }
+                LightKind::Point { .. } => {}
             }
-            painter.circle(
-                center,
-                GIZMO_RADIUS,
-                if light.enabled {
-                    fill
-                } else {
-                    egui::Color32::DARK_GRAY
-                },
-                egui::Stroke::new(1.5, outline),
-            );
+            painter.circle(center, GIZMO_RADIUS, fill, egui::Stroke::new(1.5, outline));
             painter.text(
                 center + egui::vec2(GIZMO_RADIUS + 2.0, -GIZMO_RADIUS),
                 egui::Align2::LEFT_BOTTOM,
@@ -301,18 +397,18 @@ impl EditorApp {
                 outline,
             );
             if response.dragged() {
-                let depth =
-                    (position - eye).dot(camera.target - eye).abs() / camera.distance.max(1e-6);
-                let scale = depth * (camera.fov_y_deg.to_radians() * 0.5).tan() * 2.0
-                    / rect.height().max(1.0);
-                let delta = response.drag_delta();
-                let moved = (delta.x * right - delta.y * up) * scale;
+                let moved = view_plane_move(&camera, rect, anchor, response.drag_delta());
                 match (&mut light.orbit, &mut light.kind) {
+                    (_, LightKind::Directional { direction }) => {
+                        let turned = (camera.target - (anchor + moved)).normalize_or_zero();
+                        if turned != Vec3::ZERO {
+                            *direction = turned;
+                        }
+                    }
                     (Some(orbit), _) => orbit.center += moved,
                     (None, LightKind::Point { position } | LightKind::Spot { position, .. }) => {
                         *position += moved
                     }
-                    (None, LightKind::Directional { .. }) => {}
                 }
             }
         }

@@ -163,7 +163,12 @@ impl Default for Orbit {
 
 impl Orbit {
     pub fn position_at(&self, time: f32) -> Vec3 {
-        let angle = self.phase + self.speed * time;
+        self.at_angle(self.phase + self.speed * time)
+    }
+
+    /// The point of the path at `angle` radians (0 on +X, counter-clockwise
+    /// seen from above).
+    pub fn at_angle(&self, angle: f32) -> Vec3 {
         self.center
             + Vec3::new(
                 self.radius * angle.cos(),
@@ -273,12 +278,14 @@ pub struct Camera {
 }
 
 impl Default for Camera {
+    /// Far enough that the lecture scene's two orbits stay in view all the
+    /// way round at the editor's default size.
     fn default() -> Self {
         Self {
-            target: Vec3::new(0.0, 0.5, 0.0),
+            target: Vec3::new(0.0, 0.8, 0.0),
             yaw_deg: 30.0,
             pitch_deg: 25.0,
-            distance: 6.0,
+            distance: 8.0,
             fov_y_deg: 45.0,
             near: 0.05,
             far: 200.0,
@@ -433,8 +440,8 @@ impl Default for Scene {
             light
         };
         // Both start on the camera's side (front right, front left).
-        let warm = orbiting(Vec3::new(1.0, 0.8, 0.5), 2.2, 1.8, 0.8, -0.4);
-        let cool = orbiting(Vec3::new(0.4, 0.6, 1.0), 3.0, 2.5, -0.5, -2.2);
+        let warm = orbiting(Vec3::new(1.0, 0.8, 0.5), 2.0, 1.8, 0.8, -0.4);
+        let cool = orbiting(Vec3::new(0.4, 0.6, 1.0), 2.6, 2.4, -0.5, -2.2);
         Self {
             objects: vec![
                 Object {

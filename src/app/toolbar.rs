@@ -1,0 +1,159 @@
+//! What a teacher flips while talking, at the viewport: the toolbar above
+//! it (shading mode, specular model, play, term view, compare), the View
+//! and Help menus, and the keyboard shortcuts window (F1).
+
+use super::panels::{shading_name, shading_tooltip, specular_name, term_name, term_tooltip};
+use super::{Compare, EditorApp};
+use crate::scene::{ShadingMode, SpecularModel, TermView};
+
+/// Every key the editor answers, for the shortcuts window.
+pub const SHORTCUTS: [(&str, &str); 15] = [
+    (
+        "Space",
+        "next shading mode: Flat, Gouraud, Phong in turn (not while typing)",
+    ),
+    ("P", "play / pause the orbiting lights"),
+    ("Ctrl+Z", "undo: one step per gesture (a whole slider drag)"),
+    ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
+    ("Ctrl+N", "new scene (the lecture's default)"),
+    ("Ctrl+O", "open a preset"),
+    ("Ctrl+S", "save (asks where, for a scene not yet saved)"),
+    ("Ctrl+Shift+S", "save as"),
+    (
+        "Ctrl+=, Ctrl+-, Ctrl+0",
+        "zoom the whole window in, out, back to 100 %",
+    ),
+    ("F1", "this list"),
+    ("Escape", "close a dialog or this list"),
+    (
+        "Drag in the viewport",
+        "orbit; Shift+drag or right-drag pans; the wheel zooms",
+    ),
+    (
+        "Arrows, Page Up/Down, Home",
+        "orbit, zoom, reset the camera (viewport hovered)",
+    ),
+    (
+        "Click in the viewport",
+        "probe the pixel: its whole equation with the numbers",
+    ),
+    (
+        "Drag a light's gizmo",
+        "move the light; drag a spot's tip to aim it",
+    ),
+];
+
+impl EditorApp {
+    /// The strip above the viewport.
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            for mode in ShadingMode::ALL {
+                ui.selectable_value(&mut self.scene.shading, mode, shading_name(mode))
+                    .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
+            }
+            ui.separator();
+            for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+                ui.selectable_value(&mut self.scene.specular_model, model, specular_name(model))
+                    .on_hover_text(match model {
+                        SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
+                        SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
+                    });
+            }
+            ui.separator();
+            let play = if self.playing { "Pause" } else { "Play" };
+            if ui
+                .button(play)
+                .on_hover_text("Play or pause the orbiting lights (P)")
+                .clicked()
+            {
+                self.playing = !self.playing;
+            }
+            ui.separator();
+            egui::ComboBox::from_id_salt("toolbar term view")
+                .selected_text(term_name(self.scene.view))
+                .show_ui(ui, |ui| {
+                    for view in TermView::ALL {
+                        ui.selectable_value(&mut self.scene.view, view, term_name(view))
+                            .on_hover_text(term_tooltip(view));
+                    }
+                })
+                .response
+                .on_hover_text("Show the full color or one term alone");
+            egui::ComboBox::from_id_salt("toolbar compare")
+                .selected_text(compare_name(self.compare))
+                .show_ui(ui, |ui| {
+                    for compare in Compare::ALL {
+                        ui.selectable_value(&mut self.compare, compare, compare_name(compare));
+                    }
+                })
+                .response
+                .on_hover_text("Split the viewport: a variant of the scene on the right");
+            ui.separator();
+            if ui
+                .button("Help (F1)")
+                .on_hover_text(
+                    "Click a pixel: probe it · Drag: orbit · Shift+drag or right-drag: pan · \
+                     Wheel: zoom · Space: next shading mode · P: play",
+                )
+                .clicked()
+            {
+                self.show_shortcuts = !self.show_shortcuts;
+            }
+        });
+    }
+
+    /// The View and Help menus of the menu bar.
+    pub(super) fn view_and_help_menus(&mut self, ui: &mut egui::Ui) {
+        ui.menu_button("View", |ui| {
+            ui.checkbox(&mut self.show_heatmap, "Error heatmap");
+            ui.checkbox(&mut self.show_diagnostics, "Diagnostics overlay");
+            ui.separator();
+            egui::gui_zoom::zoom_menu_buttons(ui);
+        });
+        ui.menu_button("Help", |ui| {
+            if ui
+                .add(egui::Button::new("Keyboard shortcuts").shortcut_text("F1"))
+                .clicked()
+            {
+                self.show_shortcuts = true;
+                ui.close();
+            }
+        });
+    }
+
+    /// F1 opens the shortcuts window, Escape closes it.
+    pub(super) fn shortcuts_window(&mut self, ctx: &egui::Context) {
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::F1)) {
+            self.show_shortcuts = !self.show_shortcuts;
+        }
+        if !self.show_shortcuts {
+            return;
+        }
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape)) {
+            self.show_shortcuts = false;
+            return;
+        }
+        egui::Window::new("Keyboard shortcuts")
+            .open(&mut self.show_shortcuts)
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                    for (keys, what) in SHORTCUTS {
+                        ui.strong(keys);
+                        ui.label(what);
+                        ui.end_row();
+                    }
+                });
+            });
+    }
+}
+
+/// How the compare menu names each choice.
+pub fn compare_name(compare: Compare) -> String {
+    match compare {
+        Compare::Off => "No compare".to_owned(),
+        Compare::Shading(mode) => format!("Compare with {}", shading_name(mode)),
+        Compare::SpecularModels => "Compare Phong and Blinn-Phong".to_owned(),
+    }
+}

@@ -1,0 +1,205 @@
+//! Long use: the editor plays its animation, the camera orbits and a slider
+//! is dragged for thousands of frames (egui_kittest with its wgpu renderer,
+//! a small window to keep it quick). After warm-up, resident memory holds
+//! and no pipeline or shader module is built.
+
+mod common;
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::{Queryable, by};
+use shadelab::app::EditorApp;
+use shadelab::render::TargetFormat;
+use shadelab::scene::{Scene, ShadingMode};
+
+const WARM_UP_FRAMES: usize = 300;
+const SOAK_FRAMES: usize = 2_100;
+
+/// Resident memory of this process, in KiB.
+fn resident_kib() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmRSS in /proc/self/status")
+}
+
+/// The GPU objects alive on the editor's device, and the pipelines its
+/// renderer has built.
+#[derive(Debug, PartialEq)]
+struct GpuObjects {
+    shader_modules: isize,
+    render_pipelines: isize,
+    buffers: isize,
+    bind_groups: isize,
+    pipelines_built: usize,
+}
+
+fn gpu_objects(harness: &Harness<'_, EditorApp>) -> GpuObjects {
+    let app = harness.state();
+    let counters = app.gpu_counters().expect("a wgpu device").hal;
+    GpuObjects {
+        shader_modules: counters.shader_modules.read(),
+        render_pipelines: counters.render_pipelines.read(),
+        buffers: counters.buffers.read(),
+        bind_groups: counters.bind_groups.read(),
+        pipelines_built: app.render_stats().expect("a renderer").pipelines_built,
+    }
+}
+
+/// One frame of use: the lights orbit throughout; in turn the camera is
+/// dragged around, a slider is dragged back and forth, and nothing is
+/// touched. Every tenth frame the window is composited, as a screen would.
+fn use_for_a_frame(
+    harness: &mut Harness<'_, EditorApp>,
+    frame: usize,
+    viewport: egui::Rect,
+    slider: egui::Rect,
+) {
+    let phase = frame % 240;
+    let sweep = (frame % 80) as f32 / 80.0;
+    let back_and_forth = if sweep < 0.5 {
+        sweep * 2.0
+    } else {
+        2.0 - sweep * 2.0
+    };
+    match phase {
+        0 => harness.drag_at(viewport.center()),
+        1..80 => {
+            harness.hover_at(viewport.center() + egui::vec2(back_and_forth * 200.0 - 100.0, 0.0))
+        }
+        80 => harness.drop_at(viewport.center()),
+        81 => harness.drag_at(slider.left_center() + egui::vec2(4.0, 0.0)),
+        82..160 => harness.hover_at(
+            slider.left_center() + egui::vec2(4.0 + back_and_forth * (slider.width() - 8.0), 0.0),
+        ),
+        160 => harness.drop_at(slider.center()),
+        _ => {}
+    }
+    harness.step();
+    if frame.is_multiple_of(10) {
+        harness.render().expect("the window renders");
+    }
+}
+
+#[test]
+fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(640.0, 420.0))
+        .wgpu()
+        .build_eframe(|cc| EditorApp::new(cc, Scene::default()));
+    harness.run();
+    assert!(
+        harness.state().adapter_description().is_some(),
+        "the soak test needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
+    );
+    harness.state_mut().playing = true;
+    let viewport = harness.get_by_label("Viewport").rect();
+    let slider = harness
+        .get_all(by().role(egui::accesskit::Role::Slider))
+        .next()
+        .expect("a slider in the side panel")
+        .rect();
+    let started_at = harness.state().time;
+    let clock = std::time::Instant::now();
+    for frame in 0..WARM_UP_FRAMES {
+        use_for_a_frame(&mut harness, frame, viewport, slider);
+    }
+    let warm_memory = resident_kib();
+    let warm_objects = gpu_objects(&harness);
+    let rendered_before = harness.state().stats.rendered_frames;
+    for frame in WARM_UP_FRAMES..WARM_UP_FRAMES + SOAK_FRAMES {
+        use_for_a_frame(&mut harness, frame, viewport, slider);
+    }
+    let end_memory = resident_kib();
+    let end_objects = gpu_objects(&harness);
+    let rendered = harness.state().stats.rendered_frames - rendered_before;
+    let growth = (end_memory as f64 / warm_memory as f64 - 1.0) * 100.0;
+    println!(
+        "soak: {SOAK_FRAMES} frames after {WARM_UP_FRAMES} of warm-up ({rendered} viewport renders, \
+         {:.1} s): resident memory {:.1} MiB -> {:.1} MiB ({growth:+.2} %); GPU objects \
+         {warm_objects:?} -> {end_objects:?}",
+        clock.elapsed().as_secs_f64(),
+        warm_memory as f64 / 1024.0,
+        end_memory as f64 / 1024.0,
+    );
+    assert!(
+        rendered as usize >= SOAK_FRAMES * 9 / 10,
+        "the viewport re-rendered nearly every frame ({rendered})"
+    );
+    assert!(harness.state().time > started_at, "the animation played");
+    assert!(
+        growth <= 5.0,
+        "resident memory grew {growth:.2} % after warm-up"
+    );
+    assert_eq!(
+        (
+            end_objects.shader_modules,
+            end_objects.render_pipelines,
+            end_objects.pipelines_built
+        ),
+        (
+            warm_objects.shader_modules,
+            warm_objects.render_pipelines,
+            warm_objects.pipelines_built
+        ),
+        "no shader module or pipeline is built after warm-up"
+    );
+    assert!(
+        end_objects.buffers <= warm_objects.buffers + 4
+            && end_objects.bind_groups <= warm_objects.bind_groups + 4,
+        "GPU objects do not accumulate: {warm_objects:?} -> {end_objects:?}"
+    );
+}
+
+/// Anonymous executable mappings: where a JIT (llvmpipe's) puts the code it
+/// compiles. A GPU driver compiles elsewhere; there the count stays put.
+fn jit_code_mappings() -> usize {
+    std::fs::read_to_string("/proc/self/maps")
+        .expect("/proc/self/maps")
+        .lines()
+        .filter(|l| {
+            l.split_whitespace().nth(1) == Some("r-xp") && l.split_whitespace().count() == 5
+        })
+        .count()
+}
+
+/// The cause of the editor's growth: lavapipe compiled the vertex-lit
+/// shaders (Flat, Gouraud) again at every draw. After warm-up, rendering
+/// frame after frame in every mode compiles nothing.
+#[test]
+fn rendering_again_compiles_no_shader_code() {
+    let mut renderer = common::vulkan_renderer();
+    let target = renderer
+        .create_target(320, 240, TargetFormat::Rgba8)
+        .expect("target");
+    let base = Scene::default();
+    let meshes = common::meshes(&base);
+    let mut render = |shading, time| {
+        let scene = Scene {
+            shading,
+            ..base.clone()
+        };
+        renderer
+            .render(&scene, &meshes, time, &target)
+            .and_then(|()| renderer.wait_idle())
+            .expect("render");
+    };
+    for shading in ShadingMode::ALL {
+        for frame in 0..3 {
+            render(shading, frame as f32 * 0.1);
+        }
+    }
+    let warm = jit_code_mappings();
+    for shading in ShadingMode::ALL {
+        for frame in 0..60 {
+            render(shading, frame as f32 / 30.0);
+        }
+    }
+    let after = jit_code_mappings();
+    println!("anonymous executable mappings: {warm} after warm-up, {after} after 180 more frames");
+    assert!(
+        after <= warm + 2,
+        "code is compiled at every draw: {warm} -> {after} mappings"
+    );
+}
