@@ -40,6 +40,12 @@ pub struct Cli {
     /// Editor: start with the animation playing (the lights orbit).
     #[arg(long)]
     pub play: bool,
+    /// Editor: start with the error heatmap over the viewport.
+    #[arg(long)]
+    pub heatmap: bool,
+    /// Editor: start with the diagnostics overlay over the viewport.
+    #[arg(long)]
+    pub diagnostics: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -75,6 +81,8 @@ pub struct EditorStart {
     pub compare: Option<Compare>,
     pub probe: Option<(u32, u32)>,
     pub play: bool,
+    pub heatmap: bool,
+    pub diagnostics: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -261,6 +269,8 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
                 app.probe_pixel(pixel);
             }
             app.playing = start.play;
+            app.show_heatmap = start.heatmap;
+            app.show_diagnostics = start.diagnostics;
             Ok(Box::new(match start.screenshot {
                 Some(request) => app.with_screenshot(request),
                 None => app,

@@ -29,6 +29,8 @@ fn main() -> ExitCode {
                 compare: cli.compare.map(Into::into),
                 probe: cli.probe,
                 play: cli.play,
+                heatmap: cli.heatmap,
+                diagnostics: cli.diagnostics,
             })
         }
     };

@@ -271,3 +271,22 @@ fn a_directional_light_has_an_arrow_gizmo_that_turns_it() {
         "the light turned: {direction}"
     );
 }
+
+#[test]
+fn an_error_floats_over_the_viewport_and_moves_no_control() {
+    let mut harness = editor(Scene::default());
+    let viewport = harness.get_by_label("Viewport").rect();
+    let add_light = harness.get_by_label("Add light").rect();
+    harness
+        .state_mut()
+        .errors
+        .push("model.obj:3: a face needs three vertices".to_owned());
+    harness.run();
+    let note = harness.get_by_label_contains("a face needs three vertices").rect();
+    assert!(viewport.contains_rect(note), "the error stands over the viewport");
+    assert_eq!(harness.get_by_label("Viewport").rect(), viewport);
+    assert_eq!(harness.get_by_label("Add light").rect(), add_light);
+    harness.get_by_label("Dismiss").click();
+    harness.run();
+    assert!(harness.state().errors.is_empty());
+}

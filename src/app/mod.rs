@@ -132,6 +132,8 @@ pub struct EditorApp {
     /// The OBJ path typed in the scene panel.
     obj_path: String,
     screenshot: Option<ScreenshotRequest>,
+    /// When the screenshot's frames were done (it then waits for the overlays).
+    screenshot_due: Option<Instant>,
     /// The preset file the scene was opened from or saved to.
     pub current_file: Option<PathBuf>,
     /// The scene as that file holds it, to tell unsaved changes.
@@ -213,6 +215,7 @@ impl EditorApp {
             selected_object: SUBJECT,
             obj_path: String::new(),
             screenshot: None,
+            screenshot_due: None,
             current_file: None,
             // A fresh scene has nothing unsaved yet.
             saved_scene: Some(scene.clone()),
@@ -435,24 +438,37 @@ impl EditorApp {
         self.history.can_redo()
     }
 
-    fn error_bar(&mut self, ui: &mut egui::Ui) {
+    /// Errors float over the viewport's lower right corner, above the
+    /// status bar: they push no control down, and stay until dismissed.
+    fn error_notes(&mut self, ctx: &egui::Context) {
         if self.errors.is_empty() {
             return;
         }
-        egui::Panel::top("errors").show(ui, |ui| {
-            let mut dismiss = None;
-            for (i, error) in self.errors.iter().enumerate() {
-                ui.horizontal(|ui| {
-                    if ui.small_button("Dismiss").clicked() {
-                        dismiss = Some(i);
+        let mut dismiss = None;
+        egui::Area::new(egui::Id::unique("errors"))
+            .order(egui::Order::Foreground)
+            .anchor(egui::Align2::RIGHT_BOTTOM, egui::vec2(-12.0, -40.0))
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.set_max_width(560.0);
+                    for (i, error) in self.errors.iter().enumerate() {
+                        ui.horizontal(|ui| {
+                            if ui.small_button("Dismiss").clicked() {
+                                dismiss = Some(i);
+                            }
+                            ui.add(
+                                egui::Label::new(
+                                    egui::RichText::new(error).color(ui.visuals().error_fg_color),
+                                )
+                                .wrap(),
+                            );
+                        });
                     }
-                    ui.colored_label(ui.visuals().error_fg_color, error);
                 });
-            }
-            if let Some(i) = dismiss {
-                self.errors.remove(i);
-            }
-        });
+            });
+        if let Some(i) = dismiss {
+            self.errors.remove(i);
+        }
     }
 
     /// What is shown and how fast, most important first: at 800 points
@@ -518,6 +534,15 @@ impl EditorApp {
             request.frames -= 1;
             return;
         }
+        // The overlays are computed in the background: the picture waits
+        // for them, up to a minute.
+        let started = *self.screenshot_due.get_or_insert_with(Instant::now);
+        if !self.overlays_current() && started.elapsed().as_secs() < 60 {
+            return;
+        }
+        let Some(request) = &self.screenshot else {
+            return;
+        };
         let path = request.path.clone();
         self.screenshot = None;
         let ctx2 = ctx.clone();
@@ -546,7 +571,6 @@ impl eframe::App for EditorApp {
         self.file_shortcuts(&ctx);
         self.dropped_files(&ctx);
         self.menu_bar(ui);
-        self.error_bar(ui);
         self.status_bar(ui);
         panels::side_panel(self, ui);
         // The viewport draws this frame's meshes: a shape or tessellation
@@ -558,6 +582,7 @@ impl eframe::App for EditorApp {
         });
         self.file_modals(&ctx);
         self.shortcuts_window(&ctx);
+        self.error_notes(&ctx);
         probe_panel::probe_window(&ctx, self);
 
         self.sync_meshes(&before);
