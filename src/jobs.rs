@@ -1,10 +1,10 @@
 //! Background work that serves the latest request: the editor's overlays
-//! today, the global renderers next. A [`LatestJob`] owns one worker thread;
-//! asking for a new key cancels the work in flight (cooperatively, through
-//! [`Progress::is_cancelled`]) and replaces any request still waiting, so
-//! at most one stale computation ever runs and a frame never waits. The
-//! last finished result stays available, to be shown marked as stale,
-//! until a newer one arrives.
+//! today, the global renderers next. A [`LatestJob`] owns one worker thread.
+//! A new request replaces any request still waiting, so at most one stale
+//! computation runs and a frame never waits; the work in flight finishes
+//! and is shown, marked stale, until a newer result arrives (work that is
+//! worth nothing once stale is stopped with [`LatestJob::cancel`], which
+//! the work notices through [`Progress::is_cancelled`]).
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -139,15 +139,12 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
     }
 
     /// Asks for the result for `key`, computed by `work` on the worker.
-    /// `work` returns `None` when it stopped because it was cancelled. The
-    /// work in flight is cancelled and a request still waiting is dropped.
-    /// Asking again for the key last asked for does nothing.
+    /// `work` returns `None` when it stopped because it was cancelled. A
+    /// request still waiting is dropped; the work in flight goes on. Asking
+    /// again for the key last asked for does nothing.
     pub fn request(&mut self, key: K, work: impl FnOnce(&Progress) -> Option<R> + Send + 'static) {
         if !self.wants(&key) {
             return;
-        }
-        if let Some((_, progress)) = &self.requested {
-            progress.cancel();
         }
         let progress = Arc::new(Progress::default());
         self.requested = Some((key.clone(), Arc::clone(&progress)));
@@ -171,12 +168,22 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
             .ok()
     }
 
-    /// Cancels what was asked for; the last finished result stays.
+    /// Stops the work in flight and drops the request waiting; the last
+    /// finished result stays.
     pub fn cancel(&mut self) {
-        if let Some((_, progress)) = self.requested.take() {
+        self.requested = None;
+        let mut state = self.shared.lock();
+        state.waiting = None;
+        if let Some((progress, _)) = &state.running {
             progress.cancel();
         }
-        self.shared.lock().waiting = None;
+    }
+
+    /// Whether the worker has work in flight or waiting: a caller whose
+    /// inputs cost something to gather asks again once it is not.
+    pub fn is_busy(&self) -> bool {
+        let state = self.shared.lock();
+        state.running.is_some() || state.waiting.is_some()
     }
 
     /// The newest finished result, taking in what the worker finished.
@@ -257,10 +264,12 @@ impl<K: Send + 'static, R: Send + 'static> Drop for LatestJob<K, R> {
     /// Cancels the work and lets the worker end after it: dropping a job
     /// (an overlay turned off, the editor closing) never waits for it.
     fn drop(&mut self) {
-        if let Some((_, progress)) = &self.requested {
+        let mut state = self.shared.lock();
+        state.shutdown = true;
+        if let Some((progress, _)) = &state.running {
             progress.cancel();
         }
-        self.shared.lock().shutdown = true;
+        drop(state);
         self.shared.wake.notify_all();
     }
 }
@@ -280,16 +289,15 @@ mod tests {
     }
 
     #[test]
-    fn the_latest_request_wins_and_stale_work_is_cancelled_or_dropped() {
+    fn the_latest_request_wins_and_a_request_replaced_while_waiting_never_runs() {
         let (release, gate) = mpsc::channel::<()>();
         let (ran, runs) = mpsc::channel::<u32>();
         let mut job = LatestJob::new("test", || {});
         let first_ran = ran.clone();
-        job.request(1, move |progress| {
+        job.request(1, move |_| {
             first_ran.send(1).ok();
             gate.recv().ok();
-            // A cancelled job says so instead of finishing.
-            (!progress.is_cancelled()).then_some(10)
+            Some(10)
         });
         assert_eq!(runs.recv().ok(), Some(1), "the first job started");
         for key in [2, 3] {
@@ -299,12 +307,67 @@ mod tests {
                 Some(key * 10)
             });
         }
+        assert!(job.is_busy());
         assert!(matches!(job.status(), JobStatus::Running { .. }));
         release.send(()).ok();
         wait_current(&mut job);
         assert_eq!(job.latest().map(|f| (f.key, f.value)), Some((3, 30)));
         let later: Vec<u32> = runs.try_iter().collect();
         assert_eq!(later, [3], "the request replaced while waiting never ran");
+        assert!(matches!(job.status(), JobStatus::Idle));
+    }
+
+    #[test]
+    fn the_work_in_flight_is_shown_while_a_newer_request_waits() {
+        // The overlays' case: the scene changes every frame while the
+        // lights orbit, and each finished image must still reach the screen.
+        let (release_first, first_gate) = mpsc::channel::<()>();
+        let (release_second, second_gate) = mpsc::channel::<()>();
+        let (started, first_started) = mpsc::channel::<()>();
+        let mut job = LatestJob::new("test", || {});
+        job.request(1, move |_| {
+            started.send(()).ok();
+            first_gate.recv().ok();
+            Some(10)
+        });
+        first_started.recv().ok();
+        job.request(2, move |_| {
+            second_gate.recv().ok();
+            Some(20)
+        });
+        release_first.send(()).ok();
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while job.latest().is_none() {
+            assert!(Instant::now() < deadline, "the first result never came");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert_eq!(job.latest().map(|f| f.key), Some(1));
+        assert!(!job.is_current(), "shown, marked stale");
+        release_second.send(()).ok();
+        wait_current(&mut job);
+        assert_eq!(job.latest().map(|f| f.value), Some(20));
+    }
+
+    #[test]
+    fn cancel_stops_the_work_in_flight_and_keeps_the_last_result() {
+        let mut job = LatestJob::new("test", || {});
+        job.request(1, |_| Some(1));
+        wait_current(&mut job);
+        let (started, running) = mpsc::channel::<()>();
+        let (stopped, stop_seen) = mpsc::channel::<bool>();
+        job.request(2, move |progress| {
+            started.send(()).ok();
+            let deadline = Instant::now() + Duration::from_secs(20);
+            while !progress.is_cancelled() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            stopped.send(progress.is_cancelled()).ok();
+            None
+        });
+        running.recv().ok();
+        job.cancel();
+        assert_eq!(stop_seen.recv().ok(), Some(true), "the work saw the cancel");
+        assert_eq!(job.latest().map(|f| f.value), Some(1));
         assert!(matches!(job.status(), JobStatus::Idle));
     }
 

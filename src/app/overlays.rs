@@ -123,6 +123,14 @@ impl OverlayLayer {
         }
     }
 
+    /// Whether to ask for `key` now: it is not what was asked for last, and
+    /// the worker is free. While it is busy (the scene changes every frame
+    /// when the lights orbit) nothing is gathered in vain; the frame after
+    /// it finishes asks for the scene of that moment.
+    fn wants(&self, key: &OverlayKey) -> bool {
+        self.job.wants(key) && !self.job.is_busy()
+    }
+
     /// Stops computing and forgets the image: the overlay is off.
     fn clear(&mut self) {
         self.job.cancel();
@@ -217,12 +225,11 @@ impl EditorApp {
             // Exactly half, so that each exact pixel covers 2×2 shown ones.
             let half = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
             let key = (self.scene.clone(), self.time, half);
-            let wanted = self
+            let layer = self
                 .overlays
                 .heatmap
-                .get_or_insert_with(|| OverlayLayer::new("error heatmap", &ctx))
-                .job
-                .wants(&key);
+                .get_or_insert_with(|| OverlayLayer::new("error heatmap", &ctx));
+            let wanted = layer.wants(&key);
             // The image the user sees, read back once per change.
             if wanted
                 && let Some(shown) = self.viewport_image()
@@ -243,7 +250,7 @@ impl EditorApp {
                 .overlays
                 .diagnostics
                 .get_or_insert_with(|| OverlayLayer::new("diagnostics", &ctx));
-            if layer.job.wants(&key) {
+            if layer.wants(&key) {
                 let (scene, time) = (key.0.clone(), key.1);
                 layer.job.request(key, move |_| {
                     diagnostics_image(&scene, &meshes, time, half).map(Arc::new)
