@@ -562,9 +562,14 @@ impl EditorApp {
 }
 
 impl eframe::App for EditorApp {
+    /// Runs even while the window is minimised: closing it from the task
+    /// bar still asks about unsaved changes.
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        self.close_requests(ctx);
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        self.close_requests(&ctx);
         self.shortcuts(&ctx);
         self.apply_history();
         let before = self.scene.clone();
