@@ -282,8 +282,13 @@ fn an_error_floats_over_the_viewport_and_moves_no_control() {
         .errors
         .push("model.obj:3: a face needs three vertices".to_owned());
     harness.run();
-    let note = harness.get_by_label_contains("a face needs three vertices").rect();
-    assert!(viewport.contains_rect(note), "the error stands over the viewport");
+    let note = harness
+        .get_by_label_contains("a face needs three vertices")
+        .rect();
+    assert!(
+        viewport.contains_rect(note),
+        "the error stands over the viewport"
+    );
     assert_eq!(harness.get_by_label("Viewport").rect(), viewport);
     assert_eq!(harness.get_by_label("Add light").rect(), add_light);
     harness.get_by_label("Dismiss").click();
