@@ -1,0 +1,612 @@
+//! Radiosity (SPEC.md 8.2): the lecture's full matrix `(I − diag(ρ) F) B = E`
+//! over patches cut from the scene's triangles, solved directly (LU) and
+//! iteratively (Jacobi, Gauss-Seidel, progressive refinement by shooting).
+//!
+//! Form factors: for each patch `i`, stratified points `x` on it; at each,
+//! the exact form factor from the point to patch `j` (Lambert's polygon
+//! formula, with `j` clipped to the hemisphere above `x`), times the share
+//! of visibility rays from `x` to points of `j` that nothing blocks. The
+//! polygon formula has no `1/r²` singularity, so neighbouring patches
+//! (a wall meeting the floor) come out right without special cases; its
+//! error is the outer integral's, over the points of `i`, and the
+//! visibility rays' where something half hides `j` (each ray weighted by
+//! the kernel `cosθ_i cosθ_j / r²`). Measured in `tests/radiosity.rs` at
+//! 16 points a patch: 0.6 % on two parallel unit squares, 0.15 % on two
+//! perpendicular ones; with 4 rays a point, in a closed box around a
+//! floating block, reciprocity `A_i F_ij = A_j F_ji` holds to 0.5 % and
+//! the rows sum to 1 within 0.1 %.
+
+use std::f64::consts::{FRAC_1_PI, PI};
+use std::time::Instant;
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use super::caster::Caster;
+use crate::mesh::SceneMeshes;
+use crate::scene::Scene;
+use crate::shading::{ShadingLight, light_direction, light_falloff};
+
+/// The most patches a solve takes: the matrix holds `n²` form factors
+/// (8,192 patches: 256 MiB in f32).
+pub const MAX_PATCHES: usize = 8_192;
+
+/// A triangle of the scene in world space, with its diffuse reflectance
+/// `Kd` and emitted radiance `Ke` (from its front, counter-clockwise side).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    pub corners: [DVec3; 3],
+    pub reflectance: DVec3,
+    pub emission: DVec3,
+}
+
+/// One patch of the system.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Patch {
+    pub corners: [DVec3; 3],
+    pub normal: DVec3,
+    pub centroid: DVec3,
+    pub area: f64,
+    /// `ρ = Kd`.
+    pub reflectance: DVec3,
+    /// `E = Ke + D`: emission plus the delta lights' reflected radiance at
+    /// the centroid (SPEC.md 8.1 with `f_r = Kd / π`).
+    pub emission: DVec3,
+    /// The surface it was cut from.
+    pub surface: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RadiosityError {
+    #[error("the patch area must be a positive number of square units, not {0}")]
+    PatchArea(f64),
+    #[error(
+        "{count} patches or more at a maximum patch area of {area}: at most {MAX_PATCHES} \
+         (raise the patch area)"
+    )]
+    TooManyPatches { count: usize, area: f64 },
+    #[error("the scene has {objects} objects but {meshes} meshes")]
+    MeshCount { objects: usize, meshes: usize },
+}
+
+/// The scene's triangles in world space with their materials (the vertex
+/// colors, a local-model feature, are left out). Degenerate triangles,
+/// which bound no area, are dropped.
+pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, RadiosityError> {
+    if meshes.0.len() != scene.objects.len() {
+        return Err(RadiosityError::MeshCount {
+            objects: scene.objects.len(),
+            meshes: meshes.0.len(),
+        });
+    }
+    let mut out = Vec::new();
+    for (object, mesh) in scene.objects.iter().zip(&meshes.0) {
+        let world = object.transform.world_from_local().as_dmat4();
+        let (reflectance, emission) = (
+            object.material.diffuse.as_dvec3(),
+            object.material.emissive.as_dvec3(),
+        );
+        for triangle in &mesh.triangles {
+            let corners =
+                triangle.map(|i| world.transform_point3(mesh.positions[i as usize].as_dvec3()));
+            if triangle_area(&corners) > 0.0 {
+                out.push(Surface {
+                    corners,
+                    reflectance,
+                    emission,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn triangle_area(c: &[DVec3; 3]) -> f64 {
+    0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length()
+}
+
+/// The patches of `surfaces`: each cut in halves across its longest edge
+/// until it is at most `max_area`. Emission is `Ke` alone; add the delta
+/// lights with [`add_direct_light`].
+pub fn patches(surfaces: &[Surface], max_area: f64) -> Result<Vec<Patch>, RadiosityError> {
+    if !(max_area.is_finite() && max_area > 0.0) {
+        return Err(RadiosityError::PatchArea(max_area));
+    }
+    let mut out = Vec::new();
+    for (index, surface) in surfaces.iter().enumerate() {
+        let mut pending = vec![surface.corners];
+        while let Some(c) = pending.pop() {
+            let area = triangle_area(&c);
+            if area > max_area {
+                let edges = [(0, 1), (1, 2), (2, 0)];
+                let &(a, b) = edges
+                    .iter()
+                    .max_by(|x, y| {
+                        (c[x.0] - c[x.1])
+                            .length_squared()
+                            .total_cmp(&(c[y.0] - c[y.1]).length_squared())
+                    })
+                    .unwrap_or(&edges[0]);
+                let mid = (c[a] + c[b]) * 0.5;
+                // Both halves keep the parent's winding (its front side).
+                let mut first = c;
+                first[b] = mid;
+                let mut second = c;
+                second[a] = mid;
+                pending.push(first);
+                pending.push(second);
+                if out.len() + pending.len() > MAX_PATCHES {
+                    return Err(RadiosityError::TooManyPatches {
+                        count: out.len() + pending.len(),
+                        area: max_area,
+                    });
+                }
+                continue;
+            }
+            let normal = (c[1] - c[0]).cross(c[2] - c[0]).normalize_or_zero();
+            out.push(Patch {
+                corners: c,
+                normal,
+                centroid: (c[0] + c[1] + c[2]) / 3.0,
+                area,
+                reflectance: surface.reflectance,
+                emission: surface.emission,
+                surface: index,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The caster over the patches' triangles, for visibility.
+pub fn caster(patches: &[Patch]) -> Caster {
+    let triangles: Vec<[Vec3; 3]> = patches
+        .iter()
+        .map(|p| p.corners.map(|c| c.as_vec3()))
+        .collect();
+    Caster::new(&triangles)
+}
+
+/// How far a ray leaves its surface before it may hit something, relative
+/// to the scene's size.
+const RAY_OFFSET: f64 = 1e-5;
+
+/// Adds to each patch's emission the radiance its centroid reflects from
+/// the scene's delta lights at `time`: `Kd ⊙ C · att · spot · max(0, N·L) ·
+/// vis` (SPEC.md 8.1, the `π` of the BRDF's `Kd / π` cancelled).
+pub fn add_direct_light(patches: &mut [Patch], caster: &Caster, scene: &Scene, time: f32) {
+    let lights: Vec<ShadingLight> = scene
+        .lights
+        .iter()
+        .filter_map(|l| ShadingLight::from_light(l, time))
+        .collect();
+    let offset = RAY_OFFSET * scene_size(patches);
+    patches.par_iter_mut().for_each(|patch| {
+        let (p, n) = (patch.centroid, patch.normal);
+        for light in &lights {
+            let (l, d) = light_direction(light, p, n);
+            let n_dot_l = n.dot(l);
+            if n_dot_l <= 0.0 {
+                continue;
+            }
+            let reach = if d > 0.0 { d - offset } else { f64::INFINITY };
+            let origin = p + n * offset;
+            if caster.occluded(origin.as_vec3(), l.as_vec3(), reach as f32) {
+                continue;
+            }
+            patch.emission +=
+                patch.reflectance * light.color * light_falloff(light, l, d) * n_dot_l;
+        }
+    });
+}
+
+fn scene_size(patches: &[Patch]) -> f64 {
+    let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for c in patches.iter().flat_map(|p| p.corners) {
+        min = min.min(c);
+        max = max.max(c);
+    }
+    (max - min).max_element().max(1e-9)
+}
+
+/// The estimator's sample counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FormFactorOptions {
+    /// Stratified points on each patch `i`: 4 to the power of this.
+    pub point_levels: u32,
+    /// Visibility rays from each point to patch `j`.
+    pub visibility_rays: u32,
+}
+
+impl Default for FormFactorOptions {
+    fn default() -> Self {
+        Self {
+            point_levels: 1,
+            visibility_rays: 1,
+        }
+    }
+}
+
+/// The `n × n` form factors, row `i` holding `F_ij`.
+#[derive(Clone, Debug)]
+pub struct FormFactors {
+    pub n: usize,
+    values: Vec<f32>,
+    /// Visibility rays cast.
+    pub rays: u64,
+}
+
+impl FormFactors {
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        f64::from(self.values[i * self.n + j])
+    }
+
+    pub fn row(&self, i: usize) -> &[f32] {
+        &self.values[i * self.n..(i + 1) * self.n]
+    }
+}
+
+/// Barycentric points at the centroids of the triangle cut `levels` times
+/// into four: stratified and deterministic.
+fn stratified_points(levels: u32) -> Vec<[f64; 3]> {
+    let mut triangles = vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]];
+    for _ in 0..levels {
+        triangles = triangles
+            .into_iter()
+            .flat_map(|[a, b, c]: [[f64; 3]; 3]| {
+                let mid = |p: [f64; 3], q: [f64; 3]| [0, 1, 2].map(|k| (p[k] + q[k]) * 0.5);
+                let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+                [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    triangles
+        .iter()
+        .map(|[a, b, c]| [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0))
+        .collect()
+}
+
+fn at(c: &[DVec3; 3], w: [f64; 3]) -> DVec3 {
+    c[0] * w[0] + c[1] * w[1] + c[2] * w[2]
+}
+
+/// The form factor from a differential area at `x` with unit normal `n`
+/// to the convex polygon `q` (Lambert): `(1/2π) Σ_k γ_k · n`, with `γ_k`
+/// the angle subtended by edge `k` along the normal of its plane through
+/// `x`. The polygon must lie in front of `x`.
+fn point_to_polygon(x: DVec3, n: DVec3, q: &[DVec3]) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..q.len() {
+        let (a, b) = (
+            (q[k] - x).normalize_or_zero(),
+            (q[(k + 1) % q.len()] - x).normalize_or_zero(),
+        );
+        let cross = a.cross(b);
+        let len = cross.length();
+        if len > 1e-15 {
+            let angle = len.atan2(a.dot(b));
+            sum += angle * n.dot(cross / len);
+        }
+    }
+    (sum * 0.5 * FRAC_1_PI).abs()
+}
+
+/// `q` clipped to the half-space in front of the plane through `x` with
+/// normal `n` (at most four corners for a triangle).
+fn clip_to_front(x: DVec3, n: DVec3, q: &[DVec3; 3], epsilon: f64) -> Vec<DVec3> {
+    let mut out = Vec::with_capacity(4);
+    for k in 0..3 {
+        let (a, b) = (q[k], q[(k + 1) % 3]);
+        let (da, db) = (n.dot(a - x) - epsilon, n.dot(b - x) - epsilon);
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
+}
+
+/// All form factors of `patches`, rows in parallel.
+pub fn form_factors(patches: &[Patch], caster: &Caster, options: FormFactorOptions) -> FormFactors {
+    let n = patches.len();
+    let points = stratified_points(options.point_levels);
+    let targets = stratified_points(options.point_levels.max(1));
+    let size = scene_size(patches);
+    let (offset, plane_epsilon) = (RAY_OFFSET * size, 1e-9 * size);
+    let rows: Vec<(Vec<f32>, u64)> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let pi = &patches[i];
+            let mut row = vec![0.0f32; n];
+            let mut rays = 0u64;
+            for (j, pj) in patches.iter().enumerate() {
+                if i == j
+                    || pj
+                        .corners
+                        .iter()
+                        .all(|&c| pi.normal.dot(c - pi.centroid) <= plane_epsilon)
+                    || pi
+                        .corners
+                        .iter()
+                        .all(|&c| pj.normal.dot(c - pj.centroid) <= plane_epsilon)
+                {
+                    continue;
+                }
+                let mut sum = 0.0;
+                for (s, w) in points.iter().enumerate() {
+                    let x = at(&pi.corners, *w);
+                    let clipped = clip_to_front(x, pi.normal, &pj.corners, plane_epsilon);
+                    if clipped.len() < 3 {
+                        continue;
+                    }
+                    let unoccluded = point_to_polygon(x, pi.normal, &clipped);
+                    if unoccluded <= 0.0 {
+                        continue;
+                    }
+                    let origin = x + pi.normal * offset;
+                    // The visible share, each ray weighted by the form
+                    // factor's kernel cosθ_i cosθ_j / r² towards its point:
+                    // where only part of j is hidden, the part that counts.
+                    let (mut seen, mut weight) = (0.0, 0.0);
+                    for r in 0..options.visibility_rays as usize {
+                        let target = at(&pj.corners, targets[(s + r * 7 + i) % targets.len()]);
+                        let dir = target - origin;
+                        let r2 = dir.length_squared().max(f64::MIN_POSITIVE);
+                        let kernel =
+                            (pi.normal.dot(dir) * -pj.normal.dot(dir)).max(0.0) / (r2 * r2);
+                        rays += 1;
+                        // Stops short of j's own triangle.
+                        let reach = 1.0 - offset / r2.sqrt().max(offset * 2.0);
+                        if !caster.occluded(origin.as_vec3(), dir.as_vec3(), reach as f32) {
+                            seen += kernel;
+                        }
+                        weight += kernel;
+                    }
+                    if weight > 0.0 {
+                        sum += unoccluded * seen / weight;
+                    }
+                }
+                row[j] = (sum / points.len() as f64) as f32;
+            }
+            (row, rays)
+        })
+        .collect();
+    let rays = rows.iter().map(|(_, r)| r).sum();
+    FormFactors {
+        n,
+        values: rows.into_iter().flat_map(|(row, _)| row).collect(),
+        rays,
+    }
+}
+
+/// The four ways of the lecture to solve the system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Solver {
+    /// LU with partial pivoting, one factorisation per channel.
+    Lu,
+    Jacobi,
+    GaussSeidel,
+    /// Progressive refinement: the patch with the most unshot power shoots it.
+    Progressive,
+}
+
+impl Solver {
+    pub const ALL: [Self; 4] = [Self::Lu, Self::Jacobi, Self::GaussSeidel, Self::Progressive];
+}
+
+/// One point of a solver's convergence: after `iteration` sweeps (for
+/// progressive refinement, `n` shots make one), at `seconds`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResidualPoint {
+    pub iteration: usize,
+    pub seconds: f64,
+    pub residual: f64,
+}
+
+/// A solve: the radiance `B` leaving each patch and the residual history.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub radiance: Vec<DVec3>,
+    pub history: Vec<ResidualPoint>,
+}
+
+/// `max_i |E_i − (B_i − ρ_i Σ_j F_ij B_j)|` over every channel, divided by
+/// the largest emission: 1e-4 means the equation holds to 0.01 % of the
+/// brightest light.
+pub fn residual(patches: &[Patch], factors: &FormFactors, radiance: &[DVec3]) -> f64 {
+    let scale = patches
+        .iter()
+        .map(|p| p.emission.max_element())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    (0..patches.len())
+        .into_par_iter()
+        .map(|i| {
+            let gathered = gather(factors.row(i), radiance);
+            let r = patches[i].emission - (radiance[i] - patches[i].reflectance * gathered);
+            r.abs().max_element()
+        })
+        .reduce(|| 0.0, f64::max)
+        / scale
+}
+
+/// `Σ_j F_ij B_j` for one row.
+fn gather(row: &[f32], radiance: &[DVec3]) -> DVec3 {
+    row.iter()
+        .zip(radiance)
+        .filter(|(f, _)| **f != 0.0)
+        .map(|(&f, b)| *b * f64::from(f))
+        .sum()
+}
+
+/// Solves the system with `solver` until the residual is at most
+/// `tolerance` or `max_iterations` sweeps have run.
+pub fn solve(
+    patches: &[Patch],
+    factors: &FormFactors,
+    solver: Solver,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Solution {
+    let started = Instant::now();
+    let n = patches.len();
+    let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
+    let mut history = Vec::new();
+    let mut record = |iteration, radiance: &[DVec3]| {
+        let r = residual(patches, factors, radiance);
+        history.push(ResidualPoint {
+            iteration,
+            seconds: started.elapsed().as_secs_f64(),
+            residual: r,
+        });
+        r
+    };
+    let radiance = match solver {
+        Solver::Lu => {
+            let radiance = solve_lu(patches, factors);
+            record(1, &radiance);
+            radiance
+        }
+        Solver::Jacobi => {
+            let mut b = emission.clone();
+            for iteration in 1..=max_iterations {
+                b = (0..n)
+                    .into_par_iter()
+                    .map(|i| emission[i] + patches[i].reflectance * gather(factors.row(i), &b))
+                    .collect();
+                if record(iteration, &b) <= tolerance {
+                    break;
+                }
+            }
+            b
+        }
+        Solver::GaussSeidel => {
+            let mut b = emission.clone();
+            for iteration in 1..=max_iterations {
+                for i in 0..n {
+                    b[i] = emission[i] + patches[i].reflectance * gather(factors.row(i), &b);
+                }
+                if record(iteration, &b) <= tolerance {
+                    break;
+                }
+            }
+            b
+        }
+        Solver::Progressive => {
+            let (mut b, mut unshot) = (emission.clone(), emission.clone());
+            'sweeps: for iteration in 1..=max_iterations {
+                for _ in 0..n.max(1) {
+                    let Some(i) = (0..n).max_by(|&x, &y| {
+                        let power = |k: usize| unshot[k].element_sum() * patches[k].area;
+                        power(x).total_cmp(&power(y))
+                    }) else {
+                        break 'sweeps;
+                    };
+                    let shot = unshot[i];
+                    if shot.max_element() <= 0.0 {
+                        break;
+                    }
+                    unshot[i] = DVec3::ZERO;
+                    // j receives ρ_j F_ji ΔB_i: F's column, not F_ij A_i / A_j,
+                    // so that shooting solves the very system the others do
+                    // (the estimated F is reciprocal only within its error).
+                    for (j, patch) in patches.iter().enumerate() {
+                        let f_ji = factors.get(j, i);
+                        if f_ji != 0.0 {
+                            let received = patch.reflectance * shot * f_ji;
+                            b[j] += received;
+                            unshot[j] += received;
+                        }
+                    }
+                }
+                if record(iteration, &b) <= tolerance {
+                    break;
+                }
+            }
+            b
+        }
+    };
+    Solution { radiance, history }
+}
+
+/// The direct solve: `(I − diag(ρ_c) F) B_c = E_c` per channel `c`, by LU
+/// with partial pivoting (faer).
+fn solve_lu(patches: &[Patch], factors: &FormFactors) -> Vec<DVec3> {
+    use faer::linalg::solvers::Solve;
+    let n = patches.len();
+    let mut radiance = vec![DVec3::ZERO; n];
+    for channel in 0..3 {
+        let matrix = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+            let identity = if i == j { 1.0 } else { 0.0 };
+            identity - patches[i].reflectance[channel] * factors.get(i, j)
+        });
+        let rhs = faer::Mat::<f64>::from_fn(n, 1, |i, _| patches[i].emission[channel]);
+        let solution = matrix.partial_piv_lu().solve(&rhs);
+        for (i, b) in radiance.iter_mut().enumerate() {
+            b[channel] = solution[(i, 0)];
+        }
+    }
+    radiance
+}
+
+/// Power `π · A_i · B_i` summed over the patches (radiance to radiant flux
+/// for a Lambertian emitter).
+pub fn power(patches: &[Patch], radiance: &[DVec3]) -> DVec3 {
+    patches
+        .iter()
+        .zip(radiance)
+        .map(|(p, b)| *b * p.area * PI)
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_are_stratified_inside_the_triangle() {
+        for levels in 0..3 {
+            let points = stratified_points(levels);
+            assert_eq!(points.len(), 4usize.pow(levels));
+            for w in &points {
+                assert!(w.iter().all(|&x| x > 0.0) && (w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn a_polygon_over_the_whole_hemisphere_has_form_factor_one() {
+        // A huge square far above: nearly the whole hemisphere.
+        let q = [
+            DVec3::new(-1e4, 1.0, -1e4),
+            DVec3::new(1e4, 1.0, -1e4),
+            DVec3::new(1e4, 1.0, 1e4),
+            DVec3::new(-1e4, 1.0, 1e4),
+        ];
+        let f = point_to_polygon(DVec3::ZERO, DVec3::Y, &q);
+        assert!((f - 1.0).abs() < 1e-3, "{f}");
+    }
+
+    #[test]
+    fn subdivision_keeps_area_and_winding() {
+        let surface = Surface {
+            corners: [DVec3::ZERO, DVec3::X * 2.0, DVec3::Z * -2.0],
+            reflectance: DVec3::splat(0.5),
+            emission: DVec3::ZERO,
+        };
+        let patches = patches(std::slice::from_ref(&surface), 0.1).expect("patches");
+        let total: f64 = patches.iter().map(|p| p.area).sum();
+        assert!((total - 2.0).abs() < 1e-12);
+        assert!(
+            patches
+                .iter()
+                .all(|p| p.area <= 0.1 && p.normal.dot(DVec3::Y) > 0.999)
+        );
+        assert!(matches!(
+            super::patches(&[surface], 0.0),
+            Err(RadiosityError::PatchArea(_))
+        ));
+    }
+}
