@@ -475,3 +475,42 @@ fn material_libraries_share_one_budget_and_a_file_counts_once() {
         assert_eq!(loaded.parts[0].mesh.positions.len(), 3);
     });
 }
+
+#[test]
+fn a_part_holds_no_vertex_of_its_dropped_degenerate_faces() {
+    // Found by `cargo fuzz run obj` (minimized): the fan of `f 5 8 7 6`
+    // holds the degenerate (5, 7, 6), since vertices 6 and 7 coincide, and
+    // vertex 6 stayed behind in the part: 4 positions for 1 triangle.
+    // The second model's `f 1 4 4` would have put (5, 5, 5) in the part's
+    // bounds.
+    case("degenerate faces in a part", || {
+        let dir = tempfile::tempdir().expect("tempdir");
+        fs::write(dir.path().join("a.mtl"), "newmtl red\n").expect("write");
+        let models = [
+            (
+                "fuzzed.obj",
+                "mtllib a.mtl\nv 0 0 5\nv 0 0 0\nv 5 0 5\nv 0 0 5\nv .5 1 0\nv 05 1 0\n\
+                 v 5 1 0\nv 5 1 5\nusemtl red\nf 5 8 7 6\n",
+                Vec3::new(5.0, 1.0, 5.0),
+            ),
+            (
+                "far.obj",
+                "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nusemtl red\nf 1 2 3\nf 1 4 4\n",
+                Vec3::new(1.0, 1.0, 0.0),
+            ),
+        ];
+        for (name, text, max) in models {
+            let path = dir.path().join(name);
+            fs::write(&path, text).expect("write");
+            let loaded = load_obj(&path).expect("loads");
+            assert_eq!(loaded.mesh.triangle_count(), 1, "{name}");
+            assert_eq!(loaded.mesh.dropped_degenerate, 1, "{name}");
+            assert_eq!(loaded.parts.len(), 1, "{name}");
+            let part = &loaded.parts[0].mesh;
+            assert_eq!(part.triangle_count(), 1, "{name}");
+            assert_eq!(part.positions.len(), 3, "{name}");
+            assert_eq!(part.dropped_degenerate, 1, "{name}");
+            assert_eq!(part.bounds().1, max, "{name}");
+        }
+    });
+}

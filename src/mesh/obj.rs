@@ -41,7 +41,7 @@ use std::path::{Component, Path, PathBuf};
 
 use glam::Vec3;
 
-use super::{MAX_SCENE_TRIANGLES, Mesh, MeshError};
+use super::{DEGENERATE_AREA, MAX_SCENE_TRIANGLES, Mesh, MeshError, doubled_area_vector};
 use crate::files::{self, ReadFailure};
 
 /// Largest OBJ file read. tobj needs up to about 15 times this in memory.
@@ -395,8 +395,16 @@ fn material_parts(
 
 /// The mesh of some of `whole`'s faces, with just the vertices they use
 /// (positions, normals and colors copied from `whole`, so that normals
-/// match where one part meets another).
+/// match where one part meets another). Degenerate faces are dropped (and
+/// counted) before the vertices are picked, by the test of [`Mesh::new`],
+/// so that a vertex only they use does not stay behind in the part.
 fn submesh(whole: &Mesh, faces: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
+    let before = faces.len();
+    let faces: Vec<[u32; 3]> = faces
+        .into_iter()
+        .filter(|&face| doubled_area_vector(&whole.positions, face).length() > DEGENERATE_AREA)
+        .collect();
+    let dropped = before - faces.len();
     let mut new_index = HashMap::new();
     let mut used = Vec::new();
     let faces = faces
@@ -412,12 +420,18 @@ fn submesh(whole: &Mesh, faces: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
         })
         .collect();
     let pick = |values: &[Vec3]| used.iter().map(|&i| values[i]).collect::<Vec<_>>();
-    Mesh::new(
+    let mut mesh = Mesh::new(
         pick(&whole.positions),
         Some(pick(&whole.normals)),
         whole.colors.as_deref().map(pick),
         faces,
     )
+    .map_err(|e| match e {
+        MeshError::Empty { .. } => MeshError::Empty { dropped },
+        e => e,
+    })?;
+    mesh.dropped_degenerate += dropped;
+    Ok(mesh)
 }
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.
