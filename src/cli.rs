@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::app::{Compare, EditorApp, ScreenshotRequest};
+use crate::global::radiosity;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
@@ -124,12 +125,52 @@ pub struct RenderArgs {
     /// Animation time in seconds: where the orbiting lights are.
     #[arg(long, default_value_t = 0.0)]
     pub time: f32,
-    /// Render on the CPU reference instead of the GPU.
+    /// Render on the CPU reference instead of the GPU (local method).
     #[arg(long)]
     pub cpu: bool,
+    /// How the image is lit: the local model, or radiosity's global one
+    /// (SPEC.md 8.2; on the CPU, no GPU needed).
+    #[arg(long, value_enum, default_value = "local")]
+    pub method: MethodArg,
+    /// Radiosity: the largest patch in square world units (default: a
+    /// thousandth of the scene's surface).
+    #[arg(long, value_name = "A")]
+    pub patch_area: Option<f64>,
+    /// Radiosity: how the full matrix is solved.
+    #[arg(long, value_enum, default_value = "lu")]
+    pub solver: SolverArg,
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
+    /// Radiosity: also write the linear radiance, before clamping, as
+    /// OpenEXR (for comparing with other renderers).
+    #[arg(long, value_name = "FILE.exr")]
+    pub out_exr: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    Local,
+    Radiosity,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SolverArg {
+    Lu,
+    Jacobi,
+    GaussSeidel,
+    Progressive,
+}
+
+impl From<SolverArg> for radiosity::Solver {
+    fn from(arg: SolverArg) -> Self {
+        match arg {
+            SolverArg::Lu => Self::Lu,
+            SolverArg::Jacobi => Self::Jacobi,
+            SolverArg::GaussSeidel => Self::GaussSeidel,
+            SolverArg::Progressive => Self::Progressive,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -174,6 +215,10 @@ pub enum CliError {
     Render(#[from] RenderError),
     #[error(transparent)]
     Reference(#[from] ReferenceError),
+    #[error(transparent)]
+    Radiosity(#[from] radiosity::RadiosityError),
+    #[error("--out-exr writes linear radiance, which only --method radiosity computes so far")]
+    ExrNeedsRadiosity,
     #[error("cannot write {path}: {source}")]
     Write {
         path: PathBuf,
@@ -192,6 +237,71 @@ pub fn scene_from_preset(path: &Path) -> Result<Scene, PresetError> {
             scene
         }
     })
+}
+
+/// `shadelab render --method radiosity`: the solve, then the PNG (clamped
+/// and encoded as the local modes are) and, if asked, the linear EXR.
+fn render_radiosity(
+    args: &RenderArgs,
+    scene: &Scene,
+    meshes: &SceneMeshes,
+) -> Result<String, CliError> {
+    let settings = radiosity::Settings {
+        max_patch_area: args.patch_area,
+        solver: args.solver.into(),
+        ..radiosity::Settings::default()
+    };
+    let done = radiosity::render(
+        scene,
+        meshes,
+        args.time,
+        settings,
+        (args.width, args.height),
+    )?;
+    let write_error = |path: &Path| {
+        let path = path.to_owned();
+        move |source| CliError::Write { path, source }
+    };
+    let display = image::RgbaImage::from_fn(args.width, args.height, |x, y| {
+        let c = crate::shading::encode_output(
+            crate::shading::saturate(done.image[(y * args.width + x) as usize]),
+            scene.encoding,
+        );
+        let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
+        image::Rgba([r, g, b, 255])
+    });
+    display.save(&args.out).map_err(write_error(&args.out))?;
+    if let Some(exr) = &args.out_exr {
+        let linear: Vec<f32> = done
+            .image
+            .iter()
+            .flat_map(|c| [c.x as f32, c.y as f32, c.z as f32])
+            .collect();
+        image::Rgb32FImage::from_raw(args.width, args.height, linear)
+            .ok_or_else(|| CliError::Write {
+                path: exr.clone(),
+                source: image::ImageError::Parameter(image::error::ParameterError::from_kind(
+                    image::error::ParameterErrorKind::DimensionMismatch,
+                )),
+            })?
+            .save_with_format(exr, image::ImageFormat::OpenExr)
+            .map_err(write_error(exr))?;
+    }
+    let last = done.solution.history.last();
+    Ok(format!(
+        "rendered {}×{} by radiosity: {} patches, form factors in {:.2} s ({} visibility rays), \
+         {:?} to residual {:.1e} in {} sweeps, {:.2} s -> {}",
+        args.width,
+        args.height,
+        done.patches.len(),
+        done.form_factor_seconds,
+        done.visibility_rays,
+        settings.solver,
+        last.map_or(f64::NAN, |p| p.residual),
+        last.map_or(0, |p| p.iteration),
+        last.map_or(0.0, |p| p.seconds),
+        args.out.display()
+    ))
 }
 
 /// `scene` with `object` (if given) standing on the plane, framed by the
@@ -318,6 +428,12 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
     }
     if let Some(specular) = args.specular {
         scene.specular_model = specular.into();
+    }
+    if args.method == MethodArg::Radiosity {
+        return render_radiosity(args, &scene, &meshes);
+    }
+    if args.out_exr.is_some() {
+        return Err(CliError::ExrNeedsRadiosity);
     }
     let (image, used) = if args.cpu {
         let image = reference::render(&scene, &meshes, args.time, args.width, args.height)?;

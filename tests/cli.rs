@@ -154,3 +154,84 @@ fn a_model_that_does_not_load_fails_with_the_loader_error() {
         assert!(!out.exists(), "nothing is written on failure");
     }
 }
+
+/// The Cornell box by radiosity, with no GPU at all: the PNG and the
+/// linear EXR agree, the walls bleed their colors, nothing is NaN.
+#[test]
+fn render_by_radiosity_writes_the_cornell_box_as_png_and_linear_exr() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (png, exr) = (dir.path().join("box.png"), dir.path().join("box.exr"));
+    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/cornell-box.toml");
+    let output = shadelab(
+        &[
+            "render",
+            "--preset",
+            preset.to_str().expect("utf-8"),
+            "--method",
+            "radiosity",
+            "--patch-area",
+            "0.002",
+            "--width",
+            "96",
+            "--height",
+            "96",
+            "--out",
+            png.to_str().expect("utf-8"),
+            "--out-exr",
+            exr.to_str().expect("utf-8"),
+        ],
+        NO_ADAPTER,
+    );
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert!(
+        text(&output.stdout).contains("by radiosity"),
+        "{}",
+        text(&output.stdout)
+    );
+    let linear = image::open(&exr).expect("an EXR").to_rgb32f();
+    assert_eq!(linear.dimensions(), (96, 96));
+    assert!(
+        linear
+            .pixels()
+            .all(|p| p.0.iter().all(|c| c.is_finite() && *c >= 0.0))
+    );
+    // The camera looks down +z with +x to its left: the red wall on the
+    // left of the image, the green one on the right.
+    let row = 60;
+    let left = linear.get_pixel(4, row).0;
+    let right = linear.get_pixel(91, row).0;
+    assert!(left[0] > 2.0 * left[1], "the left wall is red: {left:?}");
+    assert!(
+        right[1] > 2.0 * right[0],
+        "the right wall is green: {right:?}"
+    );
+    let display = image::open(&png).expect("a PNG").to_rgba8();
+    let shown = display.get_pixel(4, row).0;
+    assert!(
+        shown[0] > shown[1],
+        "the PNG shows the same wall: {shown:?}"
+    );
+}
+
+#[test]
+fn out_exr_without_radiosity_is_refused_in_words() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (png, exr) = (dir.path().join("x.png"), dir.path().join("x.exr"));
+    let output = shadelab(
+        &[
+            "render",
+            "--cpu",
+            "--out",
+            png.to_str().expect("utf-8"),
+            "--out-exr",
+            exr.to_str().expect("utf-8"),
+        ],
+        &[],
+    );
+    assert!(!output.status.success());
+    assert!(
+        text(&output.stderr).contains("--method radiosity"),
+        "{}",
+        text(&output.stderr)
+    );
+}

@@ -561,6 +561,121 @@ pub fn power(patches: &[Patch], radiance: &[DVec3]) -> DVec3 {
         .sum()
 }
 
+/// How a radiosity render is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// The largest patch, in square world units; `None`: a thousandth of
+    /// the scene's surface.
+    pub max_patch_area: Option<f64>,
+    pub solver: Solver,
+    pub form_factors: FormFactorOptions,
+    /// The residual a solver stops at (see [`residual`]).
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            max_patch_area: None,
+            solver: Solver::Lu,
+            form_factors: FormFactorOptions::default(),
+            tolerance: 1e-4,
+            max_iterations: 1000,
+        }
+    }
+}
+
+/// A solved scene and its image.
+pub struct Render {
+    pub patches: Vec<Patch>,
+    pub solution: Solution,
+    /// Linear radiance per pixel, row-major, not clamped.
+    pub image: Vec<DVec3>,
+    pub width: u32,
+    pub height: u32,
+    pub form_factor_seconds: f64,
+    pub visibility_rays: u64,
+}
+
+/// Renders `scene` at `time` by radiosity: patches, form factors, the
+/// solve, then a ray through each pixel center to the patch it sees.
+pub fn render(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: Settings,
+    (width, height): (u32, u32),
+) -> Result<Render, RadiosityError> {
+    let surfaces = surfaces(scene, meshes)?;
+    let area = settings.max_patch_area.unwrap_or_else(|| {
+        surfaces
+            .iter()
+            .map(|s| triangle_area(&s.corners))
+            .sum::<f64>()
+            / 1000.0
+    });
+    let mut patches = patches(&surfaces, area)?;
+    let started = Instant::now();
+    let caster = caster(&patches);
+    add_direct_light(&mut patches, &caster, scene, time);
+    let factors = form_factors(&patches, &caster, settings.form_factors);
+    let form_factor_seconds = started.elapsed().as_secs_f64();
+    let solution = solve(
+        &patches,
+        &factors,
+        settings.solver,
+        settings.tolerance,
+        settings.max_iterations,
+    );
+    let image = image(
+        &patches,
+        &caster,
+        &solution.radiance,
+        &crate::reference::PixelRays::new(&scene.camera, width, height),
+        scene.background.as_dvec3(),
+    );
+    Ok(Render {
+        patches,
+        solution,
+        image,
+        width,
+        height,
+        form_factor_seconds,
+        visibility_rays: factors.rays,
+    })
+}
+
+/// What each pixel center sees: the radiance leaving the front of the
+/// patch it meets (one value per patch), nothing from a back side, and the
+/// background where the ray meets nothing.
+pub fn image(
+    patches: &[Patch],
+    caster: &Caster,
+    radiance: &[DVec3],
+    rays: &crate::reference::PixelRays,
+    background: DVec3,
+) -> Vec<DVec3> {
+    (0..rays.width * rays.height)
+        .into_par_iter()
+        .map(|index| {
+            let (origin, dir) = rays.ray(index % rays.width, index / rays.width);
+            // t runs from the near plane (0) to the far plane (1), as on the GPU.
+            match caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0) {
+                None => background,
+                Some(hit) => {
+                    let i = hit.triangle as usize;
+                    if patches[i].normal.dot(dir) < 0.0 {
+                        radiance[i]
+                    } else {
+                        DVec3::ZERO
+                    }
+                }
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -156,14 +156,45 @@ impl WorldTriangle {
     }
 }
 
+/// The rays through the pixel centers of a `width × height` image seen by
+/// the scene's camera: the GPU's rasterisation grid, for every CPU renderer.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelRays {
+    world_from_clip: DMat4,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl PixelRays {
+    pub fn new(camera: &crate::scene::Camera, width: u32, height: u32) -> Self {
+        let aspect = width as f32 / height.max(1) as f32;
+        Self {
+            world_from_clip: camera.clip_from_world(aspect).as_dmat4().inverse(),
+            width,
+            height,
+        }
+    }
+
+    /// The ray through the center of pixel `(x, y)`: from its point on the
+    /// near plane to its point on the far plane (so `t = 1` is the far plane).
+    pub fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
+        let ndc_x = (f64::from(x) + 0.5) / f64::from(self.width) * 2.0 - 1.0;
+        let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(self.height) * 2.0;
+        let unproject = |z: f64| {
+            let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
+            p.truncate() / p.w
+        };
+        let near = unproject(0.0);
+        (near, unproject(1.0) - near)
+    }
+}
+
 /// The triangles of a scene in world space, their BVH, and the rays through
 /// the pixel centers of a `width × height` image.
 struct Caster {
     triangles: Vec<WorldTriangle>,
     bvh: Bvh,
-    world_from_clip: DMat4,
-    width: u32,
-    height: u32,
+    rays: PixelRays,
 }
 
 impl Caster {
@@ -177,27 +208,15 @@ impl Caster {
     ) -> Self {
         let triangles = world_triangles(scene, meshes, drawn);
         let bvh = Bvh::new(triangles.iter().map(|t| t.positions).collect());
-        let aspect = width as f32 / height as f32;
         Self {
             triangles,
             bvh,
-            world_from_clip: scene.camera.clip_from_world(aspect).as_dmat4().inverse(),
-            width,
-            height,
+            rays: PixelRays::new(&scene.camera, width, height),
         }
     }
 
-    /// The ray through the center of pixel `(x, y)`: from its point on the
-    /// near plane to its point on the far plane (so `t = 1` is the far plane).
     fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
-        let ndc_x = (f64::from(x) + 0.5) / f64::from(self.width) * 2.0 - 1.0;
-        let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(self.height) * 2.0;
-        let unproject = |z: f64| {
-            let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
-            p.truncate() / p.w
-        };
-        let near = unproject(0.0);
-        (near, unproject(1.0) - near)
+        self.rays.ray(x, y)
     }
 
     /// The nearest triangle along a ray, within the GPU's clipping (t in [0, 1]).
