@@ -161,7 +161,7 @@ fn a_model_that_does_not_load_fails_with_the_loader_error() {
 fn render_by_radiosity_writes_the_cornell_box_as_png_and_linear_exr() {
     let dir = tempfile::tempdir().expect("tempdir");
     let (png, exr) = (dir.path().join("box.png"), dir.path().join("box.exr"));
-    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/cornell-box.toml");
+    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/cornell-box/cornell-box.toml");
     let output = shadelab(
         &[
             "render",
