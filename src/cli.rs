@@ -258,6 +258,9 @@ fn render_radiosity(
         settings,
         (args.width, args.height),
     )?;
+    for warning in &done.warnings {
+        eprintln!("shadelab: warning: {warning}");
+    }
     let write_error = |path: &Path| {
         let path = path.to_owned();
         move |source| CliError::Write { path, source }

@@ -406,3 +406,21 @@ fn segment_meets_box(a: DVec3, b: DVec3, min: DVec3, max: DVec3) -> bool {
     }
     enter <= leave
 }
+
+#[test]
+fn a_material_that_reflects_more_than_it_receives_is_said_in_words_and_bounded() {
+    let mut scene = Scene::default();
+    let cube = shadelab::scene::subject::SUBJECT;
+    scene.objects[cube].material.diffuse = Vec3::new(1.5, 0.5, 0.5);
+    let warnings = radiosity::energy_warnings(&scene);
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].contains(&scene.objects[cube].name) && warnings[0].contains("1.5"));
+    let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
+    let surfaces = radiosity::surfaces(&scene, &meshes).expect("surfaces");
+    assert!(
+        surfaces
+            .iter()
+            .all(|s| s.reflectance.max_element() <= radiosity::MAX_REFLECTANCE)
+    );
+    assert!(radiosity::energy_warnings(&Scene::default()).is_empty());
+}

@@ -611,3 +611,42 @@ fn random_extremes_are_finite_bounded_and_agree() {
         panic!("{e}");
     }
 }
+
+/// Radiosity on every extreme of the grid (coarse patches, 32×32): every
+/// patch's radiance and every pixel finite and not negative.
+#[test]
+fn radiosity_is_finite_on_every_extreme() {
+    use shadelab::global::radiosity::{self, Settings};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let obj = dir.path().join("stress.obj");
+    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
+    let (mut cases, mut failures) = (0, Vec::new());
+    for (name, scene) in extremes(&obj) {
+        let meshes = common::meshes(&scene);
+        let surface: f64 = radiosity::surfaces(&scene, &meshes)
+            .expect("surfaces")
+            .iter()
+            .map(|s| {
+                0.5 * (s.corners[1] - s.corners[0])
+                    .cross(s.corners[2] - s.corners[0])
+                    .length()
+            })
+            .sum();
+        let settings = Settings {
+            max_patch_area: Some(surface / 150.0),
+            ..Settings::default()
+        };
+        cases += 1;
+        match radiosity::render(&scene, &meshes, 0.0, settings, (32, 32)) {
+            Ok(done) => {
+                let finite = |c: &glam::DVec3| c.is_finite() && c.min_element() >= 0.0;
+                if !done.solution.radiance.iter().all(finite) || !done.image.iter().all(finite) {
+                    failures.push(format!("{name}: a NaN, an infinity or a negative radiance"));
+                }
+            }
+            Err(e) => failures.push(format!("{name}: {e}")),
+        }
+    }
+    println!("radiosity: {cases} extreme scenes");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -69,9 +69,33 @@ pub enum RadiosityError {
     MeshCount { objects: usize, meshes: usize },
 }
 
+/// The largest reflectance a patch gets. A surface that reflects all it
+/// receives (or more: files may hold `Kd > 1`) has no finite solution in a
+/// closed room; [`energy_warnings`] says so in words.
+pub const MAX_REFLECTANCE: f64 = 0.999;
+
+/// What radiosity cannot honour, in words: each object whose `Kd` reflects
+/// more than it receives in some channel, and what is used instead.
+pub fn energy_warnings(scene: &Scene) -> Vec<String> {
+    scene
+        .objects
+        .iter()
+        .filter(|o| o.material.diffuse.max_element() > MAX_REFLECTANCE as f32)
+        .map(|o| {
+            let kd = o.material.diffuse;
+            format!(
+                "{}: Kd = ({}, {}, {}) reflects more light than it receives; radiosity \
+                 uses at most {MAX_REFLECTANCE} per channel",
+                o.name, kd.x, kd.y, kd.z
+            )
+        })
+        .collect()
+}
+
 /// The scene's triangles in world space with their materials (the vertex
-/// colors, a local-model feature, are left out). Degenerate triangles,
-/// which bound no area, are dropped.
+/// colors, a local-model feature, are left out; reflectance is clamped to
+/// `[0, MAX_REFLECTANCE]`). Degenerate triangles, which bound no area, are
+/// dropped.
 pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, RadiosityError> {
     if meshes.0.len() != scene.objects.len() {
         return Err(RadiosityError::MeshCount {
@@ -83,7 +107,11 @@ pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, Rad
     for (object, mesh) in scene.objects.iter().zip(&meshes.0) {
         let world = object.transform.world_from_local().as_dmat4();
         let (reflectance, emission) = (
-            object.material.diffuse.as_dvec3(),
+            object
+                .material
+                .diffuse
+                .as_dvec3()
+                .clamp(DVec3::ZERO, DVec3::splat(MAX_REFLECTANCE)),
             object.material.emissive.as_dvec3(),
         );
         for triangle in &mesh.triangles {
@@ -588,6 +616,8 @@ impl Default for Settings {
 
 /// A solved scene and its image.
 pub struct Render {
+    /// See [`energy_warnings`].
+    pub warnings: Vec<String>,
     pub patches: Vec<Patch>,
     pub solution: Solution,
     /// Linear radiance per pixel, row-major, not clamped.
@@ -636,6 +666,7 @@ pub fn render(
         scene.background.as_dvec3(),
     );
     Ok(Render {
+        warnings: energy_warnings(scene),
         patches,
         solution,
         image,
