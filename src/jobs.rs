@@ -9,7 +9,6 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// How far a job is, and whether it should stop.
@@ -102,7 +101,8 @@ impl<K, R> Shared<K, R> {
 pub struct LatestJob<K: Send + 'static, R: Send + 'static> {
     name: String,
     shared: Arc<Shared<K, R>>,
-    thread: Option<JoinHandle<()>>,
+    /// Whether the worker thread was started (it starts with the first request).
+    started: bool,
     /// Called on the worker after each result (to wake the UI).
     on_finish: Arc<dyn Fn() + Send + Sync>,
     /// The key last asked for, and its progress.
@@ -125,7 +125,7 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
                 }),
                 wake: Condvar::new(),
             }),
-            thread: None,
+            started: false,
             on_finish: Arc::new(on_finish),
             requested: None,
             latest: None,
@@ -148,8 +148,8 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
         }
         let progress = Arc::new(Progress::default());
         self.requested = Some((key.clone(), Arc::clone(&progress)));
-        if self.thread.is_none() {
-            self.thread = self.spawn();
+        if !self.started {
+            self.started = self.spawn();
         }
         self.shared.lock().waiting = Some(Request {
             key,
@@ -159,13 +159,16 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
         self.shared.wake.notify_one();
     }
 
-    fn spawn(&self) -> Option<JoinHandle<()>> {
+    /// Starts the worker; `false` (logged) when the system refuses a thread,
+    /// and the next request tries again. The thread is never joined: it
+    /// ends after its work once the job is dropped.
+    fn spawn(&self) -> bool {
         let (shared, on_finish) = (Arc::clone(&self.shared), Arc::clone(&self.on_finish));
         std::thread::Builder::new()
             .name(self.name.clone())
             .spawn(move || work_loop(&shared, on_finish.as_ref()))
             .map_err(|e| log::error!("cannot start the {} worker: {e}", self.name))
-            .ok()
+            .is_ok()
     }
 
     /// Stops the work in flight and drops the request waiting; the last

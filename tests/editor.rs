@@ -1,6 +1,10 @@
 //! The editor driven through its accessibility tree (egui_kittest on lavapipe).
 
-use egui::{Key, Modifiers, Pos2};
+mod common;
+
+use common::{drag, editor};
+
+use egui::{Key, Modifiers};
 use egui_kittest::kittest::{NodeT, Queryable, by};
 use egui_kittest::{Harness, SnapshotOptions};
 use glam::Vec3;
@@ -10,38 +14,11 @@ use shadelab::scene::{
     Transform,
 };
 
-fn editor(scene: Scene) -> Harness<'static, EditorApp> {
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, scene));
-    harness.run();
-    assert!(
-        harness.state().adapter_description().is_some(),
-        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
-    );
-    harness
-}
-
 fn viewport(harness: &Harness<'_, EditorApp>) -> image::RgbaImage {
     harness
         .state()
         .viewport_image()
         .expect("the viewport has rendered")
-}
-
-/// Drags the pointer from `from` to `to` in several moves, one gesture.
-fn drag(harness: &mut Harness<'_, EditorApp>, from: Pos2, to: Pos2) {
-    harness.hover_at(from);
-    harness.step();
-    harness.drag_at(from);
-    harness.step();
-    for i in 1..=8 {
-        harness.hover_at(from + (to - from) * (i as f32 / 8.0));
-        harness.step();
-    }
-    harness.drop_at(to);
-    harness.run();
 }
 
 /// A unit sphere alone on black, lit by one directional light from +X,

@@ -2,6 +2,13 @@
 //! wgpu renderer on lavapipe), checked for each visual teaching feature
 //! against the viewport's own image underneath it.
 
+mod common;
+
+use common::editor_sized;
+
+/// Smaller than the default, and a viewport of another shape.
+const WINDOW: egui::Vec2 = egui::vec2(1024.0, 700.0);
+
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
@@ -9,19 +16,6 @@ use egui_kittest::kittest::Queryable;
 use glam::Vec3;
 use shadelab::app::{Compare, EditorApp, HEATMAP_SCALE};
 use shadelab::scene::{Scene, ShadingMode};
-
-fn editor(scene: Scene) -> Harness<'static, EditorApp> {
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1024.0, 700.0))
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, scene));
-    harness.run();
-    assert!(
-        harness.state().adapter_description().is_some(),
-        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
-    );
-    harness
-}
 
 /// Steps until every overlay that is on shows the current scene's image
 /// (they are computed in the background).
@@ -82,7 +76,7 @@ fn saturating_scene() -> Scene {
 
 #[test]
 fn the_diagnostics_overlay_tints_the_saturated_pixels_of_the_window() {
-    let mut harness = editor(saturating_scene());
+    let mut harness = editor_sized(saturating_scene(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let off = frame(&mut harness);
     harness.state_mut().show_diagnostics = true;
@@ -134,7 +128,7 @@ fn the_error_heatmap_changes_the_window_where_flat_shading_errs() {
         shading: ShadingMode::Flat,
         ..shadelab::bench::sphere_scene(24, 64.0, 2)
     };
-    let mut harness = editor(scene.clone());
+    let mut harness = editor_sized(scene.clone(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let off = frame(&mut harness);
     harness.state_mut().show_heatmap = true;
@@ -169,7 +163,7 @@ fn the_error_heatmap_changes_the_window_where_flat_shading_errs() {
 
 #[test]
 fn both_default_lights_and_their_orbits_are_drawn_in_the_window() {
-    let mut harness = editor(Scene::default());
+    let mut harness = editor_sized(Scene::default(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let shown = frame(&mut harness);
     let scene = harness.state().scene.clone();
@@ -215,7 +209,7 @@ fn both_default_lights_and_their_orbits_are_drawn_in_the_window() {
 
 #[test]
 fn the_compare_view_labels_each_half_in_the_window() {
-    let mut harness = editor(Scene::default());
+    let mut harness = editor_sized(Scene::default(), WINDOW);
     harness.state_mut().compare = Compare::Shading(ShadingMode::Phong);
     harness.run();
     let shown = frame(&mut harness);
@@ -245,7 +239,7 @@ fn the_probe_draws_its_vectors_at_the_probed_point() {
         shading: ShadingMode::Phong,
         ..shadelab::bench::sphere_scene(48, 32.0, 1)
     };
-    let mut harness = editor(scene);
+    let mut harness = editor_sized(scene, WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let before = frame(&mut harness);
     let center = (raw.width() / 2, raw.height() / 2);

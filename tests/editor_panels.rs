@@ -1,6 +1,10 @@
 //! The side panel and the probe's read-outs, through the accessibility tree
 //! (egui_kittest on lavapipe): what an artist and a student read and touch.
 
+mod common;
+
+use common::{drag, editor};
+
 use egui::{Key, Modifiers, Pos2, Rect};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
@@ -10,19 +14,6 @@ use shadelab::scene::{
     Camera, Light, LightKind, Material, MeshSource, Object, Scene, ShadingMode, SpecularModel,
     Transform,
 };
-
-fn editor(scene: Scene) -> Harness<'static, EditorApp> {
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, scene));
-    harness.run();
-    assert!(
-        harness.state().adapter_description().is_some(),
-        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
-    );
-    harness
-}
 
 fn viewport_rect(harness: &Harness<'_, EditorApp>) -> Rect {
     harness.get_by_label("Viewport").rect()
@@ -48,19 +39,6 @@ fn click_at(harness: &mut Harness<'_, EditorApp>, at: Pos2) {
     harness.drag_at(at);
     harness.step();
     harness.drop_at(at);
-    harness.run();
-}
-
-fn drag(harness: &mut Harness<'_, EditorApp>, from: Pos2, to: Pos2) {
-    harness.hover_at(from);
-    harness.step();
-    harness.drag_at(from);
-    harness.step();
-    for i in 1..=8 {
-        harness.hover_at(from + (to - from) * (i as f32 / 8.0));
-        harness.step();
-    }
-    harness.drop_at(to);
     harness.run();
 }
 

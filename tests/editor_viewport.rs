@@ -2,43 +2,16 @@
 //! every light kind, the animation clock, the status bar, the shortcuts
 //! window and the zoom menu (egui_kittest on lavapipe).
 
+mod common;
+
+use common::{drag, editor, editor_sized};
+
 use egui::{Key, Pos2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
 use glam::Vec3;
 use shadelab::app::EditorApp;
 use shadelab::scene::{Light, LightKind, Scene, ShadingMode, SpecularModel, TermView};
-
-fn editor_sized(scene: Scene, size: egui::Vec2) -> Harness<'static, EditorApp> {
-    let mut harness = Harness::builder()
-        .with_size(size)
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, scene));
-    harness.run();
-    assert!(
-        harness.state().adapter_description().is_some(),
-        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
-    );
-    harness
-}
-
-fn editor(scene: Scene) -> Harness<'static, EditorApp> {
-    editor_sized(scene, egui::vec2(1280.0, 800.0))
-}
-
-/// Drags the pointer from `from` to `to` in several moves, one gesture.
-fn drag(harness: &mut Harness<'_, EditorApp>, from: Pos2, to: Pos2) {
-    harness.hover_at(from);
-    harness.step();
-    harness.drag_at(from);
-    harness.step();
-    for i in 1..=8 {
-        harness.hover_at(from + (to - from) * (i as f32 / 8.0));
-        harness.step();
-    }
-    harness.drop_at(to);
-    harness.run();
-}
 
 /// The toolbar's button of `label`: the one in the viewport's column.
 fn toolbar_button(harness: &Harness<'_, EditorApp>, label: &str) -> egui::Rect {

@@ -120,21 +120,23 @@ const FINE: FormFactorOptions = FormFactorOptions {
     visibility_rays: 1,
 };
 
-#[test]
-fn two_parallel_unit_squares_at_distance_one_have_the_analytic_factor() {
+/// The form factor from the unit floor square (facing +Y) to `other`.
+fn from_the_unit_floor_square_to(other: [DVec3; 4]) -> f64 {
     let mut surfaces = quad(
         [v(0., 0., 0.), v(0., 0., 1.), v(1., 0., 1.), v(1., 0., 0.)],
         0.5,
         0.,
     );
-    surfaces.extend(quad(
-        [v(0., 1., 0.), v(1., 1., 0.), v(1., 1., 1.), v(0., 1., 1.)],
-        0.5,
-        0.,
-    ));
+    surfaces.extend(quad(other, 0.5, 0.));
     let patches = patches(&surfaces, 0.5).expect("patches");
     let f = factors(&patches, FINE);
-    let factor = group_factor(&patches, &f, &[0, 1], &[2, 3]);
+    group_factor(&patches, &f, &[0, 1], &[2, 3])
+}
+
+#[test]
+fn two_parallel_unit_squares_at_distance_one_have_the_analytic_factor() {
+    let factor =
+        from_the_unit_floor_square_to([v(0., 1., 0.), v(1., 1., 0.), v(1., 1., 1.), v(0., 1., 1.)]);
     // Howell's catalogue, C-11: 0.19982 for unit squares one apart.
     println!("parallel squares: F = {factor:.5} (analytic 0.19982)");
     assert!((factor - 0.19982).abs() < 0.01 * 0.19982, "{factor}");
@@ -142,19 +144,8 @@ fn two_parallel_unit_squares_at_distance_one_have_the_analytic_factor() {
 
 #[test]
 fn two_perpendicular_unit_squares_sharing_an_edge_have_the_analytic_factor() {
-    let mut surfaces = quad(
-        [v(0., 0., 0.), v(0., 0., 1.), v(1., 0., 1.), v(1., 0., 0.)],
-        0.5,
-        0.,
-    );
-    surfaces.extend(quad(
-        [v(0., 0., 0.), v(0., 1., 0.), v(0., 1., 1.), v(0., 0., 1.)],
-        0.5,
-        0.,
-    ));
-    let patches = patches(&surfaces, 0.5).expect("patches");
-    let f = factors(&patches, FINE);
-    let factor = group_factor(&patches, &f, &[0, 1], &[2, 3]);
+    let factor =
+        from_the_unit_floor_square_to([v(0., 0., 0.), v(0., 1., 0.), v(0., 1., 1.), v(0., 0., 1.)]);
     // Howell's catalogue, C-14: 0.20004.
     println!("perpendicular squares: F = {factor:.5} (analytic 0.20004)");
     assert!((factor - 0.20004).abs() < 0.01 * 0.20004, "{factor}");

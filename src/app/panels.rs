@@ -1031,7 +1031,6 @@ fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
 /// The shading mode and the specular model on one row, and the offer to
 /// rescale shininess when the model changes.
 fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
-    let model_before = app.scene.specular_model;
     let modes = ui.horizontal(|ui| {
         for mode in ShadingMode::ALL {
             ui.selectable_value(&mut app.scene.shading, mode, shading_name(mode))
@@ -1050,9 +1049,6 @@ fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         ui.selectable_value(&mut app.scene.specular_model, SpecularModel::Phong, "Phong")
             .on_hover_text("Specular term: spec = max(0, R·V)^s, R = 2(N·L)N - L");
     });
-    if app.scene.specular_model != model_before {
-        app.rescale_offer = Some((model_before, app.scene.specular_model));
-    }
     rescale_offer_ui(ui, modes.response.rect, app);
 }
 

@@ -16,7 +16,7 @@
 //! floating block, reciprocity `A_i F_ij = A_j F_ji` holds to 0.5 % and
 //! the rows sum to 1 within 0.1 %.
 
-use std::f64::consts::{FRAC_1_PI, PI};
+use std::f64::consts::FRAC_1_PI;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
@@ -577,16 +577,6 @@ fn solve_lu(patches: &[Patch], factors: &FormFactors) -> Vec<DVec3> {
         }
     }
     radiance
-}
-
-/// Power `π · A_i · B_i` summed over the patches (radiance to radiant flux
-/// for a Lambertian emitter).
-pub fn power(patches: &[Patch], radiance: &[DVec3]) -> DVec3 {
-    patches
-        .iter()
-        .zip(radiance)
-        .map(|(p, b)| *b * p.area * PI)
-        .sum()
 }
 
 /// How a radiosity render is made.

@@ -77,3 +77,44 @@ pub fn compare(gpu: &image::RgbaImage, cpu: &ReferenceImage, tolerance: u8) -> C
     }
     comparison
 }
+
+/// The editor on `scene` in a `size` window, drawn by egui_kittest's wgpu
+/// renderer. A missing adapter fails the test, as for every GPU test.
+pub fn editor_sized(
+    scene: Scene,
+    size: egui::Vec2,
+) -> egui_kittest::Harness<'static, shadelab::app::EditorApp> {
+    let mut harness = egui_kittest::Harness::builder()
+        .with_size(size)
+        .wgpu()
+        .build_eframe(move |cc| shadelab::app::EditorApp::new(cc, scene));
+    harness.run();
+    assert!(
+        harness.state().adapter_description().is_some(),
+        "the editor needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
+    );
+    harness
+}
+
+/// The editor on `scene` at its default window size, 1280×800.
+pub fn editor(scene: Scene) -> egui_kittest::Harness<'static, shadelab::app::EditorApp> {
+    editor_sized(scene, egui::vec2(1280.0, 800.0))
+}
+
+/// Drags the pointer from `from` to `to` in several moves, one gesture.
+pub fn drag(
+    harness: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>,
+    from: egui::Pos2,
+    to: egui::Pos2,
+) {
+    harness.hover_at(from);
+    harness.step();
+    harness.drag_at(from);
+    harness.step();
+    for i in 1..=8 {
+        harness.hover_at(from + (to - from) * (i as f32 / 8.0));
+        harness.step();
+    }
+    harness.drop_at(to);
+    harness.run();
+}
