@@ -535,9 +535,9 @@ impl EditorApp {
             return;
         }
         // The overlays are computed in the background: the picture waits
-        // for them, up to a minute.
+        // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
-        if !self.overlays_current() && started.elapsed().as_secs() < 60 {
+        if !self.overlays_ready() && started.elapsed().as_secs() < 60 {
             return;
         }
         let Some(request) = &self.screenshot else {

@@ -274,11 +274,31 @@ impl EditorApp {
     /// Whether every overlay that is on shows the image of the current
     /// scene (not a stale one while the next is computed).
     pub fn overlays_current(&mut self) -> bool {
+        self.every_overlay_on(OverlayLayer::is_current)
+    }
+
+    /// Whether every overlay that is on shows some image: while the lights
+    /// orbit none is ever current, but each finished one is shown.
+    fn overlays_shown(&mut self) -> bool {
+        self.every_overlay_on(|layer| layer.texture.is_some() || layer.job.latest().is_some())
+    }
+
+    /// The screenshot's wait: for the current images, or while playing for
+    /// any.
+    pub(super) fn overlays_ready(&mut self) -> bool {
+        if self.playing {
+            self.overlays_shown()
+        } else {
+            self.overlays_current()
+        }
+    }
+
+    fn every_overlay_on(&mut self, mut holds: impl FnMut(&mut OverlayLayer) -> bool) -> bool {
         [
             (self.show_heatmap, &mut self.overlays.heatmap),
             (self.show_diagnostics, &mut self.overlays.diagnostics),
         ]
         .into_iter()
-        .all(|(on, layer)| !on || layer.as_mut().is_some_and(OverlayLayer::is_current))
+        .all(|(on, layer)| !on || layer.as_mut().is_some_and(&mut holds))
     }
 }
