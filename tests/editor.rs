@@ -36,6 +36,7 @@ fn sphere_scene(shininess: f32) -> Scene {
                 emissive: Vec3::ZERO,
                 shininess,
                 use_vertex_colors: false,
+                ..Material::default()
             },
         }],
         lights: vec![{

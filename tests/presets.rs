@@ -67,25 +67,59 @@ fn ordered_pair() -> impl Strategy<Value = (f32, f32)> {
         .prop_map(|(a, b)| (a.min(b), a.max(b)))
 }
 
+/// A color that is black half the time, as `mirror` and `transmission`
+/// mostly are: both version-1 and version-2 files are drawn.
+fn often_black() -> impl Strategy<Value = Vec3> {
+    prop_oneof![Just(Vec3::ZERO), color()]
+}
+
 fn material() -> impl Strategy<Value = Material> {
     (
-        color(),
-        color(),
-        color(),
-        color(),
-        up_to(1e6),
-        any::<bool>(),
+        (
+            color(),
+            color(),
+            color(),
+            color(),
+            up_to(1e6),
+            any::<bool>(),
+        ),
+        (
+            often_black(),
+            often_black(),
+            prop_oneof![Just(1.5f32), between(0.1, 10.0)],
+        ),
     )
         .prop_map(
-            |(ambient, diffuse, specular, emissive, shininess, use_vertex_colors)| Material {
+            |(
+                (ambient, diffuse, specular, emissive, shininess, use_vertex_colors),
+                (mirror, transmission, ior),
+            )| Material {
                 ambient,
                 diffuse,
                 specular,
                 emissive,
                 shininess,
                 use_vertex_colors,
+                mirror,
+                transmission,
+                ior,
             },
         )
+}
+
+/// A material that MTL holds whole (see `mtl::mtl_loses`): a mirror only
+/// as `Ks` and not on glass, an `ior` only on glass.
+fn mtl_material() -> impl Strategy<Value = Material> {
+    material().prop_map(|m| {
+        let glass = m.transmission != Vec3::ZERO;
+        let mirror = if m.mirror == Vec3::ZERO || glass {
+            Vec3::ZERO
+        } else {
+            m.specular
+        };
+        let ior = if glass { m.ior } else { 1.5 };
+        Material { mirror, ior, ..m }
+    })
 }
 
 fn orbit() -> impl Strategy<Value = Orbit> {
@@ -282,7 +316,8 @@ proptest! {
     }
 
     #[test]
-    fn a_material_exported_to_mtl_imports_equal(material in material(), name in "[A-Za-z0-9_.-]{1,16}") {
+    fn a_material_exported_to_mtl_imports_equal(material in mtl_material(), name in "[A-Za-z0-9_.-]{1,16}") {
+        prop_assert_eq!(mtl::mtl_loses(&material), None);
         let text = mtl::to_mtl(&name, &material);
         let back = mtl::parse_mtl(&text, Path::new("export.mtl")).map_err(fail)?;
         // MTL has no statement for the vertex color switch.
@@ -748,7 +783,7 @@ fn errors_read_file_line_column() {
         error.to_string(),
         format!(
             "{}:3:11: made by a newer shadelab: preset version 3, but this shadelab reads \
-             version 1 (update shadelab to open it)",
+             versions 1 to 2 (update shadelab to open it)",
             path.display()
         )
     );
@@ -845,6 +880,7 @@ fn builtin_materials_have_the_published_coefficients() {
             emissive: Vec3::ZERO,
             shininess: 76.8,
             use_vertex_colors: false,
+            ..Material::default()
         }
     );
     assert_eq!(material("Brass").shininess, 0.217_948_72 * 128.0);
@@ -962,6 +998,7 @@ fn a_blender_mtl_imports() {
                 emissive: Vec3::ZERO,
                 shininess: 250.0,
                 use_vertex_colors: false,
+                ..Material::default()
             },
         }]
     );

@@ -33,6 +33,7 @@ fn base() -> Scene {
         emissive: Vec3::ZERO,
         shininess: 64.0,
         use_vertex_colors: false,
+        ..Material::default()
     };
     Scene {
         objects: vec![

@@ -114,12 +114,23 @@ pub struct ObjMaterial {
     pub emissive: Option<Vec3>,
     /// `Ns`
     pub shininess: Option<f32>,
+    /// `Tf`, the transmission filter
+    pub transmission_filter: Option<Vec3>,
+    /// `Ni`, the optical density (index of refraction)
+    pub optical_density: Option<f32>,
     /// `illum`
     pub illumination: Option<u8>,
 }
 
 impl From<tobj::Material> for ObjMaterial {
     fn from(m: tobj::Material) -> Self {
+        // tobj keeps `Tf` as text; `check_material_library` has made sure
+        // that it starts with 3 finite numbers.
+        let transmission_filter = m
+            .unknown_param
+            .get("Tf")
+            .and_then(|text| parse_numbers::<3>(&mut text.split_whitespace()))
+            .map(Vec3::from);
         Self {
             name: m.name,
             ambient: m.ambient.map(Vec3::from),
@@ -127,6 +138,8 @@ impl From<tobj::Material> for ObjMaterial {
             specular: m.specular.map(Vec3::from),
             emissive: m.emissive.map(Vec3::from),
             shininess: m.shininess,
+            transmission_filter,
+            optical_density: m.optical_density,
             illumination: m.illumination_model,
         }
     }

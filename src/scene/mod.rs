@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-pub use validate::ValidationError;
+pub use validate::{MAX_IOR, MIN_IOR, ValidationError};
 
 /// The most lights a scene may hold (the GPU's fixed light array).
 pub const MAX_LIGHTS: usize = 16;
@@ -30,6 +30,29 @@ pub struct Material {
     pub shininess: f32,
     /// Multiply `Kd` and `Ka` by the mesh's vertex colors where it has them.
     pub use_vertex_colors: bool,
+    /// `Km`: the weight of perfect mirror reflection (SPEC.md 8.1), for the
+    /// global methods; the local modes ignore it. Written only when not 0,
+    /// as are `transmission` and `ior` when at their defaults, so that a
+    /// file that uses none of them stays readable by a version-1 shadelab.
+    #[serde(skip_serializing_if = "is_black")]
+    pub mirror: Color,
+    /// `Kt`: the weight of perfect refraction by Snell's law (SPEC.md 8.1).
+    #[serde(skip_serializing_if = "is_black")]
+    pub transmission: Color,
+    /// Index of refraction of the inside relative to the outside, for `Kt`.
+    #[serde(skip_serializing_if = "is_default_ior")]
+    pub ior: f32,
+}
+
+/// Glass's index of refraction: the default `ior` (SPEC.md 8.1).
+pub const DEFAULT_IOR: f32 = 1.5;
+
+fn is_black(c: &Color) -> bool {
+    *c == Vec3::ZERO
+}
+
+fn is_default_ior(ior: &f32) -> bool {
+    *ior == DEFAULT_IOR
 }
 
 impl Default for Material {
@@ -41,7 +64,18 @@ impl Default for Material {
             emissive: Vec3::ZERO,
             shininess: 32.0,
             use_vertex_colors: false,
+            mirror: Vec3::ZERO,
+            transmission: Vec3::ZERO,
+            ior: DEFAULT_IOR,
         }
+    }
+}
+
+impl Material {
+    /// Whether it uses a field that preset version 1 does not have
+    /// (`mirror`, `transmission`, `ior`).
+    pub fn needs_version_2(&self) -> bool {
+        !is_black(&self.mirror) || !is_black(&self.transmission) || !is_default_ior(&self.ior)
     }
 }
 

@@ -11,12 +11,33 @@
 //! - `illum 0` ("color on, ambient off") shows `Kd` whatever the lights: it
 //!   becomes emissive (`Kd + Ke`), with ambient, diffuse and specular 0.
 //! - `illum 1` ("color on, ambient on") has no highlight: specular is 0.
-//! - `illum 2` and above, or none, keep `Ks`: the reflection and refraction
-//!   models beyond 2 are outside local lighting, so they read as 2.
-//! - Export writes `illum 2` and every coefficient, as `f32`'s shortest
-//!   decimal, which reads back as the same `f32`: export then import gives
-//!   the same material. `use_vertex_colors` has no MTL statement: export
-//!   leaves it out and import sets it to false.
+//! - `illum 3` and `5` ("reflection: ray trace on", 5 with Fresnel) weight
+//!   the ray-traced reflection by `Ks` in the MTL spec's formula
+//!   (`Ks (highlights + Ir)`): mirror `Km` = `Ks`. Fresnel is dropped, as
+//!   SPEC.md 8.1 has none.
+//! - `illum 4`, `6` and `7` (glass, refraction; 7 with Fresnel) transmit
+//!   through the filter `Tf`: transmission `Kt` = `Tf` (white where the
+//!   file has none), with mirror 0. The spec adds `Ks`-weighted reflection
+//!   to these too, but for the usual glass (`Ks 1`, `Tf 1`) that would
+//!   reflect and transmit twice the light that arrives; SPEC.md 8.1's glass
+//!   reflects only by total internal reflection. The spec's `(1 − Ks)` on
+//!   the refracted ray of 6 and 7 is dropped for the same reason, and so
+//!   that export and import are each other's inverse.
+//! - `Ni` becomes `ior` only for a material that transmits: exporters
+//!   (Blender among them) write `Ni` for every material, and it means
+//!   nothing without refraction.
+//! - `illum 2`, `8` and above, or none, keep `Ks` and nothing more: 8 and 9
+//!   reflect a reflection map only (no ray tracing), 10 is a shadow
+//!   catcher.
+//! - Export writes every coefficient, as `f32`'s shortest decimal (which
+//!   reads back as the same `f32`), with `illum 2`; `illum 3` where the
+//!   material mirrors; `illum 6` with `Tf` and `Ni` where it transmits.
+//!   MTL holds one coefficient for highlight and mirror and no mirror on
+//!   glass: a mirror other than `Ks`, or a mirror on a transmitting
+//!   material, cannot be written, and the file says so in a comment
+//!   ([`mtl_loses`]). Otherwise export then import gives the same material.
+//!   `use_vertex_colors` has no MTL statement: export leaves it out and
+//!   import sets it to false.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -44,6 +65,7 @@ pub fn material_from_obj(m: &ObjMaterial) -> Material {
         emissive: m.emissive.unwrap_or(defaults.emissive),
         shininess: m.shininess.unwrap_or(defaults.shininess),
         use_vertex_colors: false,
+        ..defaults
     };
     match m.illumination {
         Some(0) => Material {
@@ -57,7 +79,47 @@ pub fn material_from_obj(m: &ObjMaterial) -> Material {
             specular: Vec3::ZERO,
             ..material
         },
+        Some(3 | 5) => Material {
+            mirror: material.specular,
+            ..material
+        },
+        Some(4 | 6 | 7) => {
+            let transmission = m.transmission_filter.unwrap_or(Vec3::ONE);
+            let ior = match m.optical_density {
+                Some(ior) if transmission != Vec3::ZERO => ior,
+                _ => material.ior,
+            };
+            Material {
+                transmission,
+                ior,
+                ..material
+            }
+        }
         _ => material,
+    }
+}
+
+/// What of `material` an MTL file cannot hold (see the module docs), in
+/// words; `None` when export then import gives it back.
+pub fn mtl_loses(material: &Material) -> Option<String> {
+    let mirror = material.mirror;
+    if mirror == Vec3::ZERO {
+        return None;
+    }
+    let m = format!("{} {} {}", mirror.x, mirror.y, mirror.z);
+    if material.transmission != Vec3::ZERO {
+        Some(format!(
+            "mirror Km {m} is not written: MTL's glass (illum 6) has no mirror of its own"
+        ))
+    } else if mirror != material.specular {
+        let s = material.specular;
+        Some(format!(
+            "Ks is the mirror Km {m}, not the specular color {} {} {}: MTL's illum 3 \
+             weights highlight and mirror by the one Ks",
+            s.x, s.y, s.z
+        ))
+    } else {
+        None
     }
 }
 
@@ -128,14 +190,27 @@ pub fn to_mtl(name: &str, material: &Material) -> String {
         name => name,
     };
     let rgb = |c: Vec3| format!("{} {} {}", c.x, c.y, c.z);
-    format!(
-        "# shadelab material\nnewmtl {name}\nKa {}\nKd {}\nKs {}\nKe {}\nNs {}\nillum 2\n",
+    let lost = mtl_loses(material).map_or_else(String::new, |lost| format!("# {lost}\n"));
+    let glass = material.transmission != Vec3::ZERO;
+    let (specular, illum) = if glass {
+        (material.specular, 6)
+    } else if material.mirror != Vec3::ZERO {
+        (material.mirror, 3)
+    } else {
+        (material.specular, 2)
+    };
+    let mut text = format!(
+        "# shadelab material\n{lost}newmtl {name}\nKa {}\nKd {}\nKs {}\nKe {}\nNs {}\n",
         rgb(material.ambient),
         rgb(material.diffuse),
-        rgb(material.specular),
+        rgb(specular),
         rgb(material.emissive),
         material.shininess,
-    )
+    );
+    if glass {
+        text += &format!("Tf {}\nNi {}\n", rgb(material.transmission), material.ior);
+    }
+    text + &format!("illum {illum}\n")
 }
 
 /// Validates `material` and saves it as MTL, atomically and keeping the
@@ -154,6 +229,9 @@ fn keyword_of(field: &str, illumination: Option<u8>) -> &'static str {
         Some("specular") => "Ks",
         Some("emissive") if illumination != Some(0) => "Ke",
         Some("shininess") => "Ns",
+        Some("mirror") => "Ks",
+        Some("transmission") => "Tf",
+        Some("ior") => "Ni",
         // `illum 0` moves Kd into the emissive color.
         _ => "Kd",
     }
@@ -198,7 +276,7 @@ mod tests {
     fn illum_selects_the_terms() {
         let text = "newmtl a\nKa 0.1 0.1 0.1\nKd 0.5 0.25 0\nKs 1 1 1\nNs 10\nillum 0\n\
                     newmtl b\nKa 0.1 0.1 0.1\nKd 0.5 0.25 0\nKs 1 1 1\nNs 10\nillum 1\n\
-                    newmtl c\nKd 0.5 0.25 0\nillum 7\n";
+                    newmtl c\nKd 0.5 0.25 0\nillum 9\n";
         let materials = parse(text).expect("valid");
         let names: Vec<_> = materials.iter().map(|m| m.name.as_str()).collect();
         assert_eq!(names, ["a", "b", "c"]);
@@ -210,12 +288,12 @@ mod tests {
                 specular: Vec3::ZERO,
                 emissive: Vec3::new(0.5, 0.25, 0.0),
                 shininess: 10.0,
-                use_vertex_colors: false,
+                ..Material::default()
             }
         );
         assert_eq!(materials[1].material.specular, Vec3::ZERO);
         assert_eq!(materials[1].material.ambient, Vec3::splat(0.1));
-        // Missing values take the defaults; illum 7 reads as 2.
+        // Missing values take the defaults; illum 9 (no ray tracing) reads as 2.
         let defaults = Material::default();
         assert_eq!(
             materials[2].material,
@@ -224,6 +302,79 @@ mod tests {
                 ..defaults
             }
         );
+    }
+
+    #[test]
+    fn illum_3_to_7_give_mirror_and_glass() {
+        let text = "newmtl steel\nKs 0.6 0.6 0.7\nNi 1.45\nillum 3\n\
+                    newmtl fresnel\nKs 0.2 0.2 0.2\nillum 5\n\
+                    newmtl glass\nKs 1 1 1\nTf 0.9 1 0.9\nNi 1.52\nillum 7\n\
+                    newmtl bare\nillum 6\n\
+                    newmtl blocked\nTf 0 0 0\nNi 3\nillum 4\n\
+                    newmtl plain\nTf 1 1 1\nNi 2\nillum 2\n";
+        let materials = parse(text).expect("valid");
+        let [steel, fresnel, glass, bare, blocked, plain] =
+            [0, 1, 2, 3, 4, 5].map(|i| &materials[i].material);
+        assert_eq!(steel.mirror, Vec3::new(0.6, 0.6, 0.7));
+        assert_eq!(steel.specular, steel.mirror, "Ks stays the highlight too");
+        assert_eq!(
+            (steel.transmission, steel.ior),
+            (Vec3::ZERO, 1.5),
+            "Ni alone is ignored"
+        );
+        assert_eq!(fresnel.mirror, Vec3::splat(0.2));
+        assert_eq!(glass.transmission, Vec3::new(0.9, 1.0, 0.9));
+        assert_eq!((glass.mirror, glass.ior), (Vec3::ZERO, 1.52));
+        assert_eq!(bare.transmission, Vec3::ONE, "no Tf: white");
+        assert_eq!((blocked.transmission, blocked.ior), (Vec3::ZERO, 1.5));
+        assert_eq!(
+            *plain,
+            Material::default(),
+            "illum 2 neither mirrors nor transmits"
+        );
+        // Export writes them back, and import reads the same.
+        for named in &materials {
+            let text = to_mtl(&named.name, &named.material);
+            assert!(!text.contains("\n# "), "nothing lost: {text}");
+            let back = parse(&text).expect("valid");
+            assert_eq!(back[0].material, named.material, "{text}");
+        }
+        let exported = to_mtl("glass", glass);
+        assert!(
+            exported.ends_with("Tf 0.9 1 0.9\nNi 1.52\nillum 6\n"),
+            "{exported}"
+        );
+        assert!(to_mtl("steel", steel).ends_with("illum 3\n"));
+        assert!(to_mtl("plain", plain).ends_with("Ns 32\nillum 2\n"));
+    }
+
+    #[test]
+    fn what_mtl_cannot_hold_is_said_in_the_file() {
+        let mirror = Material {
+            specular: Vec3::splat(0.5),
+            mirror: Vec3::splat(0.9),
+            ..Material::default()
+        };
+        let text = to_mtl("m", &mirror);
+        assert!(
+            text.contains(
+                "\n# Ks is the mirror Km 0.9 0.9 0.9, not the specular color 0.5 0.5 0.5: MTL's \
+                 illum 3 weights highlight and mirror by the one Ks\nnewmtl m\n"
+            ),
+            "{text}"
+        );
+        let back = &parse(&text).expect("valid")[0].material;
+        assert_eq!((back.mirror, back.specular), (mirror.mirror, mirror.mirror));
+        let both = Material {
+            transmission: Vec3::ONE,
+            ..mirror
+        };
+        let text = to_mtl("m", &both);
+        assert!(
+            text.contains("# mirror Km 0.9 0.9 0.9 is not written"),
+            "{text}"
+        );
+        assert_eq!(parse(&text).expect("valid")[0].material.mirror, Vec3::ZERO);
     }
 
     #[test]
@@ -243,6 +394,13 @@ mod tests {
         let error = parse("newmtl a\nillum 0\nKd 2e6 0 0\n").expect_err("emissive from Kd");
         assert_eq!(error.line(), Some(3), "{error}");
         let error = parse("newmtl a\nNs -3\n").expect_err("negative Ns");
+        assert_eq!(error.line(), Some(2), "{error}");
+        let error = parse("newmtl a\nillum 6\nNi 0.01\nKd 1 1 1\n").expect_err("tiny Ni");
+        assert_eq!(
+            error.to_string(),
+            "m.mtl:3: `Ni` of `a` = 0.01: must be a number from 0.1 to 10"
+        );
+        let error = parse("newmtl a\nTf 1 -1 1\nillum 4\n").expect_err("negative Tf");
         assert_eq!(error.line(), Some(2), "{error}");
 
         let error = parse("# only a comment\n").expect_err("no material");

@@ -28,8 +28,11 @@ use toml::de::{DeTable, DeValue, Deserializer, ValueDeserializer};
 use super::{Material, MeshSource, Scene, ValidationError};
 use crate::files::{self, ReadFailure};
 
-/// The format version this shadelab reads and writes.
-pub const VERSION: i64 = 1;
+/// The newest format version this shadelab reads. It reads every version
+/// from 1 and writes the oldest that holds the preset: 2 only where a
+/// material uses `mirror`, `transmission` or `ior` ([`Preset::version`]),
+/// so that other presets still open in a version-1 shadelab.
+pub const VERSION: i64 = 2;
 /// Largest preset text read, from a file or a PNG, checked before it is
 /// parsed: real presets are a few KiB, and a TOML document costs tens of
 /// times its size in memory once parsed.
@@ -56,6 +59,15 @@ impl Preset {
             Self::Scene(_) => "scene",
             Self::Material(_) => "material",
         }
+    }
+
+    /// The format version it is written as: the oldest whose fields hold it.
+    pub fn version(&self) -> i64 {
+        let newer = match self {
+            Self::Scene(scene) => scene.objects.iter().any(|o| o.material.needs_version_2()),
+            Self::Material(material) => material.needs_version_2(),
+        };
+        if newer { 2 } else { 1 }
     }
 
     /// The checks of SPEC.md section 6; a material's fields are named
@@ -185,15 +197,16 @@ pub enum PresetErrorKind {
     MissingHeader,
     #[error("[shadelab] must be a table holding `kind` and `version`")]
     HeaderNotTable,
-    #[error("[shadelab] has no `version` (this shadelab reads version {VERSION})")]
+    #[error("[shadelab] has no `version` (this shadelab reads versions 1 to {VERSION})")]
     MissingVersion,
     #[error(
-        "`version` must be a whole number, and this shadelab reads version {VERSION}: found {0}"
+        "`version` must be a whole number, and this shadelab reads versions 1 to {VERSION}: \
+         found {0}"
     )]
     BadVersion(String),
     #[error(
-        "made by a newer shadelab: preset version {0}, but this shadelab reads version {VERSION} \
-         (update shadelab to open it)"
+        "made by a newer shadelab: preset version {0}, but this shadelab reads versions 1 to \
+         {VERSION} (update shadelab to open it)"
     )]
     NewerVersion(i64),
     #[error("[shadelab] has no `kind`: \"scene\" or \"material\"")]
@@ -340,7 +353,7 @@ pub fn to_toml(preset: &Preset) -> Result<String, toml::ser::Error> {
     }
     let header = Header {
         kind: preset.kind(),
-        version: VERSION,
+        version: preset.version(),
     };
     table.insert(HEADER.to_owned(), toml::Value::try_from(header)?);
     let body = toml::to_string(&table)?;
@@ -470,7 +483,7 @@ fn read_header(
         .ok_or((span.clone(), PresetErrorKind::MissingVersion))?;
     let version_span = version.span();
     match i64::deserialize(ValueDeserializer::from(version)) {
-        Ok(VERSION) => {}
+        Ok(1..=VERSION) => {}
         Ok(newer) if newer > VERSION => {
             return Err((version_span, PresetErrorKind::NewerVersion(newer)));
         }
@@ -1128,27 +1141,27 @@ mod tests {
         let cases = [
             (
                 "[shadelab]\nkind = \"scene\"\n",
-                "p.toml:1:1: [shadelab] has no `version` (this shadelab reads version 1)",
+                "p.toml:1:1: [shadelab] has no `version` (this shadelab reads versions 1 to 2)",
             ),
             (
-                "[shadelab]\nkind = \"hologram\"\nversion = 2\nnew = 1\n",
-                "p.toml:3:11: made by a newer shadelab: preset version 2, but this \
-                 shadelab reads version 1 (update shadelab to open it)",
+                "[shadelab]\nkind = \"hologram\"\nversion = 3\nnew = 1\n",
+                "p.toml:3:11: made by a newer shadelab: preset version 3, but this \
+                 shadelab reads versions 1 to 2 (update shadelab to open it)",
             ),
             (
                 "[shadelab]\nversion = 0\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 version 1: found 0",
+                 versions 1 to 2: found 0",
             ),
             (
                 "[shadelab]\nversion = 1.0\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 version 1: found 1.0",
+                 versions 1 to 2: found 1.0",
             ),
             (
                 "[shadelab]\nversion = \"1\"\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 version 1: found \"1\"",
+                 versions 1 to 2: found \"1\"",
             ),
             (
                 "[shadelab]\nversion = 1\n",
@@ -1335,6 +1348,105 @@ mod tests {
         // Ordinary values stay short.
         let text = to_toml(&Preset::Material(Material::default())).expect("serializable");
         assert!(text.contains("\ndiffuse = [0.8, 0.8, 0.8]\n"), "{text}");
+    }
+
+    /// The fields of a version-1 material, which a version-1 shadelab
+    /// (`deny_unknown_fields`) reads and nothing else.
+    const VERSION_1_MATERIAL: [&str; 6] = [
+        "ambient",
+        "diffuse",
+        "specular",
+        "emissive",
+        "shininess",
+        "use_vertex_colors",
+    ];
+
+    fn written(preset: &Preset) -> (toml::Table, i64) {
+        let text = to_toml(preset).expect("serializable");
+        let mut table: toml::Table = text.parse().expect("TOML");
+        let header = table.remove(HEADER).expect("header");
+        let version = header["version"].as_integer().expect("a version");
+        (table, version)
+    }
+
+    #[test]
+    fn only_presets_that_use_mirror_or_glass_are_version_2() {
+        let plain = Preset::Material(Material::default());
+        let (table, version) = written(&plain);
+        assert_eq!(version, 1);
+        let keys: Vec<&str> = table["material"]
+            .as_table()
+            .expect("a table")
+            .keys()
+            .map(String::as_str)
+            .collect();
+        assert!(
+            keys.iter().all(|k| VERSION_1_MATERIAL.contains(k)),
+            "a version-1 file holds version-1 fields only: {keys:?}"
+        );
+        for (field, material) in [
+            (
+                "mirror",
+                Material {
+                    mirror: Vec3::new(0.0, 0.0, 0.1),
+                    ..Material::default()
+                },
+            ),
+            (
+                "transmission",
+                Material {
+                    transmission: Vec3::splat(0.9),
+                    ..Material::default()
+                },
+            ),
+            (
+                "ior",
+                Material {
+                    ior: 1.33,
+                    ..Material::default()
+                },
+            ),
+        ] {
+            let preset = Preset::Material(material);
+            let (table, version) = written(&preset);
+            assert_eq!(version, 2, "{field}");
+            assert!(table["material"].get(field).is_some(), "{field} is written");
+            let text = to_toml(&preset).expect("serializable");
+            assert_eq!(parse(&text).expect("reads back"), preset, "{field}");
+        }
+        // In a scene, one object's material is enough.
+        let mut scene = Scene::default();
+        assert_eq!(written(&Preset::Scene(scene.clone())).1, 1);
+        scene.objects[1].material.mirror = Vec3::ONE;
+        assert_eq!(written(&Preset::Scene(scene)).1, 2);
+    }
+
+    #[test]
+    fn version_1_files_load_with_the_defaults_and_newer_ones_are_refused() {
+        let old = format!("[material]\ndiffuse = [0.5, 0.5, 0.5]\n{MATERIAL}");
+        let Preset::Material(material) = parse(&old).expect("a version-1 file") else {
+            panic!("a material");
+        };
+        assert_eq!(
+            (material.mirror, material.transmission, material.ior),
+            (Vec3::ZERO, Vec3::ZERO, 1.5)
+        );
+        let glass = "[material]\ntransmission = [1, 1, 1]\nior = 1.5\ndiffuse = [0, 0, 0]\n\
+                     [shadelab]\nkind = \"material\"\nversion = 2\n";
+        let Preset::Material(material) = parse(glass).expect("a version-2 file") else {
+            panic!("a material");
+        };
+        assert_eq!(material.transmission, Vec3::ONE);
+        let message = error(&glass.replace("version = 2", "version = 3"));
+        assert!(
+            message.contains("made by a newer shadelab: preset version 3"),
+            "{message}"
+        );
+        let message = error(&glass.replace("ior = 1.5", "ior = 0"));
+        assert!(
+            message.starts_with("p.toml:3:1: material.ior = 0.0: must be a number from 0.1 to 10"),
+            "{message}"
+        );
     }
 
     #[test]

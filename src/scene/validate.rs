@@ -12,6 +12,12 @@ use crate::mesh::{MAX_SCENE_TRIANGLES, procedural_triangles};
 const MAX_COLOR: f32 = 1e6;
 const MAX_SHININESS: f32 = 1e6;
 const MAX_TESSELLATION: u32 = 512;
+/// Indices of refraction: every real dielectric lies from 1 (air) to about
+/// 4 (germanium in the infrared), and a relative index below 1 (a bubble in
+/// water, 0.75) is meaningful too; past these bounds refraction is all but
+/// total internal reflection or a grazing ray, and no material needs them.
+pub const MIN_IOR: f32 = 0.1;
+pub const MAX_IOR: f32 = 10.0;
 /// Object scales: wide enough for scenes from 10⁻³ to 10⁴ units, narrow
 /// enough that normal matrices stay finite in f32.
 const MIN_SCALE: f32 = 1e-6;
@@ -114,7 +120,10 @@ impl Material {
             self.shininess,
             0.0,
             MAX_SHININESS,
-        )
+        )?;
+        color(&format!("{at}.mirror"), self.mirror)?;
+        color(&format!("{at}.transmission"), self.transmission)?;
+        in_range(&format!("{at}.ior"), self.ior, MIN_IOR, MAX_IOR)
     }
 }
 
@@ -381,6 +390,25 @@ mod tests {
         let mut s = Scene::default();
         s.objects[1].transform.scale.z = 0.0;
         assert_eq!(field_of(&s), "objects[1].transform.scale");
+
+        let mut s = Scene::default();
+        s.objects[1].material.mirror.z = -0.5;
+        assert_eq!(field_of(&s), "objects[1].material.mirror");
+
+        let mut s = Scene::default();
+        s.objects[0].material.transmission.x = f32::INFINITY;
+        assert_eq!(field_of(&s), "objects[0].material.transmission");
+
+        for ior in [0.0, -1.5, f32::NAN, 0.09, 10.5] {
+            let mut s = Scene::default();
+            s.objects[1].material.ior = ior;
+            let err = s.validate().expect_err("ior out of range");
+            assert_eq!(err.field, "objects[1].material.ior");
+            assert_eq!(err.rule, "must be a number from 0.1 to 10", "{err}");
+        }
+        let mut s = Scene::default();
+        s.objects[1].material.ior = 0.75;
+        assert_eq!(s.validate(), Ok(()), "a bubble in water");
     }
 
     #[test]
