@@ -46,3 +46,109 @@ fn the_local_modes_ignore_mirror_transmission_and_ior() {
         (Vec3::ZERO, Vec3::ZERO, 1.5)
     );
 }
+
+fn warning(diffuse: Vec3, specular: Vec3, mirror: Vec3, transmission: Vec3) -> Option<String> {
+    Material {
+        diffuse,
+        specular,
+        mirror,
+        transmission,
+        ..Material::default()
+    }
+    .energy_warning()
+}
+
+#[test]
+fn a_material_that_sends_on_more_than_it_receives_is_named_in_words() {
+    let zero = Vec3::ZERO;
+    assert_eq!(
+        warning(Vec3::splat(0.25), zero, Vec3::splat(0.25), Vec3::splat(0.5)),
+        None
+    );
+    // Decimals that sum to 1 only within f32's rounding.
+    assert_eq!(
+        warning(Vec3::splat(0.6), Vec3::splat(0.4), zero, zero),
+        None
+    );
+    assert_eq!(
+        warning(
+            Vec3::new(0.5, 0.5, 0.2),
+            zero,
+            Vec3::new(0.2, 0.7, 0.2),
+            zero
+        )
+        .as_deref(),
+        Some(
+            "reflects more light than it receives: Kd + Ks + Km + Kt = (0.7, 1.2, 0.4), over 1 \
+             in channel g"
+        )
+    );
+    let two = warning(Vec3::new(0.8, 0.8, 0.1), Vec3::splat(0.3), zero, zero).expect("over");
+    assert!(
+        two.ends_with("(1.1, 1.1, 0.4), over 1 in channels r and g"),
+        "{two}"
+    );
+    let glass = warning(zero, Vec3::splat(0.04), zero, Vec3::ONE).expect("over");
+    assert!(
+        glass.ends_with("(1.04, 1.04, 1.04), over 1 in every channel"),
+        "{glass}"
+    );
+    // The lecture's cube: Kd + Ks = (1.8, 1.45, 1.2).
+    let cube = &Scene::default().objects[1].material;
+    assert!(
+        cube.energy_warning()
+            .is_some_and(|w| w.contains("(1.8, 1.45, 1.2)"))
+    );
+}
+
+#[test]
+fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
+    use egui::{Key, Modifiers};
+    use egui_kittest::kittest::{Queryable, by};
+
+    let mut scene = Scene::default();
+    scene.objects[1].material = Material {
+        diffuse: Vec3::splat(0.3),
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let mut harness = common::editor(scene);
+    let warned = |h: &egui_kittest::Harness<'_, shadelab::app::EditorApp>| {
+        h.query_by_label_contains("reflects more light than it receives")
+            .is_some()
+    };
+    assert!(
+        !warned(&harness),
+        "the cube (selected) with Kd 0.3 conserves energy"
+    );
+    harness.get_by_label("Mirror and glass").click();
+    harness.run();
+    let type_into =
+        |h: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>, label: &str, text: &str| {
+            let field = || by().label(label).role(egui::accesskit::Role::SpinButton);
+            h.get(field()).click();
+            h.run();
+            h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+            h.get(field()).type_text(text);
+            h.key_press(Key::Enter);
+            h.run();
+        };
+    type_into(&mut harness, "Mirror Km g", "0.9");
+    type_into(&mut harness, "Transmission Kt b", "0.25");
+    type_into(&mut harness, "Index of refraction", "1.33");
+    let m = harness.state().scene.objects[1].material.clone();
+    assert_eq!(
+        (m.mirror, m.transmission, m.ior),
+        (Vec3::new(0.0, 0.9, 0.0), Vec3::new(0.0, 0.0, 0.25), 1.33)
+    );
+    // Kd 0.3 + Km 0.9 = 1.2 in g.
+    assert!(warned(&harness));
+    assert!(
+        harness
+            .query_by_label_contains("(0.3, 1.2, 0.55), over 1 in channel g")
+            .is_some()
+    );
+    // Out of range is held to the range.
+    type_into(&mut harness, "Index of refraction", "50");
+    assert_eq!(harness.state().scene.objects[1].material.ior, 10.0);
+}

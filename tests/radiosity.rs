@@ -404,8 +404,10 @@ fn a_material_that_reflects_more_than_it_receives_is_said_in_words_and_bounded()
     let cube = shadelab::scene::subject::SUBJECT;
     scene.objects[cube].material.diffuse = Vec3::new(1.5, 0.5, 0.5);
     let warnings = radiosity::energy_warnings(&scene);
-    assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(warnings[0].contains(&scene.objects[cube].name) && warnings[0].contains("1.5"));
+    // SPEC.md 8.1's rule (Kd + Ks = 2.4 in r), then radiosity's own bound.
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings[0].contains("Kd + Ks + Km + Kt = (2.4, 1.4, 1.4)"));
+    assert!(warnings[1].contains(&scene.objects[cube].name) && warnings[1].contains("1.5"));
     let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
     let surfaces = radiosity::surfaces(&scene, &meshes).expect("surfaces");
     assert!(
@@ -413,5 +415,8 @@ fn a_material_that_reflects_more_than_it_receives_is_said_in_words_and_bounded()
             .iter()
             .all(|s| s.reflectance.max_element() <= radiosity::MAX_REFLECTANCE)
     );
-    assert!(radiosity::energy_warnings(&Scene::default()).is_empty());
+    // The lecture's cube breaks SPEC.md 8.1's rule (Kd + Ks = 1.8 in r), not radiosity's bound.
+    let warnings = radiosity::energy_warnings(&Scene::default());
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(!warnings[0].contains("radiosity uses"), "{warnings:?}");
 }

@@ -8,8 +8,8 @@ use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
-    Camera, Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Orbit, OutputEncoding,
-    Scene, ShadingMode, SpecularModel, TermView, Transform,
+    Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Object,
+    Orbit, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView, Transform,
 };
 
 mod color;
@@ -264,7 +264,7 @@ fn shininess_row(ui: &mut egui::Ui, shininess: &mut f32) {
     });
 }
 
-/// The material of one object; `space` is how its colors reach the screen.
+/// The local model's terms of one material; `space` is how its colors reach the screen.
 pub fn material_ui(ui: &mut egui::Ui, m: &mut Material, space: ColorSpace) {
     color_row(
         ui,
@@ -295,8 +295,102 @@ pub fn material_ui(ui: &mut egui::Ui, m: &mut Material, space: ColorSpace) {
         "Ke — emissive color, added once: color = Ke + Σ …",
     );
     shininess_row(ui, &mut m.shininess);
-    ui.checkbox(&mut m.use_vertex_colors, "Use vertex colors")
-        .on_hover_text("Kd and Ka are multiplied by the mesh's per-vertex color c: Kd×c, Ka×c");
+}
+
+/// Whether the section `name` below an object's material is open, kept in
+/// egui's memory like a collapsing header's state.
+fn toggle(ui: &mut egui::Ui, name: &str, tooltip: &str) -> bool {
+    let id = ui.scope_id().with(name);
+    let mut open = ui.data(|d| d.get_temp::<bool>(id)).unwrap_or(false);
+    ui.toggle_value(&mut open, name).on_hover_text(tooltip);
+    ui.data_mut(|d| d.insert_temp(id, open));
+    open
+}
+
+/// One object: its material, then one row of switches for the rest, then
+/// SPEC.md 8.1's energy warning on one line (its hover holds the whole
+/// text), so that the View, Compare and Plots sections stay in reach at
+/// 1280×800.
+fn object_ui(ui: &mut egui::Ui, object: &mut Object, space: ColorSpace) {
+    let m = &mut object.material;
+    material_ui(ui, m, space);
+    let (glass, transform) = ui
+        .horizontal(|ui| {
+            ui.checkbox(&mut m.use_vertex_colors, "Use vertex colors")
+                .on_hover_text(
+                    "Kd and Ka are multiplied by the mesh's per-vertex color c: Kd×c, Ka×c",
+                );
+            (
+                toggle(
+                    ui,
+                    "Mirror and glass",
+                    "Mirror Km, transmission Kt and index of refraction: for the global methods",
+                ),
+                toggle(
+                    ui,
+                    "Transform",
+                    "Where the object stands: scale, rotation, translation",
+                ),
+            )
+        })
+        .inner;
+    if glass {
+        global_material_ui(ui, m, space);
+    }
+    if transform {
+        transform_ui(ui, &mut object.transform);
+    }
+    if let Some(warning) = object.material.energy_warning() {
+        let text = format!("Warning: this material {warning}");
+        ui.add(
+            egui::Label::new(egui::RichText::new(&text).color(ui.visuals().warn_fg_color))
+                .truncate(),
+        )
+        .on_hover_text(format!(
+            "{text}. SPEC.md 8.1: a material conserves energy when Kd + Ks + Km + Kt <= 1 in \
+             every channel. The local modes show it as it is; the global methods would add \
+             light that no emitter gave."
+        ));
+    }
+}
+
+/// What the global methods add to a material (SPEC.md 8.1).
+fn global_material_ui(ui: &mut egui::Ui, m: &mut Material, space: ColorSpace) {
+    const GLOBAL_ONLY: &str = "Local modes ignore it; ray/path tracing and photon mapping use it (radiosity is \
+         Lambertian and ignores it too).";
+    color_row(
+        ui,
+        "Mirror Km",
+        &mut m.mirror,
+        space,
+        &format!(
+            "Km — perfect mirror reflection: the share of the light arriving that leaves along \
+             the mirror direction, per channel, no unit, 0 to 1. {GLOBAL_ONLY}"
+        ),
+    );
+    color_row(
+        ui,
+        "Transmission Kt",
+        &mut m.transmission,
+        space,
+        &format!(
+            "Kt — perfect refraction (Snell's law; total internal reflection reflects): the \
+             share of the light arriving that passes through, per channel, no unit, 0 to 1. \
+             {GLOBAL_ONLY}"
+        ),
+    );
+    number(
+        ui,
+        "Index of refraction",
+        &mut m.ior,
+        MIN_IOR..=MAX_IOR,
+        0.005,
+        &format!(
+            "ior — index of refraction, inside over outside: no unit, {MIN_IOR} to {MAX_IOR} \
+             (air 1, water 1.33, glass 1.5, diamond 2.42; below 1 for a bubble). Bends the \
+             rays that Kt lets through. {GLOBAL_ONLY}"
+        ),
+    );
 }
 
 /// Where an object stands: scale, then rotate, then translate.
@@ -1129,10 +1223,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                             });
                         let space = color_space(app.scene.encoding);
                         if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                            material_ui(ui, &mut object.material, space);
-                            egui::CollapsingHeader::new("Transform")
-                                .id_salt("transform")
-                                .show(ui, |ui| transform_ui(ui, &mut object.transform));
+                            object_ui(ui, object, space);
                         }
                     });
                 egui::CollapsingHeader::new("Lights")

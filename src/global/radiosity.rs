@@ -74,22 +74,25 @@ pub enum RadiosityError {
 /// closed room; [`energy_warnings`] says so in words.
 pub const MAX_REFLECTANCE: f64 = 0.999;
 
-/// What radiosity cannot honour, in words: each object whose `Kd` reflects
-/// more than it receives in some channel, and what is used instead.
+/// The energy rule in words, per object: SPEC.md 8.1's for every material
+/// that breaks it ([`crate::scene::Material::energy_warning`]), then, where
+/// radiosity cannot honour `Kd` itself, what it uses instead.
 pub fn energy_warnings(scene: &Scene) -> Vec<String> {
-    scene
-        .objects
-        .iter()
-        .filter(|o| o.material.diffuse.max_element() > MAX_REFLECTANCE as f32)
-        .map(|o| {
-            let kd = o.material.diffuse;
-            format!(
+    let mut warnings = Vec::new();
+    for o in &scene.objects {
+        if let Some(warning) = o.material.energy_warning() {
+            warnings.push(format!("{}: {warning}", o.name));
+        }
+        let kd = o.material.diffuse;
+        if kd.max_element() > MAX_REFLECTANCE as f32 {
+            warnings.push(format!(
                 "{}: Kd = ({}, {}, {}) reflects more light than it receives; radiosity \
                  uses at most {MAX_REFLECTANCE} per channel",
                 o.name, kd.x, kd.y, kd.z
-            )
-        })
-        .collect()
+            ));
+        }
+    }
+    warnings
 }
 
 /// The scene's triangles in world space with their materials (the vertex

@@ -71,7 +71,43 @@ impl Default for Material {
     }
 }
 
+/// How far past 1 a channel of `Kd + Ks + Km + Kt` may go before it is
+/// named: the decimals a file writes (0.6 + 0.4) sum to 1 only within
+/// `f32`'s rounding.
+const ENERGY_TOLERANCE: f32 = 1e-5;
+
 impl Material {
+    /// SPEC.md 8.1's energy rule in words: `None` when `Kd + Ks + Km + Kt`,
+    /// the share of the arriving light that the material sends on, is at
+    /// most 1 in every channel; else the sum and the channels over 1. The
+    /// local modes do not care; under the global methods such a material
+    /// adds light that no emitter gave.
+    pub fn energy_warning(&self) -> Option<String> {
+        let sum = self.diffuse + self.specular + self.mirror + self.transmission;
+        let over: Vec<&str> = ["r", "g", "b"]
+            .into_iter()
+            .zip(sum.to_array())
+            .filter(|&(_, x)| x > 1.0 + ENERGY_TOLERANCE)
+            .map(|(channel, _)| channel)
+            .collect();
+        if over.is_empty() {
+            return None;
+        }
+        let channels = match over.as_slice() {
+            [one] => format!("channel {one}"),
+            [first, second] => format!("channels {first} and {second}"),
+            _ => "every channel".to_owned(),
+        };
+        let round = |x: f32| (x * 1000.0).round() / 1000.0;
+        Some(format!(
+            "reflects more light than it receives: Kd + Ks + Km + Kt = ({}, {}, {}), over 1 in \
+             {channels}",
+            round(sum.x),
+            round(sum.y),
+            round(sum.z)
+        ))
+    }
+
     /// Whether it uses a field that preset version 1 does not have
     /// (`mirror`, `transmission`, `ior`).
     pub fn needs_version_2(&self) -> bool {
