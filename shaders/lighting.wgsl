@@ -196,6 +196,19 @@ fn unit_normal(n: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(n / len, 1.0);
 }
 
+// Twins of `encoding_code` (src/render/gpu_types.rs).
+const ENCODING_CLASSIC: u32 = 0u;
+const ENCODING_SRGB: u32 = 1u;
+
+// SPEC.md section 5: clamped, then encoded as the scene says.
+fn encode_output(c: vec3<f32>, encoding: u32) -> vec4<f32> {
+    let clamped = saturate(c);
+    if encoding == ENCODING_SRGB {
+        return vec4<f32>(encode_srgb(clamped), 1.0);
+    }
+    return vec4<f32>(clamped, 1.0);
+}
+
 fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     let low = 12.92 * c;
     // The low branch covers c <= 0.0031308, so pow never sees 0.

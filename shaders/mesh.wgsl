@@ -5,8 +5,6 @@
 const MAX_LIGHTS: u32 = 16u;
 const SPECULAR_BLINN_PHONG: u32 = 0u;
 const SPECULAR_PHONG: u32 = 1u;
-const ENCODING_CLASSIC: u32 = 0u;
-const ENCODING_SRGB: u32 = 1u;
 const TERMS_FULL: u32 = 0u;
 const TERMS_EMISSIVE: u32 = 1u;
 const TERMS_AMBIENT: u32 = 2u;
@@ -115,11 +113,7 @@ fn corner_normal(normal: vec3<f32>, face_normal: vec3<f32>) -> vec4<f32> {
 }
 
 fn encode(c: vec3<f32>) -> vec4<f32> {
-    let clamped = saturate(c);
-    if frame.encoding == ENCODING_SRGB {
-        return vec4<f32>(encode_srgb(clamped), 1.0);
-    }
-    return vec4<f32>(clamped, 1.0);
+    return encode_output(c, frame.encoding);
 }
 
 struct ColorOut {

@@ -27,6 +27,7 @@ fn main() -> ExitCode {
                 preset: cli.preset.clone(),
                 screenshot,
                 compare: cli.compare.map(Into::into),
+                method: cli.method.into(),
                 probe: cli.probe,
                 play: cli.play,
                 heatmap: cli.heatmap,

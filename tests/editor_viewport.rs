@@ -62,26 +62,37 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     click_at(&mut harness, pause.center());
     assert!(!harness.state().playing);
 
-    // Its two menus: the term view, then the compare.
+    // Its three menus: the method, the term view, then the compare.
     let combos: Vec<egui::Rect> = harness
         .get_all(by().role(egui::accesskit::Role::ComboBox))
         .map(|n| n.rect())
         .filter(|r| r.min.x >= viewport.min.x && r.max.y <= viewport.min.y)
         .collect();
-    assert_eq!(combos.len(), 2, "the term view and the compare menus");
+    assert_eq!(combos.len(), 3, "the method, term view and compare menus");
+    let nearest = |harness: &Harness<'_, EditorApp>, label: &str, to: egui::Rect| {
+        harness
+            .get_all(by().label(label))
+            .map(|n| n.rect())
+            .min_by(|a, b| {
+                let near = |r: &egui::Rect| r.center().distance(to.center());
+                near(a).total_cmp(&near(b))
+            })
+            .unwrap_or_else(|| panic!("the popup lists {label:?}"))
+    };
     click_at(&mut harness, combos[0].center());
+    let radiosity = nearest(&harness, "Radiosity", combos[0]);
+    click_at(&mut harness, radiosity.center());
+    assert_eq!(harness.state().method, shadelab::app::Method::Radiosity);
+    click_at(&mut harness, combos[0].center());
+    let local = nearest(&harness, "Local", combos[0]);
+    click_at(&mut harness, local.center());
+    assert_eq!(harness.state().method, shadelab::app::Method::Local);
+    click_at(&mut harness, combos[1].center());
     // The popup's entry, not the side panel's button of that name.
-    let entry = harness
-        .get_all(by().label("Specular only"))
-        .map(|n| n.rect())
-        .min_by(|a, b| {
-            let near = |r: &egui::Rect| r.center().distance(combos[0].center());
-            near(a).total_cmp(&near(b))
-        })
-        .expect("the popup lists the term views");
+    let entry = nearest(&harness, "Specular only", combos[1]);
     click_at(&mut harness, entry.center());
     assert_eq!(harness.state().scene.view, TermView::Specular);
-    click_at(&mut harness, combos[1].center());
+    click_at(&mut harness, combos[2].center());
     harness.get_by_label("Compare with Flat").click();
     for _ in 0..3 {
         harness.step();
@@ -122,11 +133,12 @@ fn the_status_bar_fits_at_800_by_600_with_time_frame_rate_and_gpu_time() {
         harness.step();
     }
     for part in ["t = ", " fps", "GPU ", " tris", " lights, "] {
-        let rect = harness.get_by_label_contains(part).rect();
-        assert!(
-            rect.max.x <= 800.0 && rect.min.y >= 560.0,
-            "{part:?} shows in the status bar at 800×600: {rect:?}"
-        );
+        // The panels may hold the same words ("Kt = " in a warning).
+        let shown = harness
+            .get_all(by().label_contains(part))
+            .map(|n| n.rect())
+            .any(|rect| rect.max.x <= 800.0 && rect.min.y >= 560.0);
+        assert!(shown, "{part:?} shows in the status bar at 800×600");
     }
     // Kittest's frames are 0.25 s apart: the window runs at 4 frames a second.
     harness.get_by_label("4 fps");

@@ -4,6 +4,8 @@
 
 mod clock;
 mod files;
+mod global_teaching;
+mod global_view;
 pub mod history;
 mod overlays;
 mod panels;
@@ -25,6 +27,7 @@ use crate::scene::subject::{SUBJECT, place_model};
 use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
 use files::FileDialog;
+pub use global_view::{Method, RadiosityView};
 use history::History;
 pub use overlays::HEATMAP_SCALE;
 use viewport::Viewport;
@@ -52,10 +55,13 @@ pub struct Stats {
 #[derive(Default)]
 struct View {
     viewport: Option<Viewport>,
-    /// The scene, time, target size and mesh generation last rendered:
-    /// rendering happens only when one of them changed.
-    last_rendered: Option<(Scene, f32, [u32; 2], u64)>,
+    /// What was last rendered: rendering happens only when it changed.
+    last_rendered: Option<ViewKey>,
 }
+
+/// The scene, the time, the target size, the method, and the generation
+/// of what the method draws from (the meshes, or radiosity's upload).
+type ViewKey = (Scene, f32, [u32; 2], Method, u64);
 
 /// A split viewport: the scene on the left, a variant of it on the right,
 /// from the same camera.
@@ -66,15 +72,19 @@ pub enum Compare {
     Shading(crate::scene::ShadingMode),
     /// The right half with the other specular model.
     SpecularModels,
+    /// The local model on the left, radiosity on the right, and their
+    /// difference: what the local model misses.
+    Methods,
 }
 
 impl Compare {
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Off,
         Self::Shading(crate::scene::ShadingMode::Flat),
         Self::Shading(crate::scene::ShadingMode::Gouraud),
         Self::Shading(crate::scene::ShadingMode::Phong),
         Self::SpecularModels,
+        Self::Methods,
     ];
 
     /// The right half's scene, or `None` when not comparing.
@@ -83,6 +93,7 @@ impl Compare {
         let mut other = scene.clone();
         match self {
             Self::Off => return None,
+            Self::Methods => {}
             Self::Shading(mode) => other.shading = mode,
             Self::SpecularModels => {
                 other.specular_model = match scene.specular_model {
@@ -162,6 +173,11 @@ pub struct EditorApp {
     pub show_shortcuts: bool,
     /// The heatmap and diagnostics images, computed in the background.
     overlays: overlays::Overlays,
+    /// How the viewport lights the scene.
+    pub method: Method,
+    pub radiosity: RadiosityView,
+    /// Radiosity's teaching views: the difference, F, residuals, patches.
+    pub teaching: global_teaching::GlobalTeaching,
 }
 
 impl EditorApp {
@@ -232,6 +248,9 @@ impl EditorApp {
             show_heatmap: false,
             show_shortcuts: false,
             overlays: overlays::Overlays::default(),
+            method: Method::Local,
+            radiosity: RadiosityView::default(),
+            teaching: global_teaching::GlobalTeaching::default(),
         };
         app.sync_meshes(&Scene::default());
         app
@@ -386,7 +405,7 @@ impl EditorApp {
         if ctx.text_edit_focused() || self.modal_open() {
             return;
         }
-        let (space, undo, redo, play) = ctx.input_mut(|i| {
+        let (space, undo, redo, play, method) = ctx.input_mut(|i| {
             let redo = i.consume_key(
                 egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
                 egui::Key::Z,
@@ -396,8 +415,12 @@ impl EditorApp {
                 i.consume_key(egui::Modifiers::COMMAND, egui::Key::Z),
                 redo,
                 i.consume_key(egui::Modifiers::NONE, egui::Key::P),
+                i.consume_key(egui::Modifiers::NONE, egui::Key::M),
             )
         });
+        if method {
+            self.method = self.method.next();
+        }
         if space {
             self.scene.shading = self.scene.shading.next();
         }
@@ -537,7 +560,8 @@ impl EditorApp {
         // The overlays are computed in the background: the picture waits
         // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
-        if !self.overlays_ready() && started.elapsed().as_secs() < 60 {
+        let overlays_ready = self.slot_method(0) != Method::Local || self.overlays_ready();
+        if !(overlays_ready && self.radiosity_ready()) && started.elapsed().as_secs() < 60 {
             return;
         }
         let Some(request) = &self.screenshot else {
@@ -589,6 +613,7 @@ impl eframe::App for EditorApp {
         self.shortcuts_window(&ctx);
         self.error_notes(&ctx);
         probe_panel::probe_window(&ctx, self);
+        self.radiosity_windows(&ctx);
 
         self.sync_meshes(&before);
         if self.scene.specular_model != before.specular_model {
@@ -625,6 +650,7 @@ impl eframe::App for EditorApp {
 impl EditorApp {
     /// Renders view `slot` of `scene` when it, the time or its size changed.
     fn render_if_changed(&mut self, slot: usize, scene: &Scene, size: [u32; 2]) {
+        let wanted = self.slot_method(slot);
         let (Some(renderer), Some(egui_renderer), Some(meshes)) = (
             self.renderer.as_mut(),
             self.egui_renderer.as_ref(),
@@ -632,8 +658,16 @@ impl EditorApp {
         ) else {
             return;
         };
+        // Radiosity draws its last upload; before the first, the local model.
+        let method = match wanted {
+            Method::Radiosity if renderer.has_radiance() => Method::Radiosity,
+            _ => Method::Local,
+        };
         let view = &mut self.views[slot];
-        let key = (scene.clone(), self.time, size, self.mesh_generation);
+        let key = match method {
+            Method::Local => (scene.clone(), self.time, size, method, self.mesh_generation),
+            Method::Radiosity => (scene.clone(), 0.0, size, method, self.radiosity.generation),
+        };
         if view.last_rendered.as_ref() == Some(&key) {
             return;
         }
@@ -650,9 +684,11 @@ impl EditorApp {
             renderer.warm_up(scene, meshes, self.time, TargetFormat::Rgba8);
         }
         let started = Instant::now();
-        let result = renderer
-            .render(scene, meshes, self.time, &viewport.target)
-            .and_then(|()| renderer.wait_idle());
+        let result = match method {
+            Method::Local => renderer.render(scene, meshes, self.time, &viewport.target),
+            Method::Radiosity => renderer.render_radiance(scene, &viewport.target),
+        }
+        .and_then(|()| renderer.wait_idle());
         view.viewport = Some(viewport);
         view.last_rendered = Some(key);
         match result {

@@ -3,16 +3,17 @@
 //! and Help menus, and the keyboard shortcuts window (F1).
 
 use super::panels::{shading_name, shading_tooltip, specular_name, term_name, term_tooltip};
-use super::{Compare, EditorApp};
+use super::{Compare, EditorApp, Method};
 use crate::scene::{ShadingMode, SpecularModel, TermView};
 
 /// Every key the editor answers, for the shortcuts window.
-pub const SHORTCUTS: [(&str, &str); 15] = [
+pub const SHORTCUTS: [(&str, &str); 16] = [
     (
         "Space",
         "next shading mode: Flat, Gouraud, Phong in turn (not while typing)",
     ),
     ("P", "play / pause the orbiting lights"),
+    ("M", "next method: Local, Radiosity (View › Method)"),
     ("Ctrl+Z", "undo: one step per gesture (a whole slider drag)"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
     ("Ctrl+N", "new scene (the lecture's default)"),
@@ -24,7 +25,10 @@ pub const SHORTCUTS: [(&str, &str); 15] = [
         "zoom the whole window in, out, back to 100 %",
     ),
     ("F1", "this list"),
-    ("Escape", "close a dialog or this list"),
+    (
+        "Escape",
+        "close a dialog or this list; cancel a radiosity solve",
+    ),
     (
         "Drag in the viewport",
         "orbit; Shift+drag or right-drag pans; the wheel zooms",
@@ -47,6 +51,17 @@ impl EditorApp {
     /// The strip above the viewport.
     pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
+            egui::ComboBox::from_id_salt("toolbar method")
+                .selected_text(self.method.name())
+                .show_ui(ui, |ui| {
+                    for method in Method::ALL {
+                        ui.selectable_value(&mut self.method, method, method.name())
+                            .on_hover_text(method.tooltip());
+                    }
+                })
+                .response
+                .on_hover_text("How the scene is lit: the local model or a global one (M)");
+            ui.separator();
             for mode in ShadingMode::ALL {
                 ui.selectable_value(&mut self.scene.shading, mode, shading_name(mode))
                     .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
@@ -105,6 +120,17 @@ impl EditorApp {
     /// The View and Help menus of the menu bar.
     pub(super) fn view_and_help_menus(&mut self, ui: &mut egui::Ui) {
         ui.menu_button("View", |ui| {
+            ui.menu_button("Method", |ui| {
+                for method in Method::ALL {
+                    ui.radio_value(&mut self.method, method, method.name())
+                        .on_hover_text(method.tooltip());
+                }
+            });
+            ui.checkbox(&mut self.teaching.show_form_factors, "Form-factor matrix")
+                .on_hover_text("Radiosity's F as an image, log scale, patches by object");
+            ui.checkbox(&mut self.teaching.show_residuals, "Solver residuals")
+                .on_hover_text("Residual against sweep of the four solvers on the last solution");
+            ui.separator();
             ui.checkbox(&mut self.show_heatmap, "Error heatmap");
             ui.checkbox(&mut self.show_diagnostics, "Diagnostics overlay");
             ui.separator();
@@ -155,5 +181,6 @@ pub fn compare_name(compare: Compare) -> String {
         Compare::Off => "No compare".to_owned(),
         Compare::Shading(mode) => format!("Compare with {}", shading_name(mode)),
         Compare::SpecularModels => "Compare Phong and Blinn-Phong".to_owned(),
+        Compare::Methods => "Compare Local and Radiosity".to_owned(),
     }
 }

@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use egui::epaint::mutex::RwLock;
 
-use super::EditorApp;
 use super::panels::specular_name;
+use super::{EditorApp, Method};
 use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{Camera, LightKind, Scene};
 use glam::Vec3;
@@ -130,17 +130,29 @@ impl EditorApp {
         let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
         camera_input(&mut self.scene.camera, &response, ui);
+        self.update_radiosity(ui.ctx());
         let variant = self.compare.variant(&self.scene);
-        // Two halves side by side, or the whole panel.
-        let halves = if variant.is_some() {
-            let (left, right) = rect.split_left_right_at_fraction(0.5);
-            vec![
-                left.shrink2(egui::vec2(1.0, 0.0)),
-                right.shrink2(egui::vec2(1.0, 0.0)),
-            ]
-        } else {
-            vec![rect]
+        // Two halves side by side (three panes when comparing methods: the
+        // difference on the right), or the whole panel.
+        let panes = match (&variant, self.compare) {
+            (None, _) => 1,
+            (Some(_), super::Compare::Methods) => 3,
+            (Some(_), _) => 2,
         };
+        let halves: Vec<egui::Rect> = (0..panes)
+            .map(|k| {
+                let width = rect.width() / panes as f32;
+                let pane = egui::Rect::from_min_size(
+                    rect.min + egui::vec2(width * k as f32, 0.0),
+                    egui::vec2(width, rect.height()),
+                );
+                if panes > 1 {
+                    pane.shrink2(egui::vec2(1.0, 0.0))
+                } else {
+                    pane
+                }
+            })
+            .collect();
         let scenes: Vec<Scene> = std::iter::once(self.scene.clone()).chain(variant).collect();
         for (slot, (half, scene)) in halves.iter().zip(&scenes).enumerate() {
             let Some(size) = physical_size(half.size(), ui.ctx().pixels_per_point()) else {
@@ -154,23 +166,34 @@ impl EditorApp {
                 {
                     let ppp = ui.ctx().pixels_per_point();
                     let at = (pos - half.min) * ppp;
-                    self.probe_pixel((at.x as u32, at.y as u32));
+                    let pixel = (at.x as u32, at.y as u32);
+                    match self.slot_method(0) {
+                        Method::Local => self.probe_pixel(pixel),
+                        Method::Radiosity => self.teaching.probed = Some(pixel),
+                    }
                 }
                 self.update_probe(size);
             }
             if let Some(viewport) = &self.views[slot].viewport {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
             }
-            if slot == 0 {
+            let method = self.slot_method(slot);
+            if slot == 0 && method == Method::Local {
                 // Over the image: painted before it, they were covered.
                 self.overlays(ui, *half, size);
             }
+            if method == Method::Radiosity {
+                self.radiosity_status(ui, *half);
+            }
             if scenes.len() > 1 {
-                let label = format!(
-                    "{:?} shading, {}",
-                    scene.shading,
-                    specular_name(scene.specular_model)
-                );
+                let label = match method {
+                    Method::Local => format!(
+                        "{:?} shading, {}",
+                        scene.shading,
+                        specular_name(scene.specular_model)
+                    ),
+                    Method::Radiosity => "Radiosity".to_owned(),
+                };
                 ui.painter().text(
                     half.left_top() + egui::vec2(8.0, 6.0),
                     egui::Align2::LEFT_TOP,
@@ -179,6 +202,9 @@ impl EditorApp {
                     egui::Color32::WHITE,
                 );
             }
+        }
+        if let Some(&pane) = halves.get(2) {
+            self.difference_pane(ui, pane);
         }
         self.light_gizmos(ui, halves[0]);
         super::probe_panel::vector_glyphs(self, ui, halves[0]);

@@ -102,7 +102,7 @@ impl From<&Material> for GpuMaterial {
     }
 }
 
-/// `SPECULAR_*`, `TERMS_*` and `ENCODING_*` in mesh.wgsl.
+/// `SPECULAR_*` and `TERMS_*` in mesh.wgsl, `ENCODING_*` in lighting.wgsl.
 pub fn specular_model_code(model: SpecularModel) -> u32 {
     match model {
         SpecularModel::BlinnPhong => 0,

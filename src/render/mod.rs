@@ -4,6 +4,7 @@
 
 pub mod gpu_types;
 pub mod lights;
+pub mod radiance;
 pub mod shaders;
 pub mod variants;
 
@@ -152,6 +153,8 @@ pub struct Renderer {
     object_buffer: wgpu::Buffer,
     object_bind_group: wgpu::BindGroup,
     meshes: Vec<GpuMesh>,
+    /// Radiosity's display, made on first use.
+    radiance: Option<radiance::RadianceLayer>,
     /// Validation and out-of-memory errors the device reported, not yet taken.
     gpu_errors: Arc<Mutex<Vec<String>>>,
 }
@@ -278,6 +281,7 @@ impl Renderer {
             object_buffer,
             object_bind_group,
             meshes: Vec::new(),
+            radiance: None,
             gpu_errors,
         }
     }
@@ -627,38 +631,7 @@ impl Renderer {
                 label: Some("render scene"),
             });
         {
-            let bg = scene
-                .background
-                .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
-                .as_dvec3();
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: bg.x,
-                            g: bg.y,
-                            b: bg.z,
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &target.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = begin_scene_pass(&mut encoder, target, scene);
             pass.set_bind_group(0, &self.frame_bind_group, &[]);
             for (i, (&mesh, key)) in draws.iter().zip(&keys).enumerate() {
                 pass.set_pipeline(&self.pipelines[key]);
@@ -753,6 +726,47 @@ impl Renderer {
             .map(|px| Vec4::from_array(bytemuck::pod_read_unaligned(px)))
             .collect())
     }
+}
+
+/// A pass on `target` cleared to the scene's background (clamped, as the
+/// CPU reference shows it) and the far depth.
+fn begin_scene_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &RenderTarget,
+    scene: &Scene,
+) -> wgpu::RenderPass<'e> {
+    let bg = scene
+        .background
+        .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
+        .as_dvec3();
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("scene pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &target.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: bg.x,
+                    g: bg.y,
+                    b: bg.z,
+                    a: 1.0,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &target.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// The per-render uniforms: the camera, and the lights that reach some object.

@@ -6,6 +6,7 @@
 pub const SOURCES: &[(&str, &str)] = &[
     ("lighting.wgsl", include_str!("../../shaders/lighting.wgsl")),
     ("mesh.wgsl", include_str!("../../shaders/mesh.wgsl")),
+    ("radiance.wgsl", include_str!("../../shaders/radiance.wgsl")),
 ];
 
 /// The files a source says it uses.

@@ -1,0 +1,490 @@
+//! The global methods in the editor (SPEC.md 8): View › Method picks the
+//! local model (the GPU modes) or radiosity. Radiosity is solved on a
+//! background [`LatestJob`] whenever the lit scene changes, never for a
+//! camera move; its solution is uploaded once and drawn by the GPU from any
+//! camera. Until the solve for the current scene finishes, the last
+//! solution stays on screen, marked as computing, with the progress, the
+//! time so far, an estimate of the time left, and Cancel (Escape).
+
+use std::sync::{Arc, OnceLock};
+use std::time::Duration;
+
+use super::EditorApp;
+use crate::global::radiosity::{self, Settings, Solved, Solver};
+use crate::jobs::{JobStatus, LatestJob};
+use crate::render::radiance::{RadianceDisplay, radiance_vertices};
+use crate::scene::Scene;
+
+/// How the viewport lights the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The local model, on the GPU (Flat, Gouraud, Phong).
+    #[default]
+    Local,
+    /// The lecture's full matrix (SPEC.md 8.2).
+    Radiosity,
+}
+
+impl Method {
+    pub const ALL: [Self; 2] = [Self::Local, Self::Radiosity];
+
+    /// The next in [`Method::ALL`], round (the M key).
+    pub fn next(self) -> Self {
+        let i = Self::ALL.iter().position(|&m| m == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Local => "Local",
+            Self::Radiosity => "Radiosity",
+        }
+    }
+
+    pub fn tooltip(self) -> &'static str {
+        match self {
+            Self::Local => {
+                "The local model: each surface lit by the lights alone (SPEC 3), no shadows, \
+                 no light from other surfaces; ambient stands in for it"
+            }
+            Self::Radiosity => {
+                "Radiosity: light exchanged between every pair of patches, (I - ρF) B = E, \
+                 solved once for the scene and drawn from any camera. Lambertian only: \
+                 specular, mirror and transmission are ignored"
+            }
+        }
+    }
+}
+
+/// What a solution was computed for: the scene with what cannot change
+/// the solution set to defaults (the camera, the shading mode, the term
+/// view, the encoding), the animation time, the settings, and the meshes.
+type SolveKey = (Scene, f32, Settings, u64);
+
+/// The scene as the solve sees it.
+fn lit_scene(scene: &Scene) -> Scene {
+    let defaults = Scene::default();
+    Scene {
+        camera: defaults.camera,
+        shading: defaults.shading,
+        specular_model: defaults.specular_model,
+        encoding: defaults.encoding,
+        background: defaults.background,
+        view: defaults.view,
+        ..scene.clone()
+    }
+}
+
+type Solution = Result<Arc<Solved>, String>;
+
+/// The patch count the settings give, computed on the UI thread (it costs
+/// a pass over the triangles), for the panel.
+#[derive(Clone, Debug)]
+struct PatchCount {
+    key: (Scene, Option<f64>, u64),
+    /// The surface's area and the patch count, or why there are no patches.
+    result: Result<(f64, usize), String>,
+}
+
+/// Radiosity's settings, background solve, and what the GPU shows of it.
+#[derive(Default)]
+pub struct RadiosityView {
+    pub settings: Settings,
+    pub display: RadianceDisplay,
+    job: Option<LatestJob<SolveKey, Solution>>,
+    /// The solution on the GPU, as the key it was solved for and its display.
+    uploaded: Option<(SolveKey, RadianceDisplay)>,
+    /// Counts uploads: a view drawn from an older one redraws.
+    pub generation: u64,
+    /// The key the user cancelled: not asked again until something changes.
+    cancelled: Option<SolveKey>,
+    patch_count: Option<PatchCount>,
+}
+
+impl RadiosityView {
+    /// The newest finished solution (for the current scene or not).
+    pub fn latest(&mut self) -> Option<Arc<Solved>> {
+        let finished = self.job.as_mut()?.latest()?;
+        finished.value.as_ref().ok().cloned()
+    }
+}
+
+impl EditorApp {
+    /// The method each view slot shows: comparing methods puts the local
+    /// model on the left and radiosity on the right.
+    pub(super) fn slot_method(&self, slot: usize) -> Method {
+        match (self.compare, slot) {
+            (super::Compare::Methods, 0) => Method::Local,
+            (super::Compare::Methods, _) => Method::Radiosity,
+            _ => self.method,
+        }
+    }
+
+    fn radiosity_shown(&self) -> bool {
+        self.method == Method::Radiosity || self.compare == super::Compare::Methods
+    }
+
+    fn solve_key(&self) -> SolveKey {
+        (
+            lit_scene(&self.scene),
+            self.time,
+            self.radiosity.settings,
+            self.mesh_generation,
+        )
+    }
+
+    /// Asks for the solution of the scene as it is, takes in a finished
+    /// one and uploads it. Runs every frame a radiosity view is shown.
+    pub(super) fn update_radiosity(&mut self, ctx: &egui::Context) {
+        if !self.radiosity_shown() {
+            return;
+        }
+        let key = self.solve_key();
+        let (Some(meshes), playing) = (self.meshes.clone(), self.playing) else {
+            return;
+        };
+        let view = &mut self.radiosity;
+        let job = view.job.get_or_insert_with(|| {
+            let ctx = ctx.clone();
+            LatestJob::new("radiosity", move || ctx.request_repaint())
+        });
+        // While the lights orbit every frame is a new scene: ask only when
+        // the worker is free, so that each solve finishes and is shown.
+        if job.wants(&key) && view.cancelled.as_ref() != Some(&key) && !(playing && job.is_busy()) {
+            let (scene, time, settings, _) = key.clone();
+            job.request(key, move |progress| {
+                let solved = in_background(|| {
+                    radiosity::solve_scene(&scene, &meshes, time, settings, progress)
+                });
+                match solved {
+                    Ok(Some(solved)) => Some(Ok(Arc::new(solved))),
+                    Ok(None) => None,
+                    Err(error) => Some(Err(error.to_string())),
+                }
+            });
+        }
+        let display = view.display;
+        let Some(finished) = job.latest() else {
+            return;
+        };
+        let wanted = (finished.key.clone(), display);
+        if view.uploaded.as_ref() == Some(&wanted) {
+            return;
+        }
+        let vertices = match &finished.value {
+            Ok(solved) => radiance_vertices(&solved.patches, &solved.solution.radiance, display),
+            Err(_) => Vec::new(),
+        };
+        if let Some(renderer) = self.renderer.as_mut() {
+            renderer.set_radiance(&vertices);
+            view.uploaded = Some(wanted);
+            view.generation += 1;
+        }
+    }
+
+    /// Stops the solve in flight; it is not asked again until the scene or
+    /// the settings change.
+    pub fn cancel_radiosity(&mut self) {
+        let key = self.solve_key();
+        if let Some(job) = self.radiosity.job.as_mut() {
+            job.cancel();
+        }
+        self.radiosity.cancelled = Some(key);
+    }
+
+    /// Whether the radiosity view is on the GPU for the current scene (for
+    /// any scene while playing, when none is current for long), or not shown.
+    pub fn radiosity_ready(&self) -> bool {
+        if !self.radiosity_shown() {
+            return true;
+        }
+        let key = self.solve_key();
+        self.radiosity
+            .uploaded
+            .as_ref()
+            .is_some_and(|(k, _)| self.playing || *k == key)
+    }
+
+    /// The solve's state over the viewport's top left corner: progress,
+    /// time so far and left, Cancel; or the error that stopped it.
+    pub(super) fn radiosity_status(&mut self, ui: &egui::Ui, rect: egui::Rect) {
+        let ctx = ui.ctx().clone();
+        let cancelled = self.radiosity.cancelled.as_ref() == Some(&self.solve_key());
+        let Some(job) = self.radiosity.job.as_mut() else {
+            return;
+        };
+        let status = job.status();
+        let error = job.latest().and_then(|f| f.value.as_ref().err().cloned());
+        let stale = job.latest().is_some();
+        let (mut cancel, mut restart) = (false, false);
+        if matches!(status, JobStatus::Idle) && !cancelled && error.is_none() {
+            // Solved: the image says it all.
+            return;
+        }
+        egui::Area::new(egui::Id::unique("radiosity status"))
+            .order(egui::Order::Foreground)
+            .fixed_pos(rect.left_top() + egui::vec2(8.0, 28.0))
+            .show(&ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.set_max_width(rect.width().min(420.0) - 16.0);
+                    match status {
+                        JobStatus::Running { fraction, elapsed } => {
+                            let fraction = fraction.unwrap_or(0.0);
+                            let text = format!(
+                                "Radiosity {:.0} % · {} · {}",
+                                fraction * 100.0,
+                                seconds(elapsed),
+                                time_left(fraction, elapsed)
+                            );
+                            ui.add(egui::ProgressBar::new(fraction).text(text))
+                                .on_hover_text(
+                                    "Form factors (one step a patch), then the solve. \
+                                     Until it ends the last solution is shown",
+                                );
+                            ui.horizontal(|ui| {
+                                if stale {
+                                    ui.weak("showing the last solution");
+                                }
+                                cancel |= ui
+                                    .button("Cancel")
+                                    .on_hover_text("Stop the solve (Escape)")
+                                    .clicked();
+                            });
+                        }
+                        JobStatus::Idle if cancelled => {
+                            ui.horizontal(|ui| {
+                                ui.label("Radiosity cancelled");
+                                restart = ui.button("Solve").clicked();
+                            });
+                        }
+                        JobStatus::Idle => {
+                            let error = error.as_deref().unwrap_or_default();
+                            ui.colored_label(ui.visuals().error_fg_color, error);
+                        }
+                    }
+                });
+            });
+        let running = matches!(status, JobStatus::Running { .. });
+        let escape = running
+            && !ctx.text_edit_focused()
+            && !self.modal_open()
+            && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape));
+        if cancel || escape {
+            self.cancel_radiosity();
+        }
+        if restart {
+            self.radiosity.cancelled = None;
+            ctx.request_repaint();
+        }
+    }
+
+    /// The surface's area and the patch count of the current settings.
+    fn patch_count(&mut self) -> Result<(f64, usize), String> {
+        let key = (
+            lit_scene(&self.scene),
+            self.radiosity.settings.max_patch_area,
+            self.mesh_generation,
+        );
+        if let Some(count) = &self.radiosity.patch_count
+            && count.key == key
+        {
+            return count.result.clone();
+        }
+        let result = match &self.meshes {
+            None => Err("the scene's meshes did not build".to_owned()),
+            Some(meshes) => radiosity::surfaces(&self.scene, meshes)
+                .and_then(|surfaces| {
+                    let area: f64 = surfaces.iter().map(radiosity::Surface::area).sum();
+                    let max = self
+                        .radiosity
+                        .settings
+                        .max_patch_area
+                        .unwrap_or(area / 1000.0);
+                    radiosity::patches(&surfaces, max).map(|p| (area, p.len()))
+                })
+                .map_err(|e| e.to_string()),
+        };
+        self.radiosity.patch_count = Some(PatchCount {
+            key,
+            result: result.clone(),
+        });
+        result
+    }
+
+    /// The Radiosity section of the side panel.
+    pub fn radiosity_panel(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.label("Method");
+            for method in Method::ALL {
+                ui.selectable_value(&mut self.method, method, method.name())
+                    .on_hover_text(method.tooltip());
+            }
+        });
+        let counted = self.patch_count();
+        let settings = &mut self.radiosity.settings;
+        match &counted {
+            Ok((area, count)) => {
+                let auto = area / 1000.0;
+                let mut max_area = settings.max_patch_area.unwrap_or(auto);
+                ui.horizontal(|ui| {
+                    let slider = egui::Slider::new(
+                        &mut max_area,
+                        area / radiosity::MAX_PATCHES as f64..=area / 10.0,
+                    )
+                    .logarithmic(true)
+                    .text("max patch area (m²)");
+                    if ui
+                        .add(slider)
+                        .on_hover_text(
+                            "Triangles are cut in half along their longest edge until none \
+                             is larger than this. Smaller: more patches, finer shadows and \
+                             bleeding, and n² form factors to compute",
+                        )
+                        .changed()
+                    {
+                        settings.max_patch_area = Some(max_area);
+                    }
+                    if ui
+                        .add_enabled(settings.max_patch_area.is_some(), egui::Button::new("Auto"))
+                        .on_hover_text("A thousandth of the scene's surface")
+                        .clicked()
+                    {
+                        settings.max_patch_area = None;
+                    }
+                });
+                ui.label(format!("{count} patches, {area:.2} m² of surface"))
+                    .on_hover_text(format!(
+                        "The form-factor matrix holds {count}² = {} values ({:.1} MiB)",
+                        count * count,
+                        (count * count * 4) as f64 / (1 << 20) as f64
+                    ));
+            }
+            Err(error) => {
+                ui.colored_label(ui.visuals().error_fg_color, error);
+            }
+        }
+        egui::ComboBox::from_label("Solver")
+            .selected_text(solver_name(settings.solver))
+            .show_ui(ui, |ui| {
+                for solver in Solver::ALL {
+                    ui.selectable_value(&mut settings.solver, solver, solver_name(solver))
+                        .on_hover_text(solver_tooltip(solver));
+                }
+            })
+            .response
+            .on_hover_text("How (I - ρF) B = E is solved");
+        ui.add(
+            egui::Slider::new(&mut settings.tolerance, 1e-8..=1e-1)
+                .logarithmic(true)
+                .text("tolerance"),
+        )
+        .on_hover_text(
+            "The iterative solvers stop when the largest residual |E - (I - ρF) B| is this \
+             share of the brightest emission",
+        );
+        ui.add(
+            egui::Slider::new(&mut settings.form_factors.point_levels, 0..=3)
+                .text("points per patch (4^n)"),
+        )
+        .on_hover_text(
+            "The form factor F_ij is integrated over 4^n stratified points of patch i, each \
+             with the exact point-to-polygon factor to patch j",
+        );
+        ui.add(
+            egui::Slider::new(&mut settings.form_factors.visibility_rays, 1..=16)
+                .text("visibility rays per point"),
+        )
+        .on_hover_text(
+            "Rays from each point towards patch j that decide how much of it is hidden; \
+             more rays: softer, less noisy shadow edges",
+        );
+        ui.horizontal(|ui| {
+            ui.label("Display");
+            for (display, name, tip) in [
+                (
+                    RadianceDisplay::Flat,
+                    "Per patch",
+                    "Each patch in its own B, as solved",
+                ),
+                (
+                    RadianceDisplay::Smooth,
+                    "Per vertex",
+                    "Each corner the area-weighted mean of the patches around it, interpolated",
+                ),
+            ] {
+                ui.selectable_value(&mut self.radiosity.display, display, name)
+                    .on_hover_text(tip);
+            }
+        });
+        if let Some(solved) = self.radiosity.latest() {
+            let last = solved.solution.history.last();
+            ui.label(format!(
+                "Last solve: {} patches, form factors {:.2} s ({} rays), {} {:.2} s to residual {:.1e}",
+                solved.patches.len(),
+                solved.form_factor_seconds,
+                solved.factors.rays,
+                solver_name(self.radiosity.settings.solver),
+                solved.solve_seconds,
+                last.map_or(f64::NAN, |p| p.residual),
+            ));
+            for warning in &solved.warnings {
+                ui.colored_label(ui.visuals().warn_fg_color, warning);
+            }
+        }
+        ui.weak("Radiosity is Lambertian: Ks, mirror and transmission are ignored.");
+    }
+}
+
+/// Runs `work` (and the parallel loops in it) on the global methods'
+/// threads: one fewer than the machine's cores, so that the window keeps
+/// one to draw with while a solve runs.
+pub(super) fn in_background<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    static POOL: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
+    let pool = POOL.get_or_init(|| {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(cores.saturating_sub(1).max(1))
+            .thread_name(|i| format!("global method {i}"))
+            .build()
+            .map_err(|e| log::error!("no threads for the global methods: {e}"))
+            .ok()
+    });
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
+}
+
+/// A name for the menus and the panel.
+pub fn solver_name(solver: Solver) -> &'static str {
+    match solver {
+        Solver::Lu => "Direct (LU)",
+        Solver::Jacobi => "Jacobi",
+        Solver::GaussSeidel => "Gauss-Seidel",
+        Solver::Progressive => "Progressive refinement",
+    }
+}
+
+fn solver_tooltip(solver: Solver) -> &'static str {
+    match solver {
+        Solver::Lu => "LU with partial pivoting of the full matrix: exact up to rounding, n³",
+        Solver::Jacobi => "Every B_i from the previous sweep's B: B = E + ρ F B, repeated",
+        Solver::GaussSeidel => "Like Jacobi, but each B_i uses the values already updated",
+        Solver::Progressive => {
+            "Shooting: the patch with the most unshot power sends it to all others"
+        }
+    }
+}
+
+fn seconds(d: Duration) -> String {
+    format!("{:.1} s", d.as_secs_f64())
+}
+
+/// "about N s left" from the share done so far.
+fn time_left(fraction: f32, elapsed: Duration) -> String {
+    if fraction < 0.02 {
+        return "estimating the time left".to_owned();
+    }
+    let left = elapsed.as_secs_f64() * f64::from((1.0 - fraction) / fraction);
+    format!("about {left:.0} s left")
+}

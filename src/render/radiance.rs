@@ -1,0 +1,257 @@
+//! Radiosity's solution on the GPU (SPEC.md 8.2): the patches, each corner
+//! carrying the radiance `B` leaving it, uploaded once per solution and
+//! drawn from any camera. Orbiting the camera recomputes nothing.
+
+use std::collections::HashMap;
+
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+use super::{RenderError, RenderTarget, Renderer, TargetFormat, gpu_types::encoding_code};
+use crate::global::radiosity::Patch;
+use crate::scene::Scene;
+
+/// WGSL `RadianceIn` (radiance.wgsl): one patch corner.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct RadianceVertex {
+    pub position: [f32; 3],
+    pub radiance: [f32; 3],
+}
+
+/// WGSL `RadianceView` (radiance.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+struct GpuRadianceView {
+    clip_from_world: [[f32; 4]; 4],
+    encoding: u32,
+    _pad: [u32; 3],
+}
+
+/// How the solution's one value per patch is shown.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum RadianceDisplay {
+    /// Each patch in its own `B`: the solution as solved.
+    #[default]
+    Flat,
+    /// Each corner the area-weighted mean of the patches around it that
+    /// face the same way, interpolated across the patch.
+    Smooth,
+}
+
+/// The corners to draw `radiance` (one per patch) on `patches`.
+pub fn radiance_vertices(
+    patches: &[Patch],
+    radiance: &[DVec3],
+    display: RadianceDisplay,
+) -> Vec<RadianceVertex> {
+    let vertex = |position: DVec3, b: DVec3| RadianceVertex {
+        position: position.as_vec3().to_array(),
+        radiance: b.as_vec3().to_array(),
+    };
+    match display {
+        RadianceDisplay::Flat => patches
+            .iter()
+            .zip(radiance)
+            .flat_map(|(p, &b)| p.corners.map(|c| vertex(c, b)))
+            .collect(),
+        RadianceDisplay::Smooth => {
+            let size = patches
+                .iter()
+                .flat_map(|p| p.corners)
+                .fold(0.0f64, |m, c| m.max(c.abs().max_element()))
+                .max(f64::MIN_POSITIVE);
+            // Corners meet where they agree to a millionth of the scene;
+            // the normal keeps a wall's light off the floor it stands on.
+            let key = |p: &Patch, c: DVec3| {
+                let q = |v: DVec3, scale: f64| (v * scale).round().as_i64vec3().to_array();
+                (q(c, 1e6 / size), q(p.normal, 1e3))
+            };
+            let mut sums: HashMap<_, (DVec3, f64)> = HashMap::new();
+            for (p, &b) in patches.iter().zip(radiance) {
+                for c in p.corners {
+                    let sum = sums.entry(key(p, c)).or_default();
+                    sum.0 += b * p.area;
+                    sum.1 += p.area;
+                }
+            }
+            patches
+                .iter()
+                .flat_map(|p| {
+                    p.corners.map(|c| {
+                        let (sum, area) = sums[&key(p, c)];
+                        vertex(c, sum / area.max(f64::MIN_POSITIVE))
+                    })
+                })
+                .collect()
+        }
+    }
+}
+
+/// The pipeline, its view block, and the solution last uploaded.
+pub(super) struct RadianceLayer {
+    pipelines: HashMap<TargetFormat, wgpu::RenderPipeline>,
+    shader: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    view_buffer: wgpu::Buffer,
+    view_bind_group: wgpu::BindGroup,
+    vertices: Option<(wgpu::Buffer, u32)>,
+}
+
+impl RadianceLayer {
+    fn new(device: &wgpu::Device) -> Self {
+        let source = super::shaders::compose("radiance.wgsl")
+            .expect("radiance.wgsl and its uses ship in SOURCES");
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("radiance.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("radiance view layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("radiance pipeline layout"),
+            bind_group_layouts: &[Some(&view_layout)],
+            immediate_size: 0,
+        });
+        let view_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("radiance view block"),
+            size: size_of::<GpuRadianceView>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let view_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("radiance view bind group"),
+            layout: &view_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: view_buffer.as_entire_binding(),
+            }],
+        });
+        Self {
+            pipelines: HashMap::new(),
+            shader,
+            layout,
+            view_buffer,
+            view_bind_group,
+            vertices: None,
+        }
+    }
+
+    fn pipeline(&mut self, device: &wgpu::Device, format: TargetFormat) -> &wgpu::RenderPipeline {
+        let (shader, layout) = (&self.shader, &self.layout);
+        self.pipelines.entry(format).or_insert_with(|| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("radiance"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_radiance"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<RadianceVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    // Back sides are drawn black by the shader, not culled.
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: super::DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some("fs_radiance"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(format.texture_format().into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+    }
+}
+
+impl Renderer {
+    fn radiance_layer(&mut self) -> &mut RadianceLayer {
+        let device = &self.device;
+        self.radiance
+            .get_or_insert_with(|| RadianceLayer::new(device))
+    }
+
+    /// Uploads a solution to draw with [`Renderer::render_radiance`],
+    /// replacing the last one; no vertices: nothing to draw.
+    pub fn set_radiance(&mut self, vertices: &[RadianceVertex]) {
+        let buffer = (!vertices.is_empty()).then(|| {
+            let buffer = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("radiance corners"),
+                    contents: bytemuck::cast_slice(vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+            (buffer, vertices.len() as u32)
+        });
+        self.radiance_layer().vertices = buffer;
+    }
+
+    /// Whether a solution is uploaded.
+    pub fn has_radiance(&self) -> bool {
+        self.radiance.as_ref().is_some_and(|l| l.vertices.is_some())
+    }
+
+    /// Draws the uploaded solution from `scene`'s camera, clamped and
+    /// encoded as the scene says, over its background.
+    pub fn render_radiance(
+        &mut self,
+        scene: &Scene,
+        target: &RenderTarget,
+    ) -> Result<(), RenderError> {
+        let aspect = target.width as f32 / target.height as f32;
+        let view = GpuRadianceView {
+            clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
+            encoding: encoding_code(scene.encoding),
+            _pad: [0; 3],
+        };
+        let queue = self.queue.clone();
+        let device = self.device.clone();
+        let layer = self.radiance_layer();
+        queue.write_buffer(&layer.view_buffer, 0, bytemuck::bytes_of(&view));
+        layer.pipeline(&device, target.format);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("render radiance"),
+        });
+        {
+            let mut pass = super::begin_scene_pass(&mut encoder, target, scene);
+            if let Some((buffer, count)) = &layer.vertices {
+                pass.set_pipeline(&layer.pipelines[&target.format]);
+                pass.set_bind_group(0, &layer.view_bind_group, &[]);
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..*count, 0..1);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        self.check_gpu_errors()
+    }
+}
