@@ -152,6 +152,99 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
     );
 }
 
+/// Radiosity while the lights orbit and the camera moves: each finished
+/// solve is uploaded in place of the last, and neither memory nor the GPU's
+/// buffers pile up. The lecture's scene on a coarse plane keeps each solve
+/// (about 150 patches) quick, so that hundreds finish during the soak (at
+/// 500 patches, 6,000 frames held 148 MiB within ±4 MiB, the solve in flight).
+#[test]
+fn radiosity_holds_memory_and_buffers_over_two_thousand_frames() {
+    let mut scene = Scene::default();
+    for object in &mut scene.objects {
+        match &mut object.mesh {
+            shadelab::scene::MeshSource::Plane { tessellation, .. } => *tessellation = 4,
+            shadelab::scene::MeshSource::Cube { tessellation } => *tessellation = 2,
+            _ => {}
+        }
+    }
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(640.0, 420.0))
+        .wgpu()
+        .build_eframe(move |cc| EditorApp::new(cc, scene));
+    harness.run();
+    {
+        let app = harness.state_mut();
+        app.method = shadelab::app::Method::Radiosity;
+        app.radiosity.settings.max_patch_area = Some(2.0);
+        app.playing = true;
+    }
+    let viewport = harness.get_by_label("Viewport").rect();
+    let slider = harness
+        .get_all(by().role(egui::accesskit::Role::Slider))
+        .next()
+        .expect("a slider in the side panel")
+        .rect();
+    let solutions = |harness: &mut Harness<'_, EditorApp>| {
+        harness
+            .state_mut()
+            .radiosity
+            .latest()
+            .map(|s| std::sync::Arc::as_ptr(&s) as usize)
+    };
+    // A new solution shows as a new address (freed ones may be reused,
+    // so each change counts, not each distinct address).
+    let (mut shown, mut changes) = (None, 0);
+    let mut count = |harness: &mut Harness<'_, EditorApp>| {
+        let now = solutions(harness);
+        if now != shown {
+            shown = now;
+            changes += 1;
+        }
+        changes
+    };
+    let clock = std::time::Instant::now();
+    for frame in 0..WARM_UP_FRAMES {
+        use_for_a_frame(&mut harness, frame, viewport, slider);
+        count(&mut harness);
+    }
+    let warm_memory = resident_kib();
+    let warm_objects = gpu_objects(&harness);
+    let solved_in_warm_up = count(&mut harness);
+    let mut solved_in_all = solved_in_warm_up;
+    for frame in WARM_UP_FRAMES..WARM_UP_FRAMES + SOAK_FRAMES {
+        use_for_a_frame(&mut harness, frame, viewport, slider);
+        solved_in_all = count(&mut harness);
+    }
+    let end_memory = resident_kib();
+    let end_objects = gpu_objects(&harness);
+    let growth = (end_memory as f64 / warm_memory as f64 - 1.0) * 100.0;
+    let solved = solved_in_all - solved_in_warm_up;
+    println!(
+        "radiosity soak: {SOAK_FRAMES} frames ({:.1} s), {solved} solutions shown after \
+         warm-up: resident memory {:.1} MiB -> {:.1} MiB ({growth:+.2} %); GPU objects \
+         {warm_objects:?} -> {end_objects:?}",
+        clock.elapsed().as_secs_f64(),
+        warm_memory as f64 / 1024.0,
+        end_memory as f64 / 1024.0,
+    );
+    assert!(
+        solved >= 5,
+        "the orbiting lights were solved again: {solved}"
+    );
+    assert!(
+        growth <= 5.0,
+        "resident memory grew {growth:.2} % after warm-up"
+    );
+    assert_eq!(
+        end_objects.render_pipelines, warm_objects.render_pipelines,
+        "no pipeline is built after warm-up"
+    );
+    assert!(
+        end_objects.buffers <= warm_objects.buffers + 4,
+        "radiance buffers do not accumulate: {warm_objects:?} -> {end_objects:?}"
+    );
+}
+
 /// Anonymous executable mappings: where a JIT (llvmpipe's) puts the code it
 /// compiles. A GPU driver compiles elsewhere; there the count stays put.
 fn jit_code_mappings() -> usize {
