@@ -15,6 +15,8 @@
 //! frame's commands where the adapter has them (lavapipe does), otherwise
 //! from submit-and-wait wall time; the report says which.
 
+pub mod radiosity;
+
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -756,6 +758,28 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         );
     }
 
+    let (counts, image_size) = if quick {
+        (&radiosity::QUICK_PATCH_COUNTS[..], 96)
+    } else {
+        (&radiosity::PATCH_COUNTS[..], 256)
+    };
+    let (box_scene, box_meshes) = radiosity::cornell_box()?;
+    let box_cases = radiosity::sweep(&box_scene, &box_meshes, counts, image_size)?;
+    w(
+        &mut report,
+        format_args!(
+            "\nRadiosity on the Cornell box, on the CPU ({} threads): per patch count the form \
+             factors (the caster, the delta lights and the matrix), each solver's time to a \
+             residual of {:.0e} (residuals included), the form-factor matrix and the peak \
+             resident memory above the case's start, the caster's any-hit rays per second \
+             between patch centroids, and the error of the LU solution's {image_size}×{image_size} \
+             image (encoded, flat per patch) against the finest count's:\n\n",
+            rayon::current_num_threads(),
+            radiosity::TOLERANCE
+        ),
+    );
+    report.push_str(&radiosity::table(&box_cases));
+
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let write = |name: &str, bytes: &[u8]| {
         let path = out.join(name);
@@ -764,10 +788,13 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     write("sweep.csv", csv(&cases).as_bytes())?;
     write("sweep.md", sweep_table(&cases).as_bytes())?;
     plot(&cases, &out.join("sweep.png"))?;
+    write("radiosity.csv", radiosity::csv(&box_cases).as_bytes())?;
+    radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
     w(
         &mut report,
         format_args!(
-            "\nWrote {0}/sweep.csv, {0}/sweep.md and {0}/sweep.png.\n",
+            "\nWrote {0}/sweep.csv, {0}/sweep.md, {0}/sweep.png, {0}/radiosity.csv and \
+             {0}/radiosity.png.\n",
             out.display()
         ),
     );

@@ -1,11 +1,17 @@
 //! The command line: `shadelab render` draws one frame headlessly.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::app::{Compare, EditorApp, ScreenshotRequest};
+use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
+
 use crate::global::radiosity;
+use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
@@ -32,9 +38,18 @@ pub struct Cli {
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,
     /// Editor: start with the viewport split, the right half in this shading
-    /// mode, or with the other specular model.
-    #[arg(long, value_enum, value_name = "flat|gouraud|phong|specular")]
+    /// mode, or with the other specular model; `methods`: local, radiosity
+    /// and their difference.
+    #[arg(long, value_enum, value_name = "flat|gouraud|phong|specular|methods")]
     pub compare: Option<CompareArg>,
+    /// Editor: how the viewport lights the scene.
+    #[arg(
+        long,
+        value_enum,
+        value_name = "local|radiosity",
+        default_value = "local"
+    )]
+    pub method: MethodArg,
     /// Editor: start probing this pixel of the viewport (physical pixels).
     #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
     pub probe: Option<(u32, u32)>,
@@ -55,6 +70,7 @@ pub enum CompareArg {
     Gouraud,
     Phong,
     Specular,
+    Methods,
 }
 
 impl From<CompareArg> for Compare {
@@ -64,6 +80,7 @@ impl From<CompareArg> for Compare {
             CompareArg::Gouraud => Self::Shading(ShadingMode::Gouraud),
             CompareArg::Phong => Self::Shading(ShadingMode::Phong),
             CompareArg::Specular => Self::SpecularModels,
+            CompareArg::Methods => Self::Methods,
         }
     }
 }
@@ -80,6 +97,7 @@ pub struct EditorStart {
     pub preset: Option<PathBuf>,
     pub screenshot: Option<ScreenshotRequest>,
     pub compare: Option<Compare>,
+    pub method: Method,
     pub probe: Option<(u32, u32)>,
     pub play: bool,
     pub heatmap: bool,
@@ -154,6 +172,15 @@ pub enum MethodArg {
     Radiosity,
 }
 
+impl From<MethodArg> for Method {
+    fn from(arg: MethodArg) -> Self {
+        match arg {
+            MethodArg::Local => Self::Local,
+            MethodArg::Radiosity => Self::Radiosity,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum SolverArg {
     Lu,
@@ -217,6 +244,8 @@ pub enum CliError {
     Reference(#[from] ReferenceError),
     #[error(transparent)]
     Radiosity(#[from] radiosity::RadiosityError),
+    #[error("the render was cancelled before it finished")]
+    Cancelled,
     #[error("--out-exr writes linear radiance, which only --method radiosity computes so far")]
     ExrNeedsRadiosity,
     #[error("cannot write {path}: {source}")]
@@ -239,6 +268,76 @@ pub fn scene_from_preset(path: &Path) -> Result<Scene, PresetError> {
     })
 }
 
+/// How often the progress is looked at.
+const PROGRESS_TICK: Duration = Duration::from_millis(100);
+
+/// Runs `work`, showing its progress on stderr: a bar with the time left
+/// where stderr is a terminal; otherwise (a log, a pipe) a plain line at
+/// each quarter passed, `shadelab: LABEL: 50 % after 1.2 s`, and one when
+/// it succeeds, so that a log stays short and parseable.
+pub fn with_progress<T, E>(
+    label: &str,
+    work: impl FnOnce(&Progress) -> Result<T, E>,
+) -> Result<T, E> {
+    let progress = Progress::default();
+    let (finish, finished) = mpsc::channel::<bool>();
+    std::thread::scope(|scope| {
+        let progress = &progress;
+        scope.spawn(move || {
+            let started = Instant::now();
+            let bar = std::io::stderr().is_terminal().then(|| {
+                let bar = ProgressBar::new(1000);
+                bar.set_style(
+                    ProgressStyle::with_template(
+                        "{prefix}: [{bar:30}] {percent:>3} % {elapsed} elapsed, about {eta} left",
+                    )
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+                );
+                bar.set_prefix(label.to_owned());
+                bar
+            });
+            let mut quarters_shown = 0;
+            let succeeded = loop {
+                match finished.recv_timeout(PROGRESS_TICK) {
+                    Ok(succeeded) => break succeeded,
+                    // The work panicked.
+                    Err(RecvTimeoutError::Disconnected) => break false,
+                    Err(RecvTimeoutError::Timeout) => {}
+                }
+                let fraction = progress.fraction().unwrap_or(0.0);
+                match &bar {
+                    Some(bar) => bar.set_position((fraction * 1000.0) as u64),
+                    None => {
+                        let quarters = (fraction * 4.0).floor() as u32;
+                        if (1..4).contains(&quarters) && quarters > quarters_shown {
+                            quarters_shown = quarters;
+                            eprintln!(
+                                "shadelab: {label}: {} % after {:.1} s",
+                                quarters * 25,
+                                started.elapsed().as_secs_f64()
+                            );
+                        }
+                    }
+                }
+            };
+            if let Some(bar) = bar {
+                bar.finish_and_clear();
+            }
+            if succeeded {
+                eprintln!(
+                    "shadelab: {label}: done after {:.1} s",
+                    started.elapsed().as_secs_f64()
+                );
+            }
+        });
+        let result = work(progress);
+        // The receiver lives until it has this.
+        let _ = finish.send(result.is_ok());
+        result
+    })
+}
+
 /// `shadelab render --method radiosity`: the solve, then the PNG (clamped
 /// and encoded as the local modes are) and, if asked, the linear EXR.
 fn render_radiosity(
@@ -251,25 +350,27 @@ fn render_radiosity(
         solver: args.solver.into(),
         ..radiosity::Settings::default()
     };
-    let done = radiosity::render(
-        scene,
-        meshes,
-        args.time,
-        settings,
-        (args.width, args.height),
-    )?;
-    for warning in &done.warnings {
+    let done = with_progress("radiosity", |progress| {
+        radiosity::render(
+            scene,
+            meshes,
+            args.time,
+            settings,
+            (args.width, args.height),
+            progress,
+        )
+    })?
+    .ok_or(CliError::Cancelled)?;
+    for warning in &done.solved.warnings {
         eprintln!("shadelab: warning: {warning}");
     }
     let write_error = |path: &Path| {
         let path = path.to_owned();
         move |source| CliError::Write { path, source }
     };
+    let shown = radiosity::encoded(&done.image, scene.encoding);
     let display = image::RgbaImage::from_fn(args.width, args.height, |x, y| {
-        let c = crate::shading::encode_output(
-            crate::shading::saturate(done.image[(y * args.width + x) as usize]),
-            scene.encoding,
-        );
+        let c = shown[(y * args.width + x) as usize];
         let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
         image::Rgba([r, g, b, 255])
     });
@@ -290,15 +391,15 @@ fn render_radiosity(
             .save_with_format(exr, image::ImageFormat::OpenExr)
             .map_err(write_error(exr))?;
     }
-    let last = done.solution.history.last();
+    let last = done.solved.solution.history.last();
     Ok(format!(
         "rendered {}×{} by radiosity: {} patches, form factors in {:.2} s ({} visibility rays), \
          {:?} to residual {:.1e} in {} sweeps, {:.2} s -> {}",
         args.width,
         args.height,
-        done.patches.len(),
-        done.form_factor_seconds,
-        done.visibility_rays,
+        done.solved.patches.len(),
+        done.solved.form_factor_seconds,
+        done.solved.factors.rays,
         settings.solver,
         last.map_or(f64::NAN, |p| p.residual),
         last.map_or(0, |p| p.iteration),
@@ -381,6 +482,7 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             if let Some(pixel) = start.probe {
                 app.probe_pixel(pixel);
             }
+            app.method = start.method;
             app.playing = start.play;
             app.show_heatmap = start.heatmap;
             app.show_diagnostics = start.diagnostics;

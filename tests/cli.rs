@@ -188,6 +188,39 @@ fn render_by_radiosity_writes_the_cornell_box_as_png_and_linear_exr() {
         "{}",
         text(&output.stdout)
     );
+    // Stderr is a pipe here: no bar, no control characters, only whole
+    // lines a log can keep, ending with the one that says it is done.
+    let stderr = text(&output.stderr);
+    assert!(!stderr.contains(['\r', '\x1b']), "{stderr:?}");
+    let progress: Vec<&str> = stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("shadelab: radiosity: "))
+        .collect();
+    assert_eq!(
+        progress.len(),
+        stderr.lines().count(),
+        "only progress lines: {stderr}"
+    );
+    let seconds = |rest: &str| {
+        rest.strip_suffix(" s")
+            .is_some_and(|t| t.parse::<f64>().is_ok_and(|t| t >= 0.0))
+    };
+    let (last, quarters) = progress.split_last().expect("a progress line");
+    assert!(
+        last.strip_prefix("done after ").is_some_and(seconds),
+        "{last:?}"
+    );
+    // A quarter passed between two looks at the progress may be skipped.
+    let mut shown = 0;
+    for line in quarters {
+        let (percent, rest) = line.split_once(" % after ").expect("N % after T s");
+        let percent: u32 = percent.parse().expect("a percentage");
+        assert!(
+            [25, 50, 75].contains(&percent) && percent > shown && seconds(rest),
+            "{line:?} in {stderr}"
+        );
+        shown = percent;
+    }
     let linear = image::open(&exr).expect("an EXR").to_rgb32f();
     assert_eq!(linear.dimensions(), (96, 96));
     assert!(

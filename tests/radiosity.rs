@@ -8,6 +8,7 @@ use shadelab::global::radiosity::{
     self, FormFactorOptions, FormFactors, Patch, Solver, Surface, add_direct_light, caster,
     form_factors, patches, solve,
 };
+use shadelab::jobs::Progress;
 use shadelab::scene::{Light, Material, MeshSource, Object, Scene, Transform};
 
 /// A quad `a b c d` (counter-clockwise seen from its front) as two triangles.
@@ -19,6 +20,7 @@ fn quad(corners: [DVec3; 4], reflectance: f64, emission: f64) -> Vec<Surface> {
             corners,
             reflectance: DVec3::splat(reflectance),
             emission: DVec3::splat(emission),
+            object: 0,
         })
         .collect()
 }
@@ -91,7 +93,7 @@ fn block(min: DVec3, max: DVec3, reflectance: f64) -> Vec<Surface> {
 }
 
 fn factors(patches: &[Patch], options: FormFactorOptions) -> FormFactors {
-    form_factors(patches, &caster(patches), options)
+    form_factors(patches, &caster(patches), options, &Progress::default())
 }
 
 /// The form factor from the patches cut from `from` to those cut from `to`.
@@ -156,7 +158,7 @@ fn the_furnace_gives_le_over_one_minus_rho_with_every_solver() {
     let patches = patches(&inward_box(0.5, 1.0), 0.05).expect("patches");
     let f = factors(&patches, FormFactorOptions::default());
     for solver in Solver::ALL {
-        let solution = solve(&patches, &f, solver, 1e-7, 500);
+        let solution = solve(&patches, &f, solver, 1e-7, 500, &Progress::default());
         let worst = solution
             .radiance
             .iter()
@@ -244,7 +246,7 @@ fn the_four_solvers_agree_and_the_iterative_ones_converge_as_they_should() {
         p
     };
     let f = factors(&patches, FormFactorOptions::default());
-    let direct = solve(&patches, &f, Solver::Lu, 1e-9, 1);
+    let direct = solve(&patches, &f, Solver::Lu, 1e-9, 1, &Progress::default());
     let scale = direct
         .radiance
         .iter()
@@ -252,7 +254,7 @@ fn the_four_solvers_agree_and_the_iterative_ones_converge_as_they_should() {
         .fold(0.0, f64::max);
     let mut iterations = std::collections::HashMap::new();
     for solver in [Solver::Jacobi, Solver::GaussSeidel, Solver::Progressive] {
-        let solution = solve(&patches, &f, solver, 1e-7, 2000);
+        let solution = solve(&patches, &f, solver, 1e-7, 2000, &Progress::default());
         let last = solution.history.last().expect("a history");
         assert!(last.residual <= 1e-7, "{solver:?} converged: {last:?}");
         let worst = solution
@@ -419,4 +421,47 @@ fn a_material_that_reflects_more_than_it_receives_is_said_in_words_and_bounded()
     let warnings = radiosity::energy_warnings(&Scene::default());
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(!warnings[0].contains("radiosity uses"), "{warnings:?}");
+}
+
+/// `shadelab bench`'s radiosity section at `--quick`'s counts: each count
+/// near its aim, every solver at the tolerance, the matrix's size, and the
+/// image's error shrinking towards the finest count, the reference.
+#[test]
+fn the_bench_sweeps_the_cornell_box_from_coarse_to_the_reference() {
+    use shadelab::bench::radiosity as bench;
+    let (scene, meshes) = bench::cornell_box().expect("the Cornell box");
+    let cases = bench::sweep(&scene, &meshes, &bench::QUICK_PATCH_COUNTS, 48).expect("a sweep");
+    assert_eq!(cases.len(), bench::QUICK_PATCH_COUNTS.len());
+    for (case, aim) in cases.iter().zip(bench::QUICK_PATCH_COUNTS) {
+        let run = &case.run;
+        println!("{run:?} {:?}", case.error);
+        assert!(
+            run.patches * 2 > aim && run.patches < aim * 2,
+            "{} patches for {aim}",
+            run.patches
+        );
+        assert_eq!(run.matrix_bytes, (run.patches * run.patches * 4) as u64);
+        assert!(run.visibility_rays > 0 && run.shadow_rays_per_second > 0.0);
+        for solver in &run.solvers {
+            assert!(
+                solver.seconds.is_some_and(|s| s >= 0.0),
+                "{solver:?} reached {}",
+                bench::TOLERANCE
+            );
+        }
+    }
+    let errors: Vec<f64> = cases.iter().map(|c| c.error.rmse).collect();
+    assert_eq!(errors[2], 0.0, "the finest is the reference");
+    assert!(
+        errors[0] > errors[1] && errors[1] > 0.0,
+        "finer patches come closer: {errors:?}"
+    );
+    let csv = bench::csv(&cases);
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + cases.len());
+    let columns = rows[0].split(',').count();
+    assert!(
+        rows.iter().all(|r| r.split(',').count() == columns),
+        "{csv}"
+    );
 }

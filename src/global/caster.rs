@@ -1,13 +1,14 @@
 //! The global methods' ray caster: f32, a binned-SAH BVH over world-space
-//! triangles, flattened, with nearest-hit and any-hit (shadow) queries that
-//! allocate nothing per ray.
+//! triangles, collapsed to four children a node whose boxes are tested
+//! together in SIMD lanes, with nearest-hit and any-hit (shadow) queries
+//! that allocate nothing per ray.
 //!
 //! There are two casters on purpose. The reference renderer's (in
 //! `src/reference/`) works in f64 and checks the GPU to 1e-6; Monte Carlo
 //! methods cast millions of rays for an answer whose noise is far above
 //! f32's rounding, and need the speed instead.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// Triangles per leaf at most, and the SAH's bins per axis.
 const LEAF_SIZE: usize = 4;
@@ -15,6 +16,9 @@ const BINS: usize = 12;
 /// Deep enough for any tree a budgeted scene builds (the build stops
 /// splitting at this depth).
 const MAX_DEPTH: usize = 60;
+/// A traversal's stack: each wide node visited leaves at most three
+/// children waiting, and the wide tree is no deeper than the binary one.
+const STACK: usize = 3 * MAX_DEPTH + 4;
 
 /// A triangle laid out for the intersection test.
 #[derive(Clone, Copy, Debug)]
@@ -24,15 +28,39 @@ struct Triangle {
     e2: Vec3,
 }
 
-/// A node: its bounds, and either its children (`count == 0`: the left
-/// child follows it, the right one is at `offset`) or its triangles
-/// (`order[offset..offset + count]`).
+/// A node of the binary tree the build makes: its bounds, and either its
+/// children (`count == 0`: the left child follows it, the right one is at
+/// `offset`) or its triangles (`order[offset..offset + count]`).
 #[derive(Clone, Copy, Debug)]
 struct Node {
     min: Vec3,
     max: Vec3,
     offset: u32,
     count: u32,
+}
+
+/// A node of the traversed tree: up to four children, their boxes laid out
+/// by axis so that one SIMD operation handles all four (lane `k` is child
+/// `k`). A child is a wide node (`count[k] == 0`, `child[k]` its index), a
+/// leaf (`triangles[child[k]..child[k] + count[k]]`), or absent (its bit
+/// clear in `lanes`).
+#[derive(Clone, Copy, Debug)]
+struct Wide {
+    min: [Vec4; 3],
+    max: [Vec4; 3],
+    child: [u32; 4],
+    count: [u32; 4],
+    /// One bit a child present.
+    lanes: u32,
+}
+
+/// What a visit to a triangle found.
+enum Visit {
+    Miss,
+    /// A hit nearer than the limit: the new limit.
+    Nearer(f32),
+    /// The search is over.
+    Stop,
 }
 
 /// Where a ray meets a triangle: its distance along the ray (in units of
@@ -47,7 +75,7 @@ pub struct Hit {
 }
 
 pub struct Caster {
-    nodes: Vec<Node>,
+    nodes: Vec<Wide>,
     /// In leaf order; `order` maps back to the caller's indices.
     triangles: Vec<Triangle>,
     order: Vec<u32>,
@@ -99,9 +127,11 @@ impl Caster {
             .iter()
             .map(|t| (t[0] + t[1] + t[2]) / 3.0)
             .collect();
-        let mut nodes = Vec::with_capacity(triangles.len().max(1) * 2);
+        let mut binary = Vec::with_capacity(triangles.len().max(1) * 2);
+        let mut nodes = Vec::new();
         if !triangles.is_empty() {
-            build(&mut nodes, &mut order, 0, &bounds, &centroids, 0);
+            build(&mut binary, &mut order, 0, &bounds, &centroids, 0);
+            collapse(&binary, 0, &mut nodes);
         }
         // Triangles stored in leaf order: a leaf reads one contiguous run.
         let laid_out = order
@@ -125,16 +155,17 @@ impl Caster {
     /// The nearest hit with `t` in `(0, t_max)` along `origin + t · dir`.
     pub fn nearest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
-        let mut t_best = t_max;
-        self.traverse(origin, dir, &mut t_best, |index, triangle, t_limit| {
-            let hit = intersect(triangle, origin, dir, t_limit)?;
+        self.traverse(origin, dir, t_max, |index, triangle, t_limit| {
+            let Some(hit) = intersect(triangle, origin, dir, t_limit) else {
+                return Visit::Miss;
+            };
             best = Some(Hit {
                 t: hit.0,
                 triangle: index,
                 u: hit.1,
                 v: hit.2,
             });
-            Some(hit.0)
+            Visit::Nearer(hit.0)
         });
         best.map(|mut hit| {
             hit.triangle = self.order_of(hit.triangle);
@@ -145,14 +176,12 @@ impl Caster {
     /// Whether anything lies along `origin + t · dir` for `t` in `(0, t_max)`.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         let mut found = false;
-        let mut t_limit = t_max;
-        self.traverse(origin, dir, &mut t_limit, |_, triangle, limit| {
+        self.traverse(origin, dir, t_max, |_, triangle, limit| {
             if intersect(triangle, origin, dir, limit).is_some() {
                 found = true;
-                // Any hit ends the search: shrink the interval to nothing.
-                return Some(0.0);
+                return Visit::Stop;
             }
-            None
+            Visit::Miss
         });
         found
     }
@@ -170,62 +199,95 @@ impl Caster {
         self.order[laid_out as usize]
     }
 
-    /// Visits the triangles of every leaf the ray reaches before `t_limit`,
-    /// nearer child first; `visit` returns a new, smaller limit on a hit.
+    /// Visits the triangles of every leaf the ray reaches before the limit
+    /// (`t_max`, then each nearer hit's), nearer boxes first. Each box is
+    /// tested once, with its siblings, and its entry distance kept on the
+    /// stack: one entered beyond a limit that shrank since is skipped.
     fn traverse(
         &self,
         origin: Vec3,
         dir: Vec3,
-        t_limit: &mut f32,
-        mut visit: impl FnMut(u32, &Triangle, f32) -> Option<f32>,
+        t_max: f32,
+        mut visit: impl FnMut(u32, &Triangle, f32) -> Visit,
     ) {
         if self.nodes.is_empty() {
             return;
         }
-        let inv = dir.recip();
-        let mut stack = [0u32; MAX_DEPTH + 2];
+        let ray = SlabRay::new(origin, dir);
+        let mut t_limit = t_max;
+        // (child, count, entry): a wide node when count is 0, else a leaf.
+        let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if slab(node, origin, inv, *t_limit).is_none() {
+            let (child, count, entry) = stack[top];
+            if entry > t_limit {
                 continue;
             }
-            if node.count > 0 {
-                let first = node.offset as usize;
-                for index in first..first + node.count as usize {
-                    if let Some(t) = visit(index as u32, &self.triangles[index], *t_limit) {
-                        *t_limit = t;
+            if count > 0 {
+                let first = child as usize;
+                for index in first..first + count as usize {
+                    match visit(index as u32, &self.triangles[index], t_limit) {
+                        Visit::Miss => {}
+                        Visit::Nearer(t) => t_limit = t,
+                        Visit::Stop => return,
                     }
                 }
                 continue;
             }
-            let (left, right) = (stack[top] + 1, node.offset);
-            let near_left = {
-                let (l, r) = (&self.nodes[left as usize], &self.nodes[right as usize]);
-                let entry = |n: &Node| slab(n, origin, inv, *t_limit).unwrap_or(f32::INFINITY);
-                entry(l) <= entry(r)
-            };
-            let (near, far) = if near_left {
-                (left, right)
-            } else {
-                (right, left)
-            };
-            stack[top] = far;
-            stack[top + 1] = near;
-            top += 2;
+            let node = &self.nodes[child as usize];
+            let (entries, mut hits) = ray.enter(node, t_limit);
+            // Pushed farthest first, so that the nearest is popped next.
+            let mut order = [(0usize, 0.0f32); 4];
+            let mut found = 0;
+            while hits != 0 {
+                let lane = hits.trailing_zeros() as usize;
+                hits &= hits - 1;
+                let t = entries[lane];
+                let mut k = found;
+                while k > 0 && order[k - 1].1 < t {
+                    order[k] = order[k - 1];
+                    k -= 1;
+                }
+                order[k] = (lane, t);
+                found += 1;
+            }
+            for &(lane, t) in &order[..found] {
+                stack[top] = (node.child[lane], node.count[lane], t);
+                top += 1;
+            }
         }
     }
 }
 
-/// The entry distance of the ray into `node`'s box, if it enters before `t_max`.
-fn slab(node: &Node, origin: Vec3, inv: Vec3, t_max: f32) -> Option<f32> {
-    let t0 = (node.min - origin) * inv;
-    let t1 = (node.max - origin) * inv;
-    let near = t0.min(t1).max_element().max(0.0);
-    let far = t0.max(t1).min_element().min(t_max);
-    // NaN (a zero direction component on the slab's plane) compares false.
-    (near <= far).then_some(near)
+/// A ray set up for slab tests against four boxes at once.
+struct SlabRay {
+    origin: [Vec4; 3],
+    inv: [Vec4; 3],
+}
+
+impl SlabRay {
+    fn new(origin: Vec3, dir: Vec3) -> Self {
+        let inv = dir.recip();
+        Self {
+            origin: [0, 1, 2].map(|a| Vec4::splat(origin[a])),
+            inv: [0, 1, 2].map(|a| Vec4::splat(inv[a])),
+        }
+    }
+
+    /// Each child's entry distance, and a bit for each present child the
+    /// ray enters before `t_max`.
+    fn enter(&self, node: &Wide, t_max: f32) -> ([f32; 4], u32) {
+        let mut near = Vec4::ZERO;
+        let mut far = Vec4::splat(t_max);
+        for axis in 0..3 {
+            let t0 = (node.min[axis] - self.origin[axis]) * self.inv[axis];
+            let t1 = (node.max[axis] - self.origin[axis]) * self.inv[axis];
+            near = near.max(t0.min(t1));
+            far = far.min(t0.max(t1));
+        }
+        (near.to_array(), near.cmple(far).bitmask() & node.lanes)
+    }
 }
 
 /// Möller–Trumbore: `(t, u, v)` for a hit with `t` in `(T_EPSILON, t_max)`.
@@ -290,6 +352,63 @@ fn build(
     build(nodes, right, first + mid, bounds, centroids, depth + 1);
     nodes[index].count = 0;
     nodes[index].offset = right_index as u32;
+}
+
+/// Collapses the binary subtree at `index` into wide nodes appended to
+/// `wide`; returns its index there. Each wide node takes the binary node's
+/// children and opens the largest inner one among them until it has four.
+fn collapse(binary: &[Node], index: usize, wide: &mut Vec<Wide>) -> u32 {
+    let node = &binary[index];
+    let mut children = if node.count > 0 {
+        // A tree that is one leaf.
+        vec![index]
+    } else {
+        vec![index + 1, node.offset as usize]
+    };
+    while children.len() < 4 {
+        let area = |&k: &usize| {
+            let n = &binary[k];
+            Bounds {
+                min: n.min,
+                max: n.max,
+            }
+            .half_area()
+        };
+        let Some(open) = (0..children.len())
+            .filter(|&k| binary[children[k]].count == 0)
+            .max_by(|&a, &b| area(&children[a]).total_cmp(&area(&children[b])))
+        else {
+            break;
+        };
+        let k = children.swap_remove(open);
+        children.push(k + 1);
+        children.push(binary[k].offset as usize);
+    }
+    let at = wide.len();
+    wide.push(Wide {
+        min: [Vec4::ZERO; 3],
+        max: [Vec4::ZERO; 3],
+        child: [0; 4],
+        count: [0; 4],
+        lanes: 0,
+    });
+    let mut built = wide[at];
+    for (lane, &k) in children.iter().enumerate() {
+        let n = &binary[k];
+        for axis in 0..3 {
+            built.min[axis][lane] = n.min[axis];
+            built.max[axis][lane] = n.max[axis];
+        }
+        built.lanes |= 1 << lane;
+        if n.count > 0 {
+            built.child[lane] = n.offset;
+            built.count[lane] = n.count;
+        } else {
+            built.child[lane] = collapse(binary, k, wide);
+        }
+    }
+    wide[at] = built;
+    at as u32
 }
 
 #[derive(Clone, Copy)]

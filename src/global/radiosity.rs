@@ -23,9 +23,10 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::caster::Caster;
+use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::scene::Scene;
-use crate::shading::{ShadingLight, light_direction, light_falloff};
+use crate::scene::{OutputEncoding, Scene};
+use crate::shading::{ShadingLight, encode_output, light_direction, light_falloff, saturate};
 
 /// The most patches a solve takes: the matrix holds `n²` form factors
 /// (8,192 patches: 256 MiB in f32).
@@ -38,6 +39,14 @@ pub struct Surface {
     pub corners: [DVec3; 3],
     pub reflectance: DVec3,
     pub emission: DVec3,
+    /// The scene object it belongs to.
+    pub object: usize,
+}
+
+impl Surface {
+    pub fn area(&self) -> f64 {
+        triangle_area(&self.corners)
+    }
 }
 
 /// One patch of the system.
@@ -52,8 +61,9 @@ pub struct Patch {
     /// `E = Ke + D`: emission plus the delta lights' reflected radiance at
     /// the centroid (SPEC.md 8.1 with `f_r = Kd / π`).
     pub emission: DVec3,
-    /// The surface it was cut from.
+    /// The surface it was cut from, and that surface's object.
     pub surface: usize,
+    pub object: usize,
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -107,7 +117,7 @@ pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, Rad
         });
     }
     let mut out = Vec::new();
-    for (object, mesh) in scene.objects.iter().zip(&meshes.0) {
+    for (index, (object, mesh)) in scene.objects.iter().zip(&meshes.0).enumerate() {
         let world = object.transform.world_from_local().as_dmat4();
         let (reflectance, emission) = (
             object
@@ -125,6 +135,7 @@ pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, Rad
                     corners,
                     reflectance,
                     emission,
+                    object: index,
                 });
             }
         }
@@ -183,6 +194,7 @@ pub fn patches(surfaces: &[Surface], max_area: f64) -> Result<Vec<Patch>, Radios
                 reflectance: surface.reflectance,
                 emission: surface.emission,
                 surface: index,
+                object: surface.object,
             });
         }
     }
@@ -306,52 +318,70 @@ fn at(c: &[DVec3; 3], w: [f64; 3]) -> DVec3 {
 /// the angle subtended by edge `k` along the normal of its plane through
 /// `x`. The polygon must lie in front of `x`.
 fn point_to_polygon(x: DVec3, n: DVec3, q: &[DVec3]) -> f64 {
+    // Each corner's direction once (a triangle clipped has at most four).
+    let mut directions = [DVec3::ZERO; 4];
+    for (d, &c) in directions.iter_mut().zip(q) {
+        *d = (c - x).normalize_or_zero();
+    }
+    let directions = &directions[..q.len()];
     let mut sum = 0.0;
-    for k in 0..q.len() {
-        let (a, b) = (
-            (q[k] - x).normalize_or_zero(),
-            (q[(k + 1) % q.len()] - x).normalize_or_zero(),
-        );
+    for (k, &a) in directions.iter().enumerate() {
+        let b = directions[(k + 1) % directions.len()];
         let cross = a.cross(b);
         let len = cross.length();
         if len > 1e-15 {
             let angle = len.atan2(a.dot(b));
-            sum += angle * n.dot(cross / len);
+            sum += angle * n.dot(cross) / len;
         }
     }
     (sum * 0.5 * FRAC_1_PI).abs()
 }
 
 /// `q` clipped to the half-space in front of the plane through `x` with
-/// normal `n` (at most four corners for a triangle).
-fn clip_to_front(x: DVec3, n: DVec3, q: &[DVec3; 3], epsilon: f64) -> Vec<DVec3> {
-    let mut out = Vec::with_capacity(4);
+/// normal `n`: its corners (at most four for a triangle) and their count.
+fn clip_to_front(x: DVec3, n: DVec3, q: &[DVec3; 3], epsilon: f64) -> ([DVec3; 4], usize) {
+    let (mut out, mut count) = ([DVec3::ZERO; 4], 0);
+    let mut push = |p| {
+        out[count] = p;
+        count += 1;
+    };
     for k in 0..3 {
         let (a, b) = (q[k], q[(k + 1) % 3]);
         let (da, db) = (n.dot(a - x) - epsilon, n.dot(b - x) - epsilon);
         if da >= 0.0 {
-            out.push(a);
+            push(a);
         }
         if (da >= 0.0) != (db >= 0.0) {
-            out.push(a + (b - a) * (da / (da - db)));
+            push(a + (b - a) * (da / (da - db)));
         }
     }
-    out
+    (out, count)
 }
 
-/// All form factors of `patches`, rows in parallel.
-pub fn form_factors(patches: &[Patch], caster: &Caster, options: FormFactorOptions) -> FormFactors {
+/// All form factors of `patches`, rows in parallel; each row done advances
+/// `progress` by one. Once `progress` is cancelled the remaining rows are
+/// left empty: the caller drops such a result.
+pub fn form_factors(
+    patches: &[Patch],
+    caster: &Caster,
+    options: FormFactorOptions,
+    progress: &Progress,
+) -> FormFactors {
     let n = patches.len();
     let points = stratified_points(options.point_levels);
     let targets = stratified_points(options.point_levels.max(1));
     let size = scene_size(patches);
     let (offset, plane_epsilon) = (RAY_OFFSET * size, 1e-9 * size);
-    let rows: Vec<(Vec<f32>, u64)> = (0..n)
-        .into_par_iter()
-        .map(|i| {
+    let mut values = vec![0.0f32; n * n];
+    let rays = values
+        .par_chunks_mut(n.max(1))
+        .enumerate()
+        .map(|(i, row)| {
             let pi = &patches[i];
-            let mut row = vec![0.0f32; n];
             let mut rays = 0u64;
+            if progress.is_cancelled() {
+                return rays;
+            }
             for (j, pj) in patches.iter().enumerate() {
                 if i == j
                     || pj
@@ -368,11 +398,12 @@ pub fn form_factors(patches: &[Patch], caster: &Caster, options: FormFactorOptio
                 let mut sum = 0.0;
                 for (s, w) in points.iter().enumerate() {
                     let x = at(&pi.corners, *w);
-                    let clipped = clip_to_front(x, pi.normal, &pj.corners, plane_epsilon);
-                    if clipped.len() < 3 {
+                    let (clipped, corners) =
+                        clip_to_front(x, pi.normal, &pj.corners, plane_epsilon);
+                    if corners < 3 {
                         continue;
                     }
-                    let unoccluded = point_to_polygon(x, pi.normal, &clipped);
+                    let unoccluded = point_to_polygon(x, pi.normal, &clipped[..corners]);
                     if unoccluded <= 0.0 {
                         continue;
                     }
@@ -401,21 +432,17 @@ pub fn form_factors(patches: &[Patch], caster: &Caster, options: FormFactorOptio
                 }
                 row[j] = (sum / points.len() as f64) as f32;
             }
-            (row, rays)
+            progress.advance(1);
+            rays
         })
-        .collect();
-    let rays = rows.iter().map(|(_, r)| r).sum();
-    FormFactors {
-        n,
-        values: rows.into_iter().flat_map(|(row, _)| row).collect(),
-        rays,
-    }
+        .sum();
+    FormFactors { n, values, rays }
 }
 
 /// The four ways of the lecture to solve the system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Solver {
-    /// LU with partial pivoting, one factorisation per channel.
+    /// LU with partial pivoting, one factorisation per distinct channel.
     Lu,
     Jacobi,
     GaussSeidel,
@@ -473,13 +500,15 @@ fn gather(row: &[f32], radiance: &[DVec3]) -> DVec3 {
 }
 
 /// Solves the system with `solver` until the residual is at most
-/// `tolerance` or `max_iterations` sweeps have run.
+/// `tolerance` or `max_iterations` sweeps have run, or `progress` is
+/// cancelled (checked after every sweep).
 pub fn solve(
     patches: &[Patch],
     factors: &FormFactors,
     solver: Solver,
     tolerance: f64,
     max_iterations: usize,
+    progress: &Progress,
 ) -> Solution {
     let started = Instant::now();
     let n = patches.len();
@@ -492,7 +521,9 @@ pub fn solve(
             seconds: started.elapsed().as_secs_f64(),
             residual: r,
         });
-        r
+        progress.advance(1);
+        // Whether to stop.
+        r <= tolerance || progress.is_cancelled()
     };
     let radiance = match solver {
         Solver::Lu => {
@@ -507,7 +538,7 @@ pub fn solve(
                     .into_par_iter()
                     .map(|i| emission[i] + patches[i].reflectance * gather(factors.row(i), &b))
                     .collect();
-                if record(iteration, &b) <= tolerance {
+                if record(iteration, &b) {
                     break;
                 }
             }
@@ -519,7 +550,7 @@ pub fn solve(
                 for i in 0..n {
                     b[i] = emission[i] + patches[i].reflectance * gather(factors.row(i), &b);
                 }
-                if record(iteration, &b) <= tolerance {
+                if record(iteration, &b) {
                     break;
                 }
             }
@@ -552,7 +583,7 @@ pub fn solve(
                         }
                     }
                 }
-                if record(iteration, &b) <= tolerance {
+                if record(iteration, &b) {
                     break;
                 }
             }
@@ -563,20 +594,62 @@ pub fn solve(
 }
 
 /// The direct solve: `(I − diag(ρ_c) F) B_c = E_c` per channel `c`, by LU
-/// with partial pivoting (faer).
+/// with partial pivoting (faer), factored in place: the matrix is the one
+/// `n²` block of f64 held (`PartialPivLu` would copy it, then split it).
+/// Channels whose reflectance agrees on every patch share a factorisation
+/// (a grey scene needs one, not three).
 fn solve_lu(patches: &[Patch], factors: &FormFactors) -> Vec<DVec3> {
-    use faer::linalg::solvers::Solve;
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
     let n = patches.len();
+    let par = faer::get_global_parallelism();
     let mut radiance = vec![DVec3::ZERO; n];
+    let mut solved = [false; 3];
     for channel in 0..3 {
-        let matrix = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+        if solved[channel] {
+            continue;
+        }
+        let group: Vec<usize> = (channel..3)
+            .filter(|&c| {
+                patches
+                    .iter()
+                    .all(|p| p.reflectance[c] == p.reflectance[channel])
+            })
+            .collect();
+        let mut lu = faer::Mat::<f64>::from_fn(n, n, |i, j| {
             let identity = if i == j { 1.0 } else { 0.0 };
             identity - patches[i].reflectance[channel] * factors.get(i, j)
         });
-        let rhs = faer::Mat::<f64>::from_fn(n, 1, |i, _| patches[i].emission[channel]);
-        let solution = matrix.partial_piv_lu().solve(&rhs);
-        for (i, b) in radiance.iter_mut().enumerate() {
-            b[channel] = solution[(i, 0)];
+        let mut rhs =
+            faer::Mat::<f64>::from_fn(n, group.len(), |i, k| patches[i].emission[group[k]]);
+        let (mut forward, mut backward) = (vec![0usize; n], vec![0usize; n]);
+        let (_, permutation) = factor::lu_in_place(
+            lu.as_mut(),
+            &mut forward,
+            &mut backward,
+            par,
+            MemStack::new(&mut MemBuffer::new(
+                factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default()),
+            )),
+            Default::default(),
+        );
+        // L (unit diagonal, below) and U (above) share the factored block.
+        solve::solve_in_place(
+            lu.as_ref(),
+            lu.as_ref(),
+            permutation,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut MemBuffer::new(solve::solve_in_place_scratch::<
+                usize,
+                f64,
+            >(n, group.len(), par))),
+        );
+        for (k, &c) in group.iter().enumerate() {
+            for (i, b) in radiance.iter_mut().enumerate() {
+                b[c] = rhs[(i, k)];
+            }
+            solved[c] = true;
         }
     }
     radiance
@@ -607,29 +680,34 @@ impl Default for Settings {
     }
 }
 
-/// A solved scene and its image.
-pub struct Render {
+/// A scene's radiosity, view-independent: what the editor draws and the
+/// CLI renders from.
+pub struct Solved {
     /// See [`energy_warnings`].
     pub warnings: Vec<String>,
     pub patches: Vec<Patch>,
+    /// The patches, indexed as they are: a hit's triangle is its patch.
+    pub caster: Caster,
+    pub factors: FormFactors,
     pub solution: Solution,
-    /// Linear radiance per pixel, row-major, not clamped.
-    pub image: Vec<DVec3>,
-    pub width: u32,
-    pub height: u32,
     pub form_factor_seconds: f64,
-    pub visibility_rays: u64,
+    pub solve_seconds: f64,
 }
 
-/// Renders `scene` at `time` by radiosity: patches, form factors, the
-/// solve, then a ray through each pixel center to the patch it sees.
-pub fn render(
+/// Sweeps an iterative solve is expected to take, for the progress
+/// estimate only (the Cornell box needs 9 to 15 to 1e-4).
+const EXPECTED_SWEEPS: u64 = 15;
+
+/// Solves `scene` at `time` by radiosity: patches, form factors, then the
+/// system. `progress` counts one step a form-factor row and one a sweep;
+/// `Ok(None)` when it was cancelled.
+pub fn solve_scene(
     scene: &Scene,
     meshes: &SceneMeshes,
     time: f32,
     settings: Settings,
-    (width, height): (u32, u32),
-) -> Result<Render, RadiosityError> {
+    progress: &Progress,
+) -> Result<Option<Solved>, RadiosityError> {
     let surfaces = surfaces(scene, meshes)?;
     let area = settings.max_patch_area.unwrap_or_else(|| {
         surfaces
@@ -639,35 +717,87 @@ pub fn render(
             / 1000.0
     });
     let mut patches = patches(&surfaces, area)?;
+    let sweeps = match settings.solver {
+        Solver::Lu => 1,
+        _ => EXPECTED_SWEEPS,
+    };
+    progress.set_total(patches.len() as u64 + sweeps);
     let started = Instant::now();
     let caster = caster(&patches);
     add_direct_light(&mut patches, &caster, scene, time);
-    let factors = form_factors(&patches, &caster, settings.form_factors);
+    let factors = form_factors(&patches, &caster, settings.form_factors, progress);
     let form_factor_seconds = started.elapsed().as_secs_f64();
+    if progress.is_cancelled() {
+        return Ok(None);
+    }
+    let started = Instant::now();
     let solution = solve(
         &patches,
         &factors,
         settings.solver,
         settings.tolerance,
         settings.max_iterations,
+        progress,
     );
+    if progress.is_cancelled() {
+        return Ok(None);
+    }
+    Ok(Some(Solved {
+        warnings: energy_warnings(scene),
+        patches,
+        caster,
+        factors,
+        solution,
+        form_factor_seconds,
+        solve_seconds: started.elapsed().as_secs_f64(),
+    }))
+}
+
+/// A solved scene and its image.
+pub struct Render {
+    pub solved: Solved,
+    /// Linear radiance per pixel, row-major, not clamped.
+    pub image: Vec<DVec3>,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// Renders `scene` at `time` by radiosity ([`solve_scene`]), then a ray
+/// through each pixel center to the patch it sees; `Ok(None)` when
+/// `progress` was cancelled.
+pub fn render(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: Settings,
+    (width, height): (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Render>, RadiosityError> {
+    let Some(solved) = solve_scene(scene, meshes, time, settings, progress)? else {
+        return Ok(None);
+    };
     let image = image(
-        &patches,
-        &caster,
-        &solution.radiance,
+        &solved.patches,
+        &solved.caster,
+        &solved.solution.radiance,
         &crate::reference::PixelRays::new(&scene.camera, width, height),
         scene.background.as_dvec3(),
     );
-    Ok(Render {
-        warnings: energy_warnings(scene),
-        patches,
-        solution,
+    Ok(Some(Render {
+        solved,
         image,
         width,
         height,
-        form_factor_seconds,
-        visibility_rays: factors.rays,
-    })
+    }))
+}
+
+/// A linear image as the display shows it: clamped to `[0, 1]` and
+/// encoded (SPEC.md's output encoding), for a PNG or the error metrics.
+pub fn encoded(image: &[DVec3], encoding: OutputEncoding) -> Vec<DVec3> {
+    image
+        .iter()
+        .map(|&c| encode_output(saturate(c), encoding))
+        .collect()
 }
 
 /// What each pixel center sees: the radiance leaving the front of the
@@ -734,6 +864,7 @@ mod tests {
             corners: [DVec3::ZERO, DVec3::X * 2.0, DVec3::Z * -2.0],
             reflectance: DVec3::splat(0.5),
             emission: DVec3::ZERO,
+            object: 0,
         };
         let patches = patches(std::slice::from_ref(&surface), 0.1).expect("patches");
         let total: f64 = patches.iter().map(|p| p.area).sum();
