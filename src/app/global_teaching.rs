@@ -9,6 +9,7 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 use glam::DVec3;
 
 use super::global_view::solver_name;
+use super::traced_view::TraceKey;
 use super::{EditorApp, ViewKey};
 use crate::global::radiosity::{self, ResidualPoint, Solved, Solver};
 use crate::jobs::LatestJob;
@@ -38,6 +39,12 @@ pub fn difference_image(local: &image::RgbaImage, global: &image::RgbaImage) -> 
     egui::ColorImage::new([w as usize, h as usize], pixels)
 }
 
+fn rgba(image: &egui::ColorImage) -> image::RgbaImage {
+    let bytes = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    image::RgbaImage::from_raw(image.size[0] as u32, image.size[1] as u32, bytes)
+        .unwrap_or_default()
+}
+
 /// Black at 0, to blue at 1, to red at -1.
 pub fn diverging(t: f32) -> egui::Color32 {
     let t = t.clamp(-1.0, 1.0);
@@ -49,14 +56,17 @@ pub fn diverging(t: f32) -> egui::Color32 {
     egui::Color32::from_rgb(r as u8, g as u8, b as u8)
 }
 
+/// The two views, and the ray-traced image over the right one.
+type DifferenceKey = (ViewKey, ViewKey, Option<TraceKey>);
+
 /// The residual histories of the four solvers on one set of form factors.
 type Histories = Vec<(Solver, Vec<ResidualPoint>)>;
 
 /// The teaching views' state.
 #[derive(Default)]
 pub struct GlobalTeaching {
-    /// The difference pane's texture and the two views it was made from.
-    difference: Option<((ViewKey, ViewKey), egui::TextureHandle)>,
+    /// The difference pane's texture and what it was made from.
+    difference: Option<(DifferenceKey, egui::TextureHandle)>,
     pub show_form_factors: bool,
     form_factor_texture: Option<(usize, egui::TextureHandle)>,
     pub show_residuals: bool,
@@ -67,28 +77,38 @@ pub struct GlobalTeaching {
 }
 
 impl EditorApp {
-    /// The third pane of Compare › Local and Radiosity.
+    /// The third pane of Compare › Local and a global method.
     pub(super) fn difference_pane(&mut self, ui: &egui::Ui, rect: egui::Rect) {
-        let keys = (
-            self.views[0].last_rendered.clone(),
-            self.views[1].last_rendered.clone(),
-        );
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
-        if let (Some(local), Some(global)) = keys {
-            let radiosity_drawn = global.3 == super::Method::Radiosity;
-            let key = (local, global);
+        let global = self.slot_method(1);
+        let traced = match global {
+            super::Method::RayTracing => self.traced_current(),
+            _ => None,
+        };
+        if let (Some(local), Some(right)) = (
+            self.views[0].last_rendered.clone(),
+            self.views[1].last_rendered.clone(),
+        ) {
+            // The right view is drawn by its method (radiosity's upload, or
+            // the finished ray-traced image), not the local stand-in.
+            let drawn = right.3 == super::Method::Radiosity || traced.is_some();
+            let key = (local, right, traced.as_ref().map(|(k, _)| k.clone()));
             let stale = self
                 .teaching
                 .difference
                 .as_ref()
                 .is_none_or(|(k, _)| *k != key);
-            if radiosity_drawn
+            let right_image = match &traced {
+                Some((_, traced)) => Some(rgba(&traced.display)),
+                None => self.compared_image(),
+            };
+            if drawn
                 && stale
-                && let (Some(a), Some(b)) = (self.viewport_image(), self.compared_image())
+                && let (Some(a), Some(b)) = (self.viewport_image(), right_image)
             {
                 let texture = ui.ctx().load_texture(
-                    "local and radiosity difference",
+                    "local and global difference",
                     difference_image(&a, &b),
                     egui::TextureOptions::NEAREST,
                 );
@@ -98,11 +118,10 @@ impl EditorApp {
         if let Some((_, texture)) = &self.teaching.difference {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
         }
-        let label = "Radiosity − Local";
         painter.text(
             rect.left_top() + egui::vec2(8.0, 6.0),
             egui::Align2::LEFT_TOP,
-            label,
+            format!("{} − Local", global.name()),
             egui::FontId::proportional(14.0),
             egui::Color32::WHITE,
         );

@@ -23,10 +23,12 @@ pub enum Method {
     Local,
     /// The lecture's full matrix (SPEC.md 8.2).
     Radiosity,
+    /// Whitted's recursive ray tracing (SPEC.md 8.3).
+    RayTracing,
 }
 
 impl Method {
-    pub const ALL: [Self; 2] = [Self::Local, Self::Radiosity];
+    pub const ALL: [Self; 3] = [Self::Local, Self::Radiosity, Self::RayTracing];
 
     /// The next in [`Method::ALL`], round (the M key).
     pub fn next(self) -> Self {
@@ -38,6 +40,7 @@ impl Method {
         match self {
             Self::Local => "Local",
             Self::Radiosity => "Radiosity",
+            Self::RayTracing => "Ray tracing",
         }
     }
 
@@ -51,6 +54,11 @@ impl Method {
                 "Radiosity: light exchanged between every pair of patches, (I - ρF) B = E, \
                  solved once for the scene and drawn from any camera. Lambertian only: \
                  specular, mirror and transmission are ignored"
+            }
+            Self::RayTracing => {
+                "Whitted ray tracing: the local model at each hit with hard shadows from \
+                 every light, plus Km ⊙ the mirrored ray and Kt ⊙ the refracted one, to a \
+                 depth limit; traced on the CPU for the camera as it is"
             }
         }
     }
@@ -113,15 +121,15 @@ impl EditorApp {
     /// The method each view slot shows: comparing methods puts the local
     /// model on the left and radiosity on the right.
     pub(super) fn slot_method(&self, slot: usize) -> Method {
-        match (self.compare, slot) {
-            (super::Compare::Methods, 0) => Method::Local,
-            (super::Compare::Methods, _) => Method::Radiosity,
+        match (self.compare, slot, self.method) {
+            (super::Compare::Methods, 0, _) => Method::Local,
+            (super::Compare::Methods, _, Method::Local) => Method::Radiosity,
             _ => self.method,
         }
     }
 
     fn radiosity_shown(&self) -> bool {
-        self.method == Method::Radiosity || self.compare == super::Compare::Methods
+        (0..2).any(|slot| self.slot_method(slot) == Method::Radiosity)
     }
 
     fn solve_key(&self) -> SolveKey {
@@ -311,15 +319,31 @@ impl EditorApp {
         result
     }
 
-    /// The Radiosity section of the side panel.
-    pub fn radiosity_panel(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
+    /// The Global illumination section of the side panel: the method, and
+    /// each global method's settings.
+    pub fn global_panel(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Method");
             for method in Method::ALL {
                 ui.selectable_value(&mut self.method, method, method.name())
                     .on_hover_text(method.tooltip());
             }
         });
+        for (method, panel) in [
+            (
+                Method::Radiosity,
+                Self::radiosity_panel as fn(&mut Self, &mut egui::Ui),
+            ),
+            (Method::RayTracing, Self::traced_panel),
+        ] {
+            egui::CollapsingHeader::new(method.name())
+                .id_salt(("global settings", method))
+                .open(self.method.eq(&method).then_some(true))
+                .show(ui, |ui| panel(self, ui));
+        }
+    }
+
+    fn radiosity_panel(&mut self, ui: &mut egui::Ui) {
         let counted = self.patch_count();
         let settings = &mut self.radiosity.settings;
         match &counted {

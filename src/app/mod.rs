@@ -13,6 +13,7 @@ mod probe_panel;
 mod recovery;
 mod teaching;
 mod toolbar;
+mod traced_view;
 mod viewport;
 
 use std::path::PathBuf;
@@ -178,6 +179,7 @@ pub struct EditorApp {
     pub radiosity: RadiosityView,
     /// Radiosity's teaching views: the difference, F, residuals, patches.
     pub teaching: global_teaching::GlobalTeaching,
+    pub traced: traced_view::TracedView,
 }
 
 impl EditorApp {
@@ -251,6 +253,7 @@ impl EditorApp {
             method: Method::Local,
             radiosity: RadiosityView::default(),
             teaching: global_teaching::GlobalTeaching::default(),
+            traced: traced_view::TracedView::default(),
         };
         app.sync_meshes(&Scene::default());
         app
@@ -323,7 +326,10 @@ impl EditorApp {
         let Some(object) = self.scene.objects.get(SUBJECT) else {
             return;
         };
-        let MeshSource::Obj { path, part: None } = &object.mesh else {
+        let MeshSource::Obj {
+            path, part: None, ..
+        } = &object.mesh
+        else {
             return;
         };
         if self.mesh_cache.iter().any(|(s, _)| *s == object.mesh) {
@@ -333,13 +339,10 @@ impl EditorApp {
         match load_obj(&path) {
             Ok(loaded) => {
                 for part in &loaded.parts {
-                    let source = MeshSource::Obj {
-                        path: path.clone(),
-                        part: Some(part.material.name.clone()),
-                    };
+                    let source = MeshSource::obj(path.clone(), Some(part.material.name.clone()));
                     self.cache_mesh(source, part.mesh.clone());
                 }
-                let whole = MeshSource::Obj { path, part: None };
+                let whole = MeshSource::obj(path, None);
                 self.cache_mesh(whole, loaded.mesh.clone());
                 place_model(&mut self.scene, &loaded);
             }
@@ -561,7 +564,7 @@ impl EditorApp {
         // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
         let overlays_ready = self.slot_method(0) != Method::Local || self.overlays_ready();
-        if !(overlays_ready && self.radiosity_ready()) && started.elapsed().as_secs() < 60 {
+        if !(overlays_ready && self.radiosity_ready() && self.traced_ready()) && started.elapsed().as_secs() < 60 {
             return;
         }
         let Some(request) = &self.screenshot else {
@@ -658,15 +661,16 @@ impl EditorApp {
         ) else {
             return;
         };
-        // Radiosity draws its last upload; before the first, the local model.
+        // Radiosity draws its last upload; before the first, the local model,
+        // which is also under the ray-traced image until it comes.
         let method = match wanted {
             Method::Radiosity if renderer.has_radiance() => Method::Radiosity,
             _ => Method::Local,
         };
         let view = &mut self.views[slot];
         let key = match method {
-            Method::Local => (scene.clone(), self.time, size, method, self.mesh_generation),
             Method::Radiosity => (scene.clone(), 0.0, size, method, self.radiosity.generation),
+            _ => (scene.clone(), self.time, size, method, self.mesh_generation),
         };
         if view.last_rendered.as_ref() == Some(&key) {
             return;
@@ -685,8 +689,8 @@ impl EditorApp {
         }
         let started = Instant::now();
         let result = match method {
-            Method::Local => renderer.render(scene, meshes, self.time, &viewport.target),
             Method::Radiosity => renderer.render_radiance(scene, &viewport.target),
+            _ => renderer.render(scene, meshes, self.time, &viewport.target),
         }
         .and_then(|()| renderer.wait_idle());
         view.viewport = Some(viewport);
