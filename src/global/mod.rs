@@ -1,7 +1,8 @@
 //! The global models of the lecture (SPEC.md section 8), beside the local
 //! ones: the fast f32 ray caster they share at the bottom, then one file
-//! per method. Radiosity is here; ray tracing, path tracing and photon
-//! mapping are next.
+//! per method. Radiosity and Whitted ray tracing are here; path tracing
+//! and photon mapping are next.
 
 pub mod caster;
 pub mod radiosity;
+pub mod raytrace;

@@ -98,20 +98,21 @@ impl ReferenceImage {
     }
 }
 
-/// One triangle in world space, with what every shading mode needs.
-struct WorldTriangle {
-    positions: [DVec3; 3],
+/// One triangle in world space, with what every shading mode needs (the
+/// ray tracer in `crate::global::raytrace` lights the same triangles).
+pub(crate) struct WorldTriangle {
+    pub(crate) positions: [DVec3; 3],
     /// Unit per-corner normals (the face normal where a vertex's is degenerate).
-    normals: [Option<DVec3>; 3],
-    face_normal: Option<DVec3>,
+    pub(crate) normals: [Option<DVec3>; 3],
+    pub(crate) face_normal: Option<DVec3>,
     centroid: DVec3,
     colors: [DVec3; 3],
     centroid_color: DVec3,
-    object: usize,
+    pub(crate) object: usize,
 }
 
 /// The triangles of the objects `drawn` selects, in object order.
-fn world_triangles(
+pub(crate) fn world_triangles(
     scene: &Scene,
     meshes: &SceneMeshes,
     drawn: impl Fn(usize) -> bool,
@@ -148,7 +149,7 @@ impl WorldTriangle {
     /// What Phong shading lights at barycentric `b`: the point, the
     /// renormalized interpolated normal (the face normal where that is
     /// degenerate), and the interpolated vertex color.
-    fn phong_inputs(&self, b: DVec3) -> (DVec3, Option<DVec3>, DVec3) {
+    pub(crate) fn phong_inputs(&self, b: DVec3) -> (DVec3, Option<DVec3>, DVec3) {
         let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
         let normals = self.normals.map(|n| n.unwrap_or(DVec3::ZERO));
         let n = unit_normal(mix(normals)).or(self.face_normal);
@@ -178,8 +179,14 @@ impl PixelRays {
     /// The ray through the center of pixel `(x, y)`: from its point on the
     /// near plane to its point on the far plane (so `t = 1` is the far plane).
     pub fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
-        let ndc_x = (f64::from(x) + 0.5) / f64::from(self.width) * 2.0 - 1.0;
-        let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(self.height) * 2.0;
+        self.ray_through(f64::from(x) + 0.5, f64::from(y) + 0.5)
+    }
+
+    /// The ray through the point `(x, y)` of the image, in pixels from its
+    /// top left corner (a pixel's center is at `+ 0.5`), as [`Self::ray`].
+    pub fn ray_through(&self, x: f64, y: f64) -> (DVec3, DVec3) {
+        let ndc_x = x / f64::from(self.width) * 2.0 - 1.0;
+        let ndc_y = 1.0 - y / f64::from(self.height) * 2.0;
         let unproject = |z: f64| {
             let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
             p.truncate() / p.w
@@ -312,14 +319,14 @@ pub fn render_exact(
     render_with(scene, meshes, time, width, height, Geometry::Exact)
 }
 
-fn render_with(
+/// What every CPU renderer of pixels checks first: a valid scene, one mesh
+/// an object, and an image size a target can have.
+pub(crate) fn check_inputs(
     scene: &Scene,
     meshes: &SceneMeshes,
-    time: f32,
     width: u32,
     height: u32,
-    geometry: Geometry,
-) -> Result<ReferenceImage, ReferenceError> {
+) -> Result<(), ReferenceError> {
     scene.validate()?;
     if meshes.0.len() != scene.objects.len() {
         return Err(ReferenceError::MeshCount {
@@ -330,6 +337,18 @@ fn render_with(
     if !(1..=MAX_TARGET_SIZE).contains(&width) || !(1..=MAX_TARGET_SIZE).contains(&height) {
         return Err(ReferenceError::Size { width, height });
     }
+    Ok(())
+}
+
+fn render_with(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    width: u32,
+    height: u32,
+    geometry: Geometry,
+) -> Result<ReferenceImage, ReferenceError> {
+    check_inputs(scene, meshes, width, height)?;
     let lights: Vec<ShadingLight> = scene
         .lights
         .iter()

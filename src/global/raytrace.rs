@@ -1,0 +1,497 @@
+//! Whitted ray tracing (SPEC.md 8.3): one ray through each pixel center (or
+//! a fixed number of jittered ones), and at the nearest hit section 3's
+//! color with Phong shading's interpolated normal, each light's diffuse and
+//! specular terms gated by a shadow ray, ambient and emissive kept, plus
+//! `Km ⊙` the mirrored ray's color and `Kt ⊙` the refracted ray's (Snell's
+//! law, total internal reflection reflects), to a depth limit.
+//!
+//! The rays are found by the f32 [`Caster`] and lit by the functions the
+//! CPU reference lights its Phong mode with ([`crate::shading`]), on the
+//! reference's own world-space triangles: with no occluder, mirror or glass
+//! the image is the reference's Phong image.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::caster::Caster;
+use crate::jobs::Progress;
+use crate::mesh::SceneMeshes;
+use crate::reference::{
+    BACKGROUND, PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles,
+};
+use crate::scene::{OutputEncoding, Scene};
+use crate::shading::{
+    LightGeometry, ShadingLight, ShadingMaterial, Terms, ambient, encode_output, light_direction,
+    saturate, shade_light,
+};
+
+/// Bounces a ray may take by default (the panel's and the CLI's).
+pub const DEFAULT_DEPTH: u32 = 5;
+/// The deepest a ray may go: a material that both mirrors and transmits
+/// doubles the rays at every hit, `2^depth` a pixel at worst.
+pub const MAX_DEPTH: u32 = 12;
+/// The most samples a pixel may take.
+pub const MAX_SAMPLES: u32 = 4096;
+
+/// How a ray-traced image is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Settings {
+    /// Mirror and refraction bounces after the camera ray's hit (0: none;
+    /// shadow rays are always cast).
+    pub depth: u32,
+    /// Samples per pixel: 1 is the pixel center exactly; more are jittered
+    /// uniformly over the pixel and averaged.
+    pub samples: u32,
+    /// Where the jitter comes from: each pixel's samples follow from it and
+    /// the pixel alone, whatever the thread count.
+    pub seed: u64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            depth: DEFAULT_DEPTH,
+            samples: 1,
+            seed: 0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RaytraceError {
+    #[error(transparent)]
+    Input(#[from] ReferenceError),
+    #[error(
+        "the depth limit must be 0 to {MAX_DEPTH} bounces, not {0} (a material that mirrors \
+         and transmits doubles the rays at every bounce)"
+    )]
+    Depth(u32),
+    #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]
+    Samples(u32),
+}
+
+/// A ray-traced image: linear radiance per pixel, before clamping.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major.
+    pub pixels: Vec<DVec3>,
+    /// The object the pixel's first camera ray that hit something hit;
+    /// [`BACKGROUND`] where every sample missed.
+    pub object_ids: Vec<u32>,
+    /// Rays cast: camera, shadow, reflected and refracted.
+    pub rays: u64,
+}
+
+impl Image {
+    pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    pub fn object_id(&self, x: u32, y: u32) -> u32 {
+        self.object_ids[(y * self.width + x) as usize]
+    }
+
+    /// What the display shows (SPEC.md section 5): each pixel clamped and
+    /// encoded; the background, as in the local modes, clamped only.
+    pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
+        (self.pixels.iter().zip(&self.object_ids))
+            .map(|(&c, &id)| match id {
+                BACKGROUND => saturate(c),
+                _ => encode_output(saturate(c), encoding),
+            })
+            .collect()
+    }
+}
+
+/// One row of pixels (radiance and object) and the rays it cast.
+type Row = (Vec<(DVec3, u32)>, u64);
+
+/// Ray traces `scene` at `time` seconds into a `width × height` image.
+/// `progress` counts rows; `Ok(None)` once it is cancelled.
+pub fn render(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: Settings,
+    (width, height): (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Image>, RaytraceError> {
+    check_inputs(scene, meshes, width, height)?;
+    if settings.depth > MAX_DEPTH {
+        return Err(RaytraceError::Depth(settings.depth));
+    }
+    if !(1..=MAX_SAMPLES).contains(&settings.samples) {
+        return Err(RaytraceError::Samples(settings.samples));
+    }
+    let tracer = Tracer::new(scene, meshes, time);
+    let rays = PixelRays::new(&scene.camera, width, height);
+    let eye = scene.camera.eye().as_dvec3();
+    progress.set_total(u64::from(height));
+    let rows: Option<Vec<Row>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            if progress.is_cancelled() {
+                return None;
+            }
+            let mut count = 0;
+            let row = (0..width)
+                .map(|x| {
+                    let mut sum = DVec3::ZERO;
+                    let mut object = BACKGROUND;
+                    for k in 0..settings.samples {
+                        let (px, py) = sample_position(settings, x, y, k);
+                        let (origin, dir) = rays.ray_through(px, py);
+                        // From the near plane (t = 0) to the far plane (t = 1), as on the GPU.
+                        let camera = Ray {
+                            origin,
+                            dir,
+                            t_max: 1.0,
+                        };
+                        match tracer.trace(camera, eye, settings.depth, &mut count) {
+                            Some((c, hit)) => {
+                                sum += c;
+                                if object == BACKGROUND {
+                                    object = hit;
+                                }
+                            }
+                            None => sum += scene.background.as_dvec3(),
+                        }
+                    }
+                    (sum / f64::from(settings.samples), object)
+                })
+                .collect();
+            progress.advance(1);
+            Some((row, count))
+        })
+        .collect();
+    let Some(rows) = rows else {
+        return Ok(None);
+    };
+    let mut image = Image {
+        width,
+        height,
+        pixels: Vec::with_capacity((width * height) as usize),
+        object_ids: Vec::with_capacity((width * height) as usize),
+        rays: 0,
+    };
+    for (row, count) in rows {
+        image.rays += count;
+        for (c, object) in row {
+            image.pixels.push(c);
+            image.object_ids.push(object);
+        }
+    }
+    Ok(Some(image))
+}
+
+/// Where sample `k` of pixel `(x, y)` looks, in pixels from the image's top
+/// left: the center for one sample, else uniform over the pixel from a hash
+/// of the seed, the pixel and `k` (no state shared between pixels).
+fn sample_position(settings: Settings, x: u32, y: u32, k: u32) -> (f64, f64) {
+    let (x, y) = (f64::from(x), f64::from(y));
+    if settings.samples == 1 {
+        return (x + 0.5, y + 0.5);
+    }
+    let key = [x as u64, y as u64, u64::from(k)]
+        .into_iter()
+        .fold(settings.seed, |h, v| split_mix(h ^ v));
+    (x + unit_interval(key), y + unit_interval(split_mix(key)))
+}
+
+/// SplitMix64's output function: a well-mixed 64-bit hash of `z`.
+fn split_mix(z: u64) -> u64 {
+    let mut z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The top 53 bits of `z` as a number in `[0, 1)`.
+fn unit_interval(z: u64) -> f64 {
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// `origin + t · dir` for `t` in `(0, t_max)`.
+#[derive(Clone, Copy, Debug)]
+struct Ray {
+    origin: DVec3,
+    dir: DVec3,
+    t_max: f64,
+}
+
+/// The mirror direction of a unit `dir` about the unit normal `n`.
+pub fn reflect(dir: DVec3, n: DVec3) -> DVec3 {
+    dir - 2.0 * dir.dot(n) * n
+}
+
+/// The direction Snell's law bends a unit `dir` into, through a surface of
+/// unit normal `n` facing it (`dir · n < 0`), with `eta` the index of the
+/// side it leaves over that of the side it enters; `None` past the critical
+/// angle (total internal reflection).
+pub fn refract(dir: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+    let cos_i = -dir.dot(n);
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t > 1.0 {
+        return None;
+    }
+    Some(eta * dir + (eta * cos_i - (1.0 - sin2_t).sqrt()) * n)
+}
+
+/// How far a secondary ray starts off its surface, as a share of the
+/// largest coordinate of the triangle it leaves: some hundred f32
+/// roundings, so that the f32 caster does not find that surface again.
+const RAY_OFFSET: f64 = 1e-5;
+/// A ray leaving its surface at a grazing angle moves along itself at most
+/// this many offsets to get off it.
+const MAX_LEAVE: f64 = 100.0;
+
+struct Tracer<'a> {
+    scene: &'a Scene,
+    triangles: Vec<WorldTriangle>,
+    caster: Caster,
+    lights: Vec<ShadingLight>,
+}
+
+impl<'a> Tracer<'a> {
+    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
+        let triangles = world_triangles(scene, meshes, |_| true);
+        let caster = Caster::new(
+            &triangles
+                .iter()
+                .map(|t| t.positions.map(|p| p.as_vec3()))
+                .collect::<Vec<_>>(),
+        );
+        Self {
+            scene,
+            triangles,
+            caster,
+            lights: (scene.lights.iter())
+                .filter_map(|l| ShadingLight::from_light(l, time))
+                .collect(),
+        }
+    }
+
+    /// The radiance `ray` brings back towards `from` (the eye, or the point
+    /// it left), and the object it hit; `None` when it hits nothing.
+    fn trace(&self, ray: Ray, from: DVec3, depth: u32, count: &mut u64) -> Option<(DVec3, u32)> {
+        *count += 1;
+        let hit = self
+            .caster
+            .nearest(ray.origin.as_vec3(), ray.dir.as_vec3(), ray.t_max as f32)?;
+        let triangle = &self.triangles[hit.triangle as usize];
+        // The f32 caster names the triangle; where on it is recomputed in
+        // f64, by the reference's arithmetic, so that the point, normal and
+        // color lit are the reference's to its rounding (f32's would move
+        // the point by about 1e-7 of the scene and the color by more than
+        // the 1e-6 the images must agree to).
+        let b = barycentric(&triangle.positions, ray.origin, ray.dir);
+        let (p, n, vertex_color) = triangle.phong_inputs(b);
+        let dir = ray.dir.normalize();
+        let face = triangle.face_normal.unwrap_or(-dir);
+        // Both sides of a surface are surfaces: the side the ray meets is lit.
+        let front = face.dot(dir) < 0.0;
+        let side = if front { 1.0 } else { -1.0 };
+        let (face, n) = (face * side, n.map(|n| n * side));
+
+        let material = &self.scene.objects[triangle.object].material;
+        let shading = ShadingMaterial::at(material, vertex_color);
+        let v = (from - p).normalize_or_zero();
+        // Emission leaves the front side only (SPEC.md 8.1).
+        let mut terms = Terms {
+            emissive: if front { shading.ke } else { DVec3::ZERO },
+            ..Terms::default()
+        };
+        let offset = RAY_OFFSET
+            * (triangle.positions.iter())
+                .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
+                .max(f64::MIN_POSITIVE);
+        let shadow_origin = self.shadow_origin(triangle, b, p, side) + face * offset;
+        for light in &self.lights {
+            if n.is_some_and(|n| !self.sees(light, p, n, shadow_origin, count)) {
+                terms.ambient += ambient(shading.ka, light.ambient);
+            } else {
+                shade_light(
+                    &mut terms,
+                    light,
+                    p,
+                    n,
+                    v,
+                    &shading,
+                    self.scene.specular_model,
+                );
+            }
+        }
+        let mut color = terms.view(self.scene.view);
+        if depth == 0 {
+            return Some((color, triangle.object as u32));
+        }
+
+        let (km, kt) = (material.mirror.as_dvec3(), material.transmission.as_dvec3());
+        // The interpolated normal bends the rays where it faces the ray; past
+        // a silhouette, where it does not, the facet's normal does.
+        let bend = n.filter(|n| n.dot(dir) < 0.0).unwrap_or(face);
+        let mut mirrored = km;
+        if kt != DVec3::ZERO {
+            // Entering by the side the geometric normal faces, leaving by the other.
+            let ior = f64::from(material.ior);
+            let eta = if front { ior.recip() } else { ior };
+            let bent = refract(dir, bend, eta).map(|t| {
+                if t.dot(face) < 0.0 {
+                    Some(t)
+                } else {
+                    refract(dir, face, eta)
+                }
+            });
+            match bent {
+                Some(Some(t)) => {
+                    let through = Ray {
+                        origin: leave(p, t, -face, offset),
+                        dir: t,
+                        t_max: f64::INFINITY,
+                    };
+                    color += kt * self.secondary(through, p, depth - 1, count);
+                }
+                // Total internal reflection: the transmitted share is mirrored.
+                Some(None) | None => mirrored += kt,
+            }
+        }
+        if mirrored != DVec3::ZERO {
+            let r = reflect(dir, bend);
+            let r = if r.dot(face) > 0.0 {
+                r
+            } else {
+                reflect(dir, face)
+            };
+            let back = Ray {
+                origin: leave(p, r, face, offset),
+                dir: r,
+                t_max: f64::INFINITY,
+            };
+            color += mirrored * self.secondary(back, p, depth - 1, count);
+        }
+        Some((color, triangle.object as u32))
+    }
+
+    /// A reflected or refracted ray's radiance: none where it hits nothing
+    /// (SPEC.md 8.1).
+    fn secondary(&self, ray: Ray, from: DVec3, depth: u32, count: &mut u64) -> DVec3 {
+        self.trace(ray, from, depth, count)
+            .map_or(DVec3::ZERO, |(c, _)| c)
+    }
+
+    /// `vis_i`: whether nothing blocks the segment from `origin` (the lit
+    /// point `p`, moved off its surface) to the light, or the ray along `L`
+    /// for a directional light. No ray is cast where the light adds no
+    /// diffuse or specular term anyway.
+    fn sees(
+        &self,
+        light: &ShadingLight,
+        p: DVec3,
+        n: DVec3,
+        origin: DVec3,
+        count: &mut u64,
+    ) -> bool {
+        let (l, d) = light_direction(light, p, n);
+        if n.dot(l) <= 0.0 {
+            return true;
+        }
+        let (dir, t_max) = match light.geometry {
+            LightGeometry::Directional { .. } => (l, f32::INFINITY),
+            // A light on the point: nothing lies between.
+            _ if d == 0.0 => return true,
+            LightGeometry::Point { position } | LightGeometry::Spot { position, .. } => {
+                (position - origin, 1.0)
+            }
+        };
+        *count += 1;
+        !self.caster.occluded(origin.as_vec3(), dir.as_vec3(), t_max)
+    }
+
+    /// Where shadow rays start: `p` lifted from its flat facet onto the
+    /// curved surface the vertex normals describe (Hanika, "Hacking the
+    /// shadow terminator", Ray Tracing Gems II, 2021). From the facet
+    /// itself, a ray to a light that the interpolated normal faces but the
+    /// facet does not would be blocked by the mesh, near every smooth
+    /// object's terminator: a shadow the surface the mesh stands for does
+    /// not cast, and a dark band the local model does not have. On a flat
+    /// surface, where the vertex normals are the facet's, `p` stays.
+    fn shadow_origin(&self, triangle: &WorldTriangle, b: DVec3, p: DVec3, side: f64) -> DVec3 {
+        let mut lifted = p;
+        for k in 0..3 {
+            if let Some(n) = triangle.normals[k] {
+                let n = n * side;
+                let below = (p - triangle.positions[k]).dot(n).min(0.0);
+                lifted -= b[k] * below * n;
+            }
+        }
+        lifted
+    }
+}
+
+/// Where a ray from `p` along the unit `dir` starts: moved along itself
+/// until it is `offset` off the surface of unit normal `n` (the side it
+/// leaves to), so that it stays on its line (a sideways step would move
+/// what it sees).
+fn leave(p: DVec3, dir: DVec3, n: DVec3, offset: f64) -> DVec3 {
+    p + dir * (offset / dir.dot(n)).min(MAX_LEAVE * offset)
+}
+
+/// The barycentric weights of the point where the line `origin + t · dir`
+/// meets the plane of `[a, b, c]`: Möller–Trumbore with the reference's
+/// arithmetic (so that a pixel center's weights are the reference's), but
+/// from either side and without the inside test, which the caster has made.
+fn barycentric([a, b, c]: &[DVec3; 3], origin: DVec3, dir: DVec3) -> DVec3 {
+    let e1 = *b - *a;
+    let e2 = *c - *a;
+    let p = dir.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 {
+        // Parallel in f64 though the caster hit it in f32: its first corner.
+        return DVec3::X;
+    }
+    let s = origin - *a;
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = dir.dot(q) / det;
+    DVec3::new(1.0 - u - v, u, v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jitter_stays_in_the_pixel_and_one_sample_is_the_center() {
+        let one = Settings::default();
+        assert_eq!(sample_position(one, 3, 4, 0), (3.5, 4.5));
+        let many = Settings {
+            samples: 16,
+            seed: 7,
+            ..one
+        };
+        let positions: Vec<_> = (0..16).map(|k| sample_position(many, 3, 4, k)).collect();
+        for &(x, y) in &positions {
+            assert!(
+                (3.0..4.0).contains(&x) && (4.0..5.0).contains(&y),
+                "{x} {y}"
+            );
+        }
+        assert_ne!(positions[0], positions[1]);
+        let reseeded = Settings { seed: 8, ..many };
+        assert_ne!(sample_position(reseeded, 3, 4, 0), positions[0]);
+    }
+
+    #[test]
+    fn barycentrics_agree_with_the_hit_point_from_both_sides() {
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        for (origin, dir) in [
+            (DVec3::new(0.25, 0.5, 1.0), -DVec3::Z),
+            (DVec3::new(0.25, 0.5, -1.0), DVec3::Z),
+        ] {
+            let b = barycentric(&tri, origin, dir);
+            assert!((b - DVec3::new(0.25, 0.25, 0.5)).length() < 1e-15, "{b}");
+        }
+    }
+}
