@@ -106,10 +106,9 @@ fn budget_child() {
         "obj" => open_model(&folder.join("model.obj")),
         "scene with obj" => {
             let mut scene = scene_of(near_budget());
-            scene.objects.push(object(MeshSource::Obj {
-                path: folder.join("model.obj"),
-                part: None,
-            }));
+            scene
+                .objects
+                .push(object(MeshSource::obj(folder.join("model.obj"), None)));
             outcome_of_build(&scene)
         }
         other => panic!("unknown case {other}"),

@@ -178,10 +178,7 @@ fn a_model_over_what_the_shapes_leave_fails_before_they_are_built() {
         .collect();
     objects.push(Object {
         name: "model".into(),
-        mesh: MeshSource::Obj {
-            path: path.clone(),
-            part: None,
-        },
+        mesh: MeshSource::obj(path.clone(), None),
         transform: Default::default(),
         material: Default::default(),
     });

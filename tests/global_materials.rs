@@ -152,3 +152,53 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
     type_into(&mut harness, "Index of refraction", "50");
     assert_eq!(harness.state().scene.objects[1].material.ior, 10.0);
 }
+
+#[test]
+fn the_crease_angle_is_set_for_every_part_of_a_model_in_the_panel() {
+    use egui_kittest::kittest::Queryable;
+    use shadelab::scene::preset::{Preset, load_preset};
+    use shadelab::scene::{MeshSource, Normals};
+
+    let Preset::Scene(scene) =
+        load_preset(std::path::Path::new("presets/cornell-box/cornell-box.toml")).expect("loads")
+    else {
+        panic!("a scene");
+    };
+    // Tall enough that the Scene section is on screen.
+    let mut harness = common::editor_sized(scene, egui::vec2(1280.0, 2000.0));
+    let normals = |h: &egui_kittest::Harness<'_, shadelab::app::EditorApp>| -> Vec<Normals> {
+        h.state()
+            .scene
+            .objects
+            .iter()
+            .filter_map(|o| match &o.mesh {
+                MeshSource::Obj { normals, .. } => Some(*normals),
+                _ => None,
+            })
+            .collect()
+    };
+    assert_eq!(normals(&harness), vec![Normals::default(); 6]);
+    harness.get_by_label("Recompute").click();
+    harness.run();
+    let slider = harness
+        .get(
+            egui_kittest::kittest::by()
+                .label("cornell-box.obj crease")
+                .role(egui::accesskit::Role::Slider),
+        )
+        .rect();
+    harness.drag_at(slider.right_center() - egui::vec2(2.0, 0.0));
+    harness.step();
+    harness.drop_at(slider.right_center() - egui::vec2(2.0, 0.0));
+    harness.run();
+    let set = normals(&harness);
+    assert!(
+        set.iter().all(|n| *n == set[0]),
+        "one setting for the model: {set:?}"
+    );
+    assert!(
+        set[0].recompute && set[0].crease_deg > 170.0,
+        "{:?}",
+        set[0]
+    );
+}

@@ -298,8 +298,14 @@ fn missing_normals_are_generated_pointing_outward() {
         assert_eq!(mesh.triangle_count(), 4);
         assert_eq!(loaded.object_names, ["tetrahedron"]);
         assert_unit_normals(mesh);
-        // Centered on the origin and regular: each normal points along its vertex.
-        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+        // Its faces meet at 109.5°, past the default crease angle: flat.
+        for corner in mesh.corners() {
+            assert!((corner.normal - corner.face_normal).length() < 1e-6, "{corner:?}");
+        }
+        // Smoothed everywhere, centered on the origin and regular: each
+        // normal points along its vertex.
+        let smooth = mesh.with_crease_normals(180.0);
+        for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
             assert!(n.dot(p.normalize()) > 0.9999, "vertex {p}: normal {n}");
         }
         for tri in &mesh.triangles {

@@ -27,15 +27,16 @@ fn the_loader_splits_a_model_by_material() {
         .map(|p| (p.material.name.as_str(), p.mesh.triangle_count()))
         .collect();
     assert_eq!(parts, vec![("red", 2), ("blue", 10)]);
-    // The parts keep the whole model's smooth normals, holding only the
-    // vertices their faces use.
+    // The parts keep the whole model's normals, holding only the vertices
+    // their faces use: the cube's corners split at its 90° edges (past the
+    // default 30° crease angle), 4 for the red face, 4 for each blue one.
     let whole = &loaded.mesh;
     let vertices: Vec<usize> = loaded
         .parts
         .iter()
         .map(|p| p.mesh.positions.len())
         .collect();
-    assert_eq!(vertices, [4, 8]);
+    assert_eq!(vertices, [4, 20]);
     for part in &loaded.parts {
         for (position, normal) in part.mesh.positions.iter().zip(&part.mesh.normals) {
             let in_whole = whole
@@ -89,10 +90,7 @@ fn a_model_on_the_plane_gets_one_object_per_material() {
 #[test]
 fn an_unknown_part_is_an_error_naming_it() {
     let mut scene = Scene::default();
-    scene.objects[SUBJECT].mesh = MeshSource::Obj {
-        path: model(),
-        part: Some("green".into()),
-    };
+    scene.objects[SUBJECT].mesh = MeshSource::obj(model(), Some("green".into()));
     let error = shadelab::mesh::SceneMeshes::build(&scene).expect_err("no green faces");
     assert!(error.to_string().contains("\"green\""), "{error}");
 }

@@ -20,8 +20,8 @@ use shadelab::scene::preset::{
 };
 use shadelab::scene::subject::SUBJECT;
 use shadelab::scene::{
-    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Orbit, OutputEncoding,
-    Scene, ShadingMode, SpecularModel, TermView, Transform,
+    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Normals, Object, Orbit,
+    OutputEncoding, Scene, ShadingMode, SpecularModel, TermView, Transform,
 };
 
 // ---------------------------------------------------------------------------
@@ -208,11 +208,22 @@ fn mesh() -> impl Strategy<Value = MeshSource> {
                 tessellation,
             }
         }),
-        any::<String>()
-            .prop_filter("a file name", |p| !p.is_empty())
-            .prop_map(|path| MeshSource::Obj {
+        (
+            any::<String>().prop_filter("a file name", |p| !p.is_empty()),
+            prop_oneof![
+                Just(Normals::default()),
+                (between(0.0, 180.0), any::<bool>()).prop_map(|(crease_deg, recompute)| {
+                    Normals {
+                        crease_deg,
+                        recompute,
+                    }
+                }),
+            ],
+        )
+            .prop_map(|(path, normals)| MeshSource::Obj {
                 path: path.into(),
                 part: None,
+                normals,
             }),
     ]
 }

@@ -119,10 +119,7 @@ fn obj_scene(path: &Path) -> Scene {
     let mut scene = base();
     scene.objects[1] = Object {
         name: "stress".into(),
-        mesh: MeshSource::Obj {
-            path: path.to_path_buf(),
-            part: None,
-        },
+        mesh: MeshSource::obj(path.to_path_buf(), None),
         transform: Transform::at(Vec3::Y * 0.01),
         material: scene.objects[1].material.clone(),
     };

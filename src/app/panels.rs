@@ -8,8 +8,8 @@ use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
 use super::{Compare, EditorApp};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
-    Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Object,
-    Orbit, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView, Transform,
+    Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Normals,
+    Object, Orbit, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView, Transform,
 };
 
 mod color;
@@ -858,6 +858,56 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             }
             MeshSource::Obj { path, .. } => {
                 ui.label(format!("{}: {}", object.name, path.display()));
+            }
+        }
+    }
+    normals_ui(ui, &mut app.scene);
+}
+
+/// One crease-angle control per model file, for all the objects cut from
+/// it: a model's parts share its normals, which are made over the whole.
+fn normals_ui(ui: &mut egui::Ui, scene: &mut Scene) {
+    let mut models: Vec<(std::path::PathBuf, Normals)> = Vec::new();
+    for object in &scene.objects {
+        if let MeshSource::Obj { path, normals, .. } = &object.mesh
+            && !models.iter().any(|(p, _)| p == path)
+        {
+            models.push((path.clone(), *normals));
+        }
+    }
+    for (path, mut normals) in models {
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let tooltip = "Crease angle, in degrees (0 to 180): smooth normals are made where the \
+                       file has none (or with Recompute), averaged across every edge whose two \
+                       faces meet at no more than this angle; past it the edge stays sharp. 0 \
+                       shows every face flat, 180 smooths everywhere; 30 keeps a machined \
+                       part's edges.";
+        let before = normals;
+        row(ui, &format!("{name} crease"), tooltip, |ui, label| {
+            ui.add(
+                egui::Slider::new(&mut normals.crease_deg, 0.0..=180.0)
+                    .suffix("°")
+                    .step_by(1.0),
+            )
+            .labelled_by(label)
+            .on_hover_text(tooltip);
+            ui.checkbox(&mut normals.recompute, "Recompute")
+                .on_hover_text("Make the normals from the faces even where the file has its own");
+        });
+        if normals != before {
+            for object in &mut scene.objects {
+                if let MeshSource::Obj {
+                    path: p,
+                    normals: n,
+                    ..
+                } = &mut object.mesh
+                    && *p == path
+                {
+                    *n = normals;
+                }
             }
         }
     }

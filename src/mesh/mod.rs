@@ -2,6 +2,7 @@
 //! colors), built by the procedural generators or the OBJ loader, and the
 //! unwelded per-corner stream that both renderers draw.
 
+mod normals;
 mod obj;
 mod procedural;
 
@@ -9,6 +10,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+pub use normals::DEFAULT_CREASE_DEG;
 pub use obj::{
     LoadedObj, MAX_LIBRARY_MATERIALS, MAX_MTL_BYTES, ObjError, ObjErrorKind, ObjMaterial, load_obj,
     parse_mtl,
@@ -16,6 +18,8 @@ pub use obj::{
 pub use procedural::{cube, plane, procedural_triangles, sphere, torus};
 
 use obj::load_obj_within;
+
+use normals::crease_normals;
 
 use crate::scene::{MeshSource, Scene, ValidationError};
 
@@ -115,7 +119,11 @@ fn build_with(
             minor_radius,
             tessellation,
         } => torus(*major_radius, *minor_radius, *tessellation)?,
-        MeshSource::Obj { path, part } => {
+        MeshSource::Obj {
+            path,
+            part,
+            normals,
+        } => {
             let index = match models.iter().position(|m| m.path == *path) {
                 Some(index) => index,
                 None => {
@@ -124,18 +132,12 @@ fn build_with(
                     models.len() - 1
                 }
             };
-            let model = &models[index];
-            let mesh = match part {
-                None => &model.mesh,
-                Some(name) => model
-                    .part(name)
-                    .ok_or_else(|| ObjError::unknown_part(path, name))?,
-            };
+            let mesh = models[index].mesh_with(part.as_deref(), *normals)?;
             // A model read for an earlier object may not fit what is left.
             if mesh.triangle_count() as u64 > left {
                 return Err(ObjError::too_many_triangles(path, left).into());
             }
-            mesh.clone()
+            mesh
         }
     })
 }
@@ -200,9 +202,10 @@ impl SceneMeshes {
 }
 
 impl Mesh {
-    /// Builds a mesh, checking the invariants above. Missing normals are
-    /// generated (area-weighted smooth normals); degenerate triangles are
-    /// dropped and counted.
+    /// Builds a mesh, checking the invariants above. Degenerate triangles
+    /// are dropped and counted. Missing normals are generated smooth with
+    /// the [`DEFAULT_CREASE_DEG`] crease angle, which splits the vertices
+    /// on a crease (see [`Mesh::with_crease_normals`]).
     pub fn new(
         positions: Vec<Vec3>,
         normals: Option<Vec<Vec3>>,
@@ -240,7 +243,7 @@ impl Mesh {
         let before = triangles.len();
         let triangles: Vec<[u32; 3]> = triangles
             .into_iter()
-            .filter(|&t| doubled_area_vector(&positions, t).length() > DEGENERATE_AREA)
+            .filter(|&t| !is_degenerate(&positions, t))
             .collect();
         let dropped_degenerate = before - triangles.len();
         if triangles.is_empty() {
@@ -248,17 +251,56 @@ impl Mesh {
                 dropped: dropped_degenerate,
             });
         }
-        let normals = match normals {
-            Some(normals) => normals.into_iter().map(|n| n.normalize_or_zero()).collect(),
-            None => smooth_normals(&positions, &triangles),
+        let mut mesh = match normals {
+            Some(normals) => Self {
+                positions,
+                normals: normals.into_iter().map(|n| n.normalize_or_zero()).collect(),
+                colors,
+                triangles,
+                dropped_degenerate: 0,
+            },
+            None => Self::creased(
+                &positions,
+                colors.as_deref(),
+                &triangles,
+                DEFAULT_CREASE_DEG,
+            ),
         };
-        Ok(Self {
-            positions,
-            normals,
-            colors,
-            triangles,
-            dropped_degenerate,
-        })
+        mesh.dropped_degenerate = dropped_degenerate;
+        Ok(mesh)
+    }
+
+    /// The same surface with its normals generated anew: smooth, except
+    /// across an edge whose faces' normals are more than `crease_deg`
+    /// degrees apart, where each side keeps its own (its vertices split
+    /// there). The triangles stay in their order; vertices no triangle uses
+    /// are dropped.
+    pub fn with_crease_normals(&self, crease_deg: f32) -> Self {
+        Self {
+            dropped_degenerate: self.dropped_degenerate,
+            ..Self::creased(
+                &self.positions,
+                self.colors.as_deref(),
+                &self.triangles,
+                crease_deg,
+            )
+        }
+    }
+
+    fn creased(
+        positions: &[Vec3],
+        colors: Option<&[Vec3]>,
+        triangles: &[[u32; 3]],
+        crease_deg: f32,
+    ) -> Self {
+        let creased = crease_normals(positions, colors, triangles, crease_deg);
+        Self {
+            positions: creased.positions,
+            normals: creased.normals,
+            colors: creased.colors,
+            triangles: creased.triangles,
+            dropped_degenerate: 0,
+        }
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -325,16 +367,9 @@ fn doubled_area_vector(positions: &[Vec3], [a, b, c]: [u32; 3]) -> Vec3 {
     (b - a).cross(c - a)
 }
 
-/// Area-weighted vertex normals; zero where no triangle touches a vertex.
-fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
-    let mut normals = vec![Vec3::ZERO; positions.len()];
-    for &tri in triangles {
-        let weighted = doubled_area_vector(positions, tri);
-        for i in tri {
-            normals[i as usize] += weighted;
-        }
-    }
-    normals.iter().map(|n| n.normalize_or_zero()).collect()
+/// Whether a triangle bounds (almost) no area, and is dropped.
+fn is_degenerate(positions: &[Vec3], triangle: [u32; 3]) -> bool {
+    doubled_area_vector(positions, triangle).length() <= DEGENERATE_AREA
 }
 
 #[cfg(test)]

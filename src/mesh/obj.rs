@@ -27,8 +27,8 @@
 //!   counted; polylines (`l` with 3+ vertices), which tobj would fill as
 //!   polygons, are blanked out before parsing.
 //! - The file's normals are used only when every face has them; otherwise
-//!   smooth normals are generated for the whole model (with a warning when
-//!   the file had some).
+//!   smooth normals with the default crease angle are generated for the
+//!   whole model (with a warning when the file had some).
 
 use std::any::Any;
 use std::borrow::Cow;
@@ -41,8 +41,9 @@ use std::path::{Component, Path, PathBuf};
 
 use glam::Vec3;
 
-use super::{DEGENERATE_AREA, MAX_SCENE_TRIANGLES, Mesh, MeshError, doubled_area_vector};
+use super::{DEFAULT_CREASE_DEG, MAX_SCENE_TRIANGLES, Mesh, MeshError, is_degenerate};
 use crate::files::{self, ReadFailure};
+use crate::scene::Normals;
 
 /// Largest OBJ file read. tobj needs up to about 15 times this in memory.
 pub const MAX_OBJ_BYTES: u64 = 256 << 20;
@@ -81,6 +82,8 @@ pub struct LoadedObj {
     /// shares the whole model's vertices and normals, so smooth normals do
     /// not break where one material meets the next.
     pub parts: Vec<ObjPart>,
+    /// Whether `mesh` has the file's own normals (every face had them).
+    pub has_normals: bool,
 }
 
 /// The faces of one material of an OBJ model.
@@ -88,15 +91,42 @@ pub struct LoadedObj {
 pub struct ObjPart {
     pub material: ObjMaterial,
     pub mesh: Mesh,
+    /// Its triangles' indices in the whole model's `mesh.triangles`.
+    pub triangles: Vec<u32>,
 }
 
 impl LoadedObj {
-    /// The mesh of the faces that use the material `name`.
-    pub fn part(&self, name: &str) -> Option<&Mesh> {
-        self.parts
-            .iter()
-            .find(|p| p.material.name == name)
-            .map(|p| &p.mesh)
+    /// The mesh of the whole model (`part` `None`) or of the faces of one
+    /// material, with `normals`: as loaded where they are what `normals`
+    /// asks for (the file's own unless `recompute`, else the default crease
+    /// angle), otherwise generated anew over the whole model, so that they
+    /// still agree where one part meets another.
+    pub fn mesh_with(&self, part: Option<&str>, normals: Normals) -> Result<Mesh, ObjError> {
+        let part = match part {
+            None => None,
+            Some(name) => Some(
+                self.parts
+                    .iter()
+                    .find(|p| p.material.name == name)
+                    .ok_or_else(|| ObjError::unknown_part(&self.path, name))?,
+            ),
+        };
+        let as_loaded = if self.has_normals {
+            !normals.recompute
+        } else {
+            normals.crease_deg == DEFAULT_CREASE_DEG
+        };
+        if as_loaded {
+            return Ok(part.map_or(&self.mesh, |p| &p.mesh).clone());
+        }
+        let whole = self.mesh.with_crease_normals(normals.crease_deg);
+        let Some(part) = part else {
+            return Ok(whole);
+        };
+        let mut mesh = submesh(&whole, &part.triangles)
+            .map_err(|e| ObjError::new(&self.path, None, ObjErrorKind::Mesh(e)))?;
+        mesh.dropped_degenerate = part.mesh.dropped_degenerate;
+        Ok(mesh)
     }
 }
 
@@ -336,7 +366,16 @@ pub(super) fn load_obj_within(path: &Path, max_triangles: u64) -> Result<LoadedO
     if merged.partial_normals {
         warnings.push(error(None, ObjErrorKind::PartialNormals));
     }
-    let triangles = merged.triangles.clone();
+    // The triangles that Mesh::new keeps (not degenerate), so that each
+    // part can name its own among the whole mesh's; one with an index out
+    // of range counts as kept, for Mesh::new to reject.
+    let count = merged.positions.len();
+    let kept: Vec<bool> = merged
+        .triangles
+        .iter()
+        .map(|&t| t.iter().any(|&i| i as usize >= count) || !is_degenerate(&merged.positions, t))
+        .collect();
+    let has_normals = merged.normals.is_some();
     let mesh = Mesh::new(
         merged.positions,
         merged.normals,
@@ -358,7 +397,7 @@ pub(super) fn load_obj_within(path: &Path, max_triangles: u64) -> Result<LoadedO
         .into_iter()
         .map(ObjMaterial::from)
         .collect();
-    let parts = material_parts(&mesh, &triangles, &merged.triangle_materials, &materials);
+    let parts = material_parts(&mesh, &kept, &merged.triangle_materials, &materials);
     Ok(LoadedObj {
         path: path.to_owned(),
         mesh,
@@ -368,62 +407,66 @@ pub(super) fn load_obj_within(path: &Path, max_triangles: u64) -> Result<LoadedO
         warnings,
         skipped_points: scan.skipped_points,
         skipped_lines: scan.skipped_lines,
+        has_normals,
     })
 }
 
 /// One mesh per material that has faces, in the order of `materials`, and
 /// one named "" for the faces without a material, last; none at all when
-/// no face has a material. Linear in the faces: they are grouped in one
+/// no face has a material. `kept` says which of the file's triangles are
+/// in `whole` (the others were degenerate, and are counted in their part's
+/// `dropped_degenerate`). Linear in the faces: they are grouped in one
 /// pass, and each part holds only the vertices its faces use.
 fn material_parts(
     whole: &Mesh,
-    triangles: &[[u32; 3]],
+    kept: &[bool],
     triangle_materials: &[Option<usize>],
     materials: &[ObjMaterial],
 ) -> Vec<ObjPart> {
     // Keyed by material index, the faces without one (or with one that did
-    // not load) under `materials.len()`, after the others.
-    let mut groups: BTreeMap<usize, Vec<[u32; 3]>> = BTreeMap::new();
-    for (&triangle, material) in triangles.iter().zip(triangle_materials) {
+    // not load) under `materials.len()`, after the others: the indices of
+    // their triangles in `whole`, and how many were dropped.
+    let mut groups: BTreeMap<usize, (Vec<u32>, usize)> = BTreeMap::new();
+    let mut next = 0;
+    for (&kept, material) in kept.iter().zip(triangle_materials) {
         let id = material.filter(|&id| id < materials.len());
-        groups
-            .entry(id.unwrap_or(materials.len()))
-            .or_default()
-            .push(triangle);
+        let group = groups.entry(id.unwrap_or(materials.len())).or_default();
+        if kept {
+            group.0.push(next);
+            next += 1;
+        } else {
+            group.1 += 1;
+        }
     }
     if groups.keys().all(|&id| id == materials.len()) {
         return Vec::new();
     }
     groups
         .into_iter()
-        .filter_map(|(id, faces)| {
-            // Degenerate faces drop out as in the whole mesh; a material
-            // left with none has no part.
-            let mesh = submesh(whole, faces).ok()?;
+        .filter_map(|(id, (triangles, dropped))| {
+            // A material left with no face has no part.
+            let mut mesh = submesh(whole, &triangles).ok()?;
+            mesh.dropped_degenerate = dropped;
             let material = materials.get(id).cloned().unwrap_or_default();
-            Some(ObjPart { material, mesh })
+            Some(ObjPart {
+                material,
+                mesh,
+                triangles,
+            })
         })
         .collect()
 }
 
-/// The mesh of some of `whole`'s faces, with just the vertices they use
-/// (positions, normals and colors copied from `whole`, so that normals
-/// match where one part meets another). Degenerate faces are dropped (and
-/// counted) before the vertices are picked, by the test of [`Mesh::new`],
-/// so that a vertex only they use does not stay behind in the part.
-fn submesh(whole: &Mesh, faces: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
-    let before = faces.len();
-    let faces: Vec<[u32; 3]> = faces
-        .into_iter()
-        .filter(|&face| doubled_area_vector(&whole.positions, face).length() > DEGENERATE_AREA)
-        .collect();
-    let dropped = before - faces.len();
+/// The mesh of some of `whole`'s triangles (by index), with just the
+/// vertices they use (positions, normals and colors copied from `whole`,
+/// so that normals match where one part meets another).
+fn submesh(whole: &Mesh, triangles: &[u32]) -> Result<Mesh, MeshError> {
     let mut new_index = HashMap::new();
     let mut used = Vec::new();
-    let faces = faces
-        .into_iter()
-        .map(|face| {
-            face.map(|i| {
+    let faces = triangles
+        .iter()
+        .map(|&t| {
+            whole.triangles[t as usize].map(|i| {
                 *new_index.entry(i).or_insert_with(|| {
                     used.push(i as usize);
                     // At most as many as `whole` has, which fit in u32.
@@ -433,18 +476,12 @@ fn submesh(whole: &Mesh, faces: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
         })
         .collect();
     let pick = |values: &[Vec3]| used.iter().map(|&i| values[i]).collect::<Vec<_>>();
-    let mut mesh = Mesh::new(
+    Mesh::new(
         pick(&whole.positions),
         Some(pick(&whole.normals)),
         whole.colors.as_deref().map(pick),
         faces,
     )
-    .map_err(|e| match e {
-        MeshError::Empty { .. } => MeshError::Empty { dropped },
-        e => e,
-    })?;
-    mesh.dropped_degenerate += dropped;
-    Ok(mesh)
 }
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.

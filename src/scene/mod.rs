@@ -420,7 +420,50 @@ pub enum MeshSource {
         path: PathBuf,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         part: Option<String>,
+        /// How its vertex normals are made where the file has none. Written
+        /// only when not the default, so that such a file stays version 1.
+        #[serde(default, skip_serializing_if = "Normals::is_default")]
+        normals: Normals,
     },
+}
+
+/// How a model's vertex normals are generated: smooth, except across an
+/// edge whose two faces meet at more than `crease_deg` (the angle between
+/// their normals), which stays sharp. Used where the file has no normals,
+/// or everywhere with `recompute`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Normals {
+    /// Degrees, 0 (every face flat) to 180 (smooth everywhere).
+    pub crease_deg: f32,
+    /// Generate normals even where the file has its own.
+    pub recompute: bool,
+}
+
+impl Default for Normals {
+    fn default() -> Self {
+        Self {
+            crease_deg: crate::mesh::DEFAULT_CREASE_DEG,
+            recompute: false,
+        }
+    }
+}
+
+impl Normals {
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+impl MeshSource {
+    /// An OBJ file, or one material's part of it, with default normals.
+    pub fn obj(path: impl Into<PathBuf>, part: Option<String>) -> Self {
+        Self::Obj {
+            path: path.into(),
+            part,
+            normals: Normals::default(),
+        }
+    }
 }
 
 /// Scale, then rotate (XYZ Euler, degrees), then translate.

@@ -30,8 +30,9 @@ use crate::files::{self, ReadFailure};
 
 /// The newest format version this shadelab reads. It reads every version
 /// from 1 and writes the oldest that holds the preset: 2 only where a
-/// material uses `mirror`, `transmission` or `ior` ([`Preset::version`]),
-/// so that other presets still open in a version-1 shadelab.
+/// material uses `mirror`, `transmission` or `ior`, or a model's `normals`
+/// are not the default ([`Preset::version`]), so that other presets still
+/// open in a version-1 shadelab.
 pub const VERSION: i64 = 2;
 /// Largest preset text read, from a file or a PNG, checked before it is
 /// parsed: real presets are a few KiB, and a TOML document costs tens of
@@ -64,7 +65,11 @@ impl Preset {
     /// The format version it is written as: the oldest whose fields hold it.
     pub fn version(&self) -> i64 {
         let newer = match self {
-            Self::Scene(scene) => scene.objects.iter().any(|o| o.material.needs_version_2()),
+            Self::Scene(scene) => scene.objects.iter().any(|o| {
+                let normals =
+                    matches!(&o.mesh, MeshSource::Obj { normals, .. } if !normals.is_default());
+                o.material.needs_version_2() || normals
+            }),
             Self::Material(material) => material.needs_version_2(),
         };
         if newer { 2 } else { 1 }
@@ -1419,6 +1424,21 @@ mod tests {
         assert_eq!(written(&Preset::Scene(scene.clone())).1, 1);
         scene.objects[1].material.mirror = Vec3::ONE;
         assert_eq!(written(&Preset::Scene(scene)).1, 2);
+        // So does a model's crease angle other than the default; the
+        // default is not written.
+        let mut scene = Scene::default();
+        scene.objects[1].mesh = MeshSource::obj("model.obj", None);
+        let (table, version) = written(&Preset::Scene(scene.clone()));
+        assert_eq!(version, 1);
+        assert!(table["objects"][1]["mesh"].get("normals").is_none());
+        let MeshSource::Obj { normals, .. } = &mut scene.objects[1].mesh else {
+            panic!("a model");
+        };
+        normals.crease_deg = 60.0;
+        let preset = Preset::Scene(scene);
+        assert_eq!(written(&preset).1, 2);
+        let text = to_toml(&preset).expect("serializable");
+        assert!(text.contains("[objects.mesh.normals]\ncrease_deg = 60.0\n"), "{text}");
     }
 
     #[test]

@@ -80,10 +80,7 @@ pub fn set_subject(scene: &mut Scene, subject: &Subject) {
         Subject::Obj(path) => (
             path.file_stem()
                 .map_or_else(|| "model".to_owned(), |s| s.to_string_lossy().into_owned()),
-            MeshSource::Obj {
-                path: path.clone(),
-                part: None,
-            },
+            MeshSource::obj(path.clone(), None),
             Transform::default(),
         ),
     };
@@ -95,7 +92,7 @@ pub fn set_subject(scene: &mut Scene, subject: &Subject) {
 /// The objects that make the subject: one, or a model's material parts.
 pub fn subject_range(scene: &Scene) -> Range<usize> {
     let model = |object: &Object| match &object.mesh {
-        MeshSource::Obj { path, part } => Some((path.clone(), part.is_some())),
+        MeshSource::Obj { path, part, .. } => Some((path.clone(), part.is_some())),
         _ => None,
     };
     let Some(first) = scene.objects.get(SUBJECT) else {
@@ -121,7 +118,11 @@ pub fn place_model(scene: &mut Scene, loaded: &LoadedObj) {
     let Some(subject) = scene.objects.get(SUBJECT).cloned() else {
         return;
     };
-    if let MeshSource::Obj { path, part: None } = &subject.mesh
+    if let MeshSource::Obj {
+        path,
+        part: None,
+        normals,
+    } = &subject.mesh
         && !loaded.parts.is_empty()
     {
         let parts = loaded.parts.iter().map(|part| Object {
@@ -133,6 +134,7 @@ pub fn place_model(scene: &mut Scene, loaded: &LoadedObj) {
             mesh: MeshSource::Obj {
                 path: path.clone(),
                 part: Some(part.material.name.clone()),
+                normals: *normals,
             },
             transform: subject.transform.clone(),
             material: if part.material.name.is_empty() {

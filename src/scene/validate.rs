@@ -163,7 +163,12 @@ impl MeshSource {
             Self::Obj { path, .. } if path.as_os_str().is_empty() => {
                 fail(&format!("{at}.path"), path, "must name an OBJ file")
             }
-            Self::Obj { .. } => Ok(()),
+            Self::Obj { normals, .. } => in_range(
+                &format!("{at}.normals.crease_deg"),
+                normals.crease_deg,
+                0.0,
+                180.0,
+            ),
         }
     }
 }
@@ -406,6 +411,20 @@ mod tests {
             assert_eq!(err.field, "objects[1].material.ior");
             assert_eq!(err.rule, "must be a number from 0.1 to 10", "{err}");
         }
+        for crease_deg in [-1.0, 181.0, f32::NAN] {
+            let mut s = Scene::default();
+            s.objects[1].mesh = MeshSource::Obj {
+                path: "model.obj".into(),
+                part: None,
+                normals: crate::scene::Normals {
+                    crease_deg,
+                    recompute: true,
+                },
+            };
+            let err = s.validate().expect_err("crease out of range");
+            assert_eq!(err.field, "objects[1].mesh.normals.crease_deg");
+            assert_eq!(err.rule, "must be a number from 0 to 180", "{err}");
+        }
         let mut s = Scene::default();
         s.objects[1].material.ior = 0.75;
         assert_eq!(s.validate(), Ok(()), "a bubble in water");
@@ -416,10 +435,7 @@ mod tests {
         let mut s = Scene::default();
         let left = MAX_SCENE_TRIANGLES - 2 * 32 * 32 - 6 * 2 * 8 * 8;
         assert_eq!(s.check_triangle_budget(|_| 0), Ok(left));
-        s.objects[1].mesh = MeshSource::Obj {
-            path: "model.obj".into(),
-            part: None,
-        };
+        s.objects[1].mesh = MeshSource::obj("model.obj", None);
         let left = MAX_SCENE_TRIANGLES - 2 * 32 * 32;
         assert_eq!(s.check_triangle_budget(|_| left), Ok(0));
         let (index, error) = s
