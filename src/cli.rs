@@ -6,11 +6,12 @@ use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
+use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
-use crate::global::radiosity;
+use crate::global::{radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
@@ -146,8 +147,8 @@ pub struct RenderArgs {
     /// Render on the CPU reference instead of the GPU (local method).
     #[arg(long)]
     pub cpu: bool,
-    /// How the image is lit: the local model, or radiosity's global one
-    /// (SPEC.md 8.2; on the CPU, no GPU needed).
+    /// How the image is lit: the local model, or a global one, radiosity
+    /// or Whitted ray tracing (SPEC.md 8.2, 8.3; on the CPU, no GPU needed).
     #[arg(long, value_enum, default_value = "local")]
     pub method: MethodArg,
     /// Radiosity: the largest patch in square world units (default: a
@@ -157,11 +158,17 @@ pub struct RenderArgs {
     /// Radiosity: how the full matrix is solved.
     #[arg(long, value_enum, default_value = "lu")]
     pub solver: SolverArg,
+    /// Ray tracing: mirror and refraction bounces after the first hit.
+    #[arg(long, default_value_t = raytrace::DEFAULT_DEPTH)]
+    pub depth: u32,
+    /// Ray tracing: samples per pixel (1: the pixel center; more: jittered).
+    #[arg(long, default_value_t = 1)]
+    pub spp: u32,
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Radiosity: also write the linear radiance, before clamping, as
-    /// OpenEXR (for comparing with other renderers).
+    /// Radiosity, ray tracing: also write the linear radiance, before
+    /// clamping, as OpenEXR (for comparing with other renderers).
     #[arg(long, value_name = "FILE.exr")]
     pub out_exr: Option<PathBuf>,
 }
@@ -170,6 +177,7 @@ pub struct RenderArgs {
 pub enum MethodArg {
     Local,
     Radiosity,
+    Raytrace,
 }
 
 impl From<MethodArg> for Method {
@@ -177,6 +185,7 @@ impl From<MethodArg> for Method {
         match arg {
             MethodArg::Local => Self::Local,
             MethodArg::Radiosity => Self::Radiosity,
+            MethodArg::Raytrace => Self::RayTracing,
         }
     }
 }
@@ -244,10 +253,15 @@ pub enum CliError {
     Reference(#[from] ReferenceError),
     #[error(transparent)]
     Radiosity(#[from] radiosity::RadiosityError),
+    #[error(transparent)]
+    Raytrace(#[from] raytrace::RaytraceError),
     #[error("the render was cancelled before it finished")]
     Cancelled,
-    #[error("--out-exr writes linear radiance, which only --method radiosity computes so far")]
-    ExrNeedsRadiosity,
+    #[error(
+        "--out-exr writes linear radiance, which only --method radiosity and raytrace compute \
+         so far"
+    )]
+    ExrNeedsGlobal,
     #[error("cannot write {path}: {source}")]
     Write {
         path: PathBuf,
@@ -364,33 +378,8 @@ fn render_radiosity(
     for warning in &done.solved.warnings {
         eprintln!("shadelab: warning: {warning}");
     }
-    let write_error = |path: &Path| {
-        let path = path.to_owned();
-        move |source| CliError::Write { path, source }
-    };
     let shown = radiosity::encoded(&done.image, scene.encoding);
-    let display = image::RgbaImage::from_fn(args.width, args.height, |x, y| {
-        let c = shown[(y * args.width + x) as usize];
-        let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
-        image::Rgba([r, g, b, 255])
-    });
-    display.save(&args.out).map_err(write_error(&args.out))?;
-    if let Some(exr) = &args.out_exr {
-        let linear: Vec<f32> = done
-            .image
-            .iter()
-            .flat_map(|c| [c.x as f32, c.y as f32, c.z as f32])
-            .collect();
-        image::Rgb32FImage::from_raw(args.width, args.height, linear)
-            .ok_or_else(|| CliError::Write {
-                path: exr.clone(),
-                source: image::ImageError::Parameter(image::error::ParameterError::from_kind(
-                    image::error::ParameterErrorKind::DimensionMismatch,
-                )),
-            })?
-            .save_with_format(exr, image::ImageFormat::OpenExr)
-            .map_err(write_error(exr))?;
-    }
+    write_images(args, &shown, &done.image)?;
     let last = done.solved.solution.history.last();
     Ok(format!(
         "rendered {}×{} by radiosity: {} patches, form factors in {:.2} s ({} visibility rays), \
@@ -404,6 +393,77 @@ fn render_radiosity(
         last.map_or(f64::NAN, |p| p.residual),
         last.map_or(0, |p| p.iteration),
         last.map_or(0.0, |p| p.seconds),
+        args.out.display()
+    ))
+}
+
+/// A global method's output: `shown` (clamped and encoded) as the PNG,
+/// and, if asked, the `linear` radiance as OpenEXR.
+fn write_images(args: &RenderArgs, shown: &[DVec3], linear: &[DVec3]) -> Result<(), CliError> {
+    let write_error = |path: &Path| {
+        let path = path.to_owned();
+        move |source| CliError::Write { path, source }
+    };
+    let display = image::RgbaImage::from_fn(args.width, args.height, |x, y| {
+        let c = shown[(y * args.width + x) as usize];
+        let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
+        image::Rgba([r, g, b, 255])
+    });
+    display.save(&args.out).map_err(write_error(&args.out))?;
+    if let Some(exr) = &args.out_exr {
+        let linear: Vec<f32> = linear
+            .iter()
+            .flat_map(|c| [c.x as f32, c.y as f32, c.z as f32])
+            .collect();
+        image::Rgb32FImage::from_raw(args.width, args.height, linear)
+            .ok_or_else(|| CliError::Write {
+                path: exr.clone(),
+                source: image::ImageError::Parameter(image::error::ParameterError::from_kind(
+                    image::error::ParameterErrorKind::DimensionMismatch,
+                )),
+            })?
+            .save_with_format(exr, image::ImageFormat::OpenExr)
+            .map_err(write_error(exr))?;
+    }
+    Ok(())
+}
+
+/// `shadelab render --method raytrace`: Whitted ray tracing (SPEC.md 8.3),
+/// the PNG and the EXR as for radiosity; says the time and rays per second.
+fn render_raytrace(
+    args: &RenderArgs,
+    scene: &Scene,
+    meshes: &SceneMeshes,
+) -> Result<String, CliError> {
+    let settings = raytrace::Settings {
+        depth: args.depth,
+        samples: args.spp,
+        ..raytrace::Settings::default()
+    };
+    let started = Instant::now();
+    let image = with_progress("ray tracing", |progress| {
+        raytrace::render(
+            scene,
+            meshes,
+            args.time,
+            settings,
+            (args.width, args.height),
+            progress,
+        )
+    })?
+    .ok_or(CliError::Cancelled)?;
+    let seconds = started.elapsed().as_secs_f64();
+    write_images(args, &image.encoded(scene.encoding), &image.pixels)?;
+    Ok(format!(
+        "rendered {}×{} by ray tracing: depth {}, {} samples a pixel, {} rays in {seconds:.2} s \
+         ({:.2} Mrays/s on {} threads) -> {}",
+        args.width,
+        args.height,
+        settings.depth,
+        settings.samples,
+        image.rays,
+        image.rays as f64 / seconds / 1e6,
+        rayon::current_num_threads(),
         args.out.display()
     ))
 }
@@ -534,11 +594,13 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
     if let Some(specular) = args.specular {
         scene.specular_model = specular.into();
     }
-    if args.method == MethodArg::Radiosity {
-        return render_radiosity(args, &scene, &meshes);
+    match args.method {
+        MethodArg::Radiosity => return render_radiosity(args, &scene, &meshes),
+        MethodArg::Raytrace => return render_raytrace(args, &scene, &meshes),
+        MethodArg::Local => {}
     }
     if args.out_exr.is_some() {
-        return Err(CliError::ExrNeedsRadiosity);
+        return Err(CliError::ExrNeedsGlobal);
     }
     let (image, used) = if args.cpu {
         let image = reference::render(&scene, &meshes, args.time, args.width, args.height)?;
