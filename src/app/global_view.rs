@@ -57,7 +57,7 @@ impl Method {
             }
             Self::RayTracing => {
                 "Whitted ray tracing: the local model at each hit with hard shadows from \
-                 every light, plus Km ⊙ the mirrored ray and Kt ⊙ the refracted one, to a \
+                 every light, plus Km times the mirrored ray and Kt times the refracted one, to a \
                  depth limit; traced on the CPU for the camera as it is"
             }
         }

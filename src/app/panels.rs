@@ -1096,6 +1096,11 @@ fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             "Phong vs Blinn-Phong",
         )
         .on_hover_text("The right half with the other specular model");
+        ui.selectable_value(&mut app.compare, Compare::Methods, "Local vs global")
+            .on_hover_text(
+                "Three panes: the local model, the global method (radiosity when the method \
+                 is Local), and their difference: what the local model misses",
+            );
     });
 }
 
@@ -1288,6 +1293,9 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                         compare_ui(ui, app);
                     });
                 egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
+                egui::CollapsingHeader::new("Global illumination")
+                    .default_open(app.method != super::Method::Local)
+                    .show(ui, |ui| app.global_panel(ui));
                 egui::CollapsingHeader::new("Overlays")
                     .default_open(true)
                     .show(ui, |ui| diagnostics_ui(ui, app));

@@ -195,7 +195,7 @@ impl EditorApp {
         ui.add(egui::Slider::new(&mut settings.depth, 0..=raytrace::MAX_DEPTH).text("depth"))
             .on_hover_text(
                 "Mirror and refraction bounces after the first hit (SPEC 8.3): 0 shows no \
-                 reflections; each bounce adds Km ⊙ the reflected color and Kt ⊙ the refracted",
+                 reflections; each bounce adds Km times the reflected color and Kt times the refracted",
             );
         ui.add(egui::Slider::new(&mut settings.samples, 1..=16).text("samples per pixel"))
             .on_hover_text(
