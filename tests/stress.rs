@@ -648,3 +648,41 @@ fn radiosity_is_finite_on_every_extreme() {
     println!("radiosity: {cases} extreme scenes");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Ray tracing on every extreme of the grid, and on each with every
+/// material a mirror and glass at once (32×32, the deepest depth): every
+/// pixel finite and not negative.
+#[test]
+fn ray_tracing_is_finite_on_every_extreme() {
+    use shadelab::global::raytrace::{self, MAX_DEPTH, Settings};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let obj = dir.path().join("stress.obj");
+    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
+    let (mut cases, mut failures) = (0, Vec::new());
+    for (name, scene) in extremes(&obj) {
+        let mut glass = scene.clone();
+        for o in &mut glass.objects {
+            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
+        }
+        for (variant, scene) in [("", scene), (" in glass", glass)] {
+            cases += 1;
+            let settings = Settings {
+                depth: MAX_DEPTH,
+                ..Settings::default()
+            };
+            let progress = shadelab::jobs::Progress::default();
+            let meshes = common::meshes(&scene);
+            match raytrace::render(&scene, &meshes, 0.0, settings, (32, 32), &progress) {
+                Ok(Some(image)) => {
+                    if !(image.pixels.iter()).all(|c| c.is_finite() && c.min_element() >= 0.0) {
+                        failures.push(format!("{name}{variant}: a NaN, an infinity or a negative"));
+                    }
+                }
+                Ok(None) => failures.push(format!("{name}{variant}: cancelled")),
+                Err(e) => failures.push(format!("{name}{variant}: {e}")),
+            }
+        }
+    }
+    println!("ray tracing: {cases} extreme scenes");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
