@@ -10,6 +10,8 @@
 //! - each mode's frame against a floor measured beside it (the same
 //!   geometry with no lights), frames interleaved, so that the ratio
 //!   survives a noisy machine.
+//! - radiosity on the Cornell box from about 100 to 4,000 patches
+//!   ([`radiosity`]), on the CPU.
 //!
 //! GPU times come from timestamp queries written before and after each
 //! frame's commands where the adapter has them (lavapipe does), otherwise

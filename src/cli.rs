@@ -110,12 +110,14 @@ pub enum Command {
     /// Render one frame headlessly to a PNG.
     Render(RenderArgs),
     /// Measure frame times and the error against the exact image per shading
-    /// mode, tessellation, shininess and light count.
+    /// mode, tessellation, shininess and light count, and radiosity's cost
+    /// and error per patch count on the Cornell box.
     Bench {
-        /// Fewer frames and a smaller sweep image: about a minute.
+        /// Fewer frames, a smaller sweep image, at most 400 patches: about a
+        /// minute.
         #[arg(long)]
         quick: bool,
-        /// Where the sweep's CSV, Markdown table and plot go.
+        /// Where the sweeps' CSVs, Markdown table and plots go.
         #[arg(long, value_name = "DIR", default_value = "target/bench")]
         out: PathBuf,
     },

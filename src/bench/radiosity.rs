@@ -347,7 +347,7 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
         )];
         for (k, solver) in Solver::ALL.iter().enumerate() {
             series.push((
-                format!("{solver:?} to {TOLERANCE:.0e}"),
+                format!("{} to {TOLERANCE:.0e}", solver.name()),
                 cases
                     .iter()
                     .filter_map(|c| Some((c.run.patches as f64, c.run.solvers[k].seconds?)))
@@ -370,6 +370,8 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
         chart
             .configure_mesh()
             .x_desc("patches")
+            .x_labels(6)
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("seconds")
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .light_line_style(WHITE)
@@ -419,6 +421,8 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
         chart
             .configure_mesh()
             .x_desc("patches")
+            .x_labels(6)
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("RMSE (encoded, 1 = full scale)")
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .light_line_style(WHITE)

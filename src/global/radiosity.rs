@@ -452,6 +452,16 @@ pub enum Solver {
 
 impl Solver {
     pub const ALL: [Self; 4] = [Self::Lu, Self::Jacobi, Self::GaussSeidel, Self::Progressive];
+
+    /// Its name in words, for menus, reports and plots.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lu => "Direct (LU)",
+            Self::Jacobi => "Jacobi",
+            Self::GaussSeidel => "Gauss-Seidel",
+            Self::Progressive => "Progressive refinement",
+        }
+    }
 }
 
 /// One point of a solver's convergence: after `iteration` sweeps (for
