@@ -8,7 +8,6 @@ use std::sync::Arc;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 use glam::DVec3;
 
-use super::global_view::solver_name;
 use super::traced_view::TraceKey;
 use super::{EditorApp, ViewKey};
 use crate::global::radiosity::{self, ResidualPoint, Solved, Solver};
@@ -19,7 +18,7 @@ use crate::jobs::LatestJob;
 pub const DIFFERENCE_SCALE: f32 = 0.25;
 
 /// Radiosity's image minus the local one, per pixel, in displayed
-/// luminance: blue where radiosity is brighter (light from other
+/// luminance: blue where the global method is brighter (light from other
 /// surfaces), red where the local model is (no shadows, ambient).
 pub fn difference_image(local: &image::RgbaImage, global: &image::RgbaImage) -> egui::ColorImage {
     let luminance = |p: &image::Rgba<u8>| {
@@ -125,34 +124,44 @@ impl EditorApp {
             egui::FontId::proportional(14.0),
             egui::Color32::WHITE,
         );
-        // The legend: what each color means, at the pane's foot.
-        let foot = rect.left_bottom() + egui::vec2(8.0, -8.0);
-        for (row, (t, text)) in [
+        // The legend: what each color means, at the pane's foot, wrapped
+        // to the pane's width.
+        let rows = [
             (
                 1.0,
-                format!("radiosity brighter by {DIFFERENCE_SCALE}+: light from other surfaces"),
+                format!("{} brighter: light from other surfaces", global.name()),
             ),
+            (-1.0, "Local brighter: no shadows, ambient".to_owned()),
             (
-                -1.0,
-                format!("local brighter by {DIFFERENCE_SCALE}+: no shadows, ambient"),
+                0.0,
+                format!("full color at a difference of {DIFFERENCE_SCALE} and more"),
             ),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let at = foot - egui::vec2(0.0, 18.0 * (1 - row) as f32);
-            painter.rect_filled(
-                egui::Rect::from_min_size(at - egui::vec2(0.0, 12.0), egui::vec2(12.0, 12.0)),
-                2.0,
-                diverging(t),
-            );
-            painter.text(
-                at + egui::vec2(18.0, 0.0),
-                egui::Align2::LEFT_BOTTOM,
+        ];
+        let mut bottom = rect.bottom() - 8.0;
+        for (t, text) in rows.into_iter().rev() {
+            let galley = painter.layout(
                 text,
                 egui::FontId::proportional(12.0),
                 egui::Color32::WHITE,
+                (rect.width() - 34.0).max(40.0),
             );
+            let top = bottom - galley.size().y;
+            if t != 0.0 {
+                painter.rect_filled(
+                    egui::Rect::from_min_size(
+                        egui::pos2(rect.left() + 8.0, top + 1.0),
+                        egui::vec2(12.0, 12.0),
+                    ),
+                    2.0,
+                    diverging(t),
+                );
+            }
+            painter.galley(
+                egui::pos2(rect.left() + 26.0, top),
+                galley,
+                egui::Color32::WHITE,
+            );
+            bottom = top - 4.0;
         }
     }
 
@@ -268,7 +277,7 @@ impl EditorApp {
                     if let Some(last) = history.last() {
                         ui.label(format!(
                             "{}: {:.1e} after {} sweeps, {:.3} s",
-                            solver_name(*solver),
+                            solver.name(),
                             last.residual,
                             last.iteration,
                             last.seconds
@@ -287,7 +296,7 @@ impl EditorApp {
                                 .filter(|p| p.residual > 0.0)
                                 .map(|p| [p.iteration as f64, p.residual.log10()])
                                 .collect();
-                            plot.line(Line::new(solver_name(*solver), points));
+                            plot.line(Line::new(solver.name(), points));
                         }
                     });
             });

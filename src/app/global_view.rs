@@ -388,10 +388,10 @@ impl EditorApp {
             }
         }
         egui::ComboBox::from_label("Solver")
-            .selected_text(solver_name(settings.solver))
+            .selected_text(settings.solver.name())
             .show_ui(ui, |ui| {
                 for solver in Solver::ALL {
-                    ui.selectable_value(&mut settings.solver, solver, solver_name(solver))
+                    ui.selectable_value(&mut settings.solver, solver, solver.name())
                         .on_hover_text(solver_tooltip(solver));
                 }
             })
@@ -447,7 +447,7 @@ impl EditorApp {
                 solved.patches.len(),
                 solved.form_factor_seconds,
                 solved.factors.rays,
-                solver_name(self.radiosity.settings.solver),
+                self.radiosity.settings.solver.name(),
                 solved.solve_seconds,
                 last.map_or(f64::NAN, |p| p.residual),
             ));
@@ -476,16 +476,6 @@ pub(super) fn in_background<R: Send>(work: impl FnOnce() -> R + Send) -> R {
     match pool {
         Some(pool) => pool.install(work),
         None => work(),
-    }
-}
-
-/// A name for the menus and the panel.
-pub fn solver_name(solver: Solver) -> &'static str {
-    match solver {
-        Solver::Lu => "Direct (LU)",
-        Solver::Jacobi => "Jacobi",
-        Solver::GaussSeidel => "Gauss-Seidel",
-        Solver::Progressive => "Progressive refinement",
     }
 }
 

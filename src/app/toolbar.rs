@@ -13,7 +13,10 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
         "next shading mode: Flat, Gouraud, Phong in turn (not while typing)",
     ),
     ("P", "play / pause the orbiting lights"),
-    ("M", "next method: Local, Radiosity, Ray tracing (View › Method)"),
+    (
+        "M",
+        "next method: Local, Radiosity, Ray tracing (View › Method)",
+    ),
     ("Ctrl+Z", "undo: one step per gesture (a whole slider drag)"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
     ("Ctrl+N", "new scene (the lecture's default)"),
@@ -181,6 +184,6 @@ pub fn compare_name(compare: Compare) -> String {
         Compare::Off => "No compare".to_owned(),
         Compare::Shading(mode) => format!("Compare with {}", shading_name(mode)),
         Compare::SpecularModels => "Compare Phong and Blinn-Phong".to_owned(),
-        Compare::Methods => "Compare Local and the global method".to_owned(),
+        Compare::Methods => "Compare Local vs global".to_owned(),
     }
 }
