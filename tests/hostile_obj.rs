@@ -300,7 +300,10 @@ fn missing_normals_are_generated_pointing_outward() {
         assert_unit_normals(mesh);
         // Its faces meet at 109.5°, past the default crease angle: flat.
         for corner in mesh.corners() {
-            assert!((corner.normal - corner.face_normal).length() < 1e-6, "{corner:?}");
+            assert!(
+                (corner.normal - corner.face_normal).length() < 1e-6,
+                "{corner:?}"
+            );
         }
         // Smoothed everywhere, centered on the origin and regular: each
         // normal points along its vertex.

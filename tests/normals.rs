@@ -68,8 +68,7 @@ fn departures(mesh: &Mesh, smooth: &Mesh) -> Vec<f32> {
         .zip(&smooth.normals)
         .map(|(&p, &n)| (key(p), n))
         .collect();
-    mesh
-        .positions
+    mesh.positions
         .iter()
         .zip(&mesh.normals)
         .map(|(&p, n)| {

@@ -635,10 +635,14 @@ fn radiosity_is_finite_on_every_extreme() {
             ..Settings::default()
         };
         cases += 1;
-        match radiosity::render(&scene, &meshes, 0.0, settings, (32, 32)) {
-            Ok(done) => {
+        let progress = shadelab::jobs::Progress::default();
+        match radiosity::render(&scene, &meshes, 0.0, settings, (32, 32), &progress) {
+            Ok(None) => failures.push(format!("{name}: cancelled, though nothing cancels")),
+            Ok(Some(done)) => {
                 let finite = |c: &glam::DVec3| c.is_finite() && c.min_element() >= 0.0;
-                if !done.solution.radiance.iter().all(finite) || !done.image.iter().all(finite) {
+                if !done.solved.solution.radiance.iter().all(finite)
+                    || !done.image.iter().all(finite)
+                {
                     failures.push(format!("{name}: a NaN, an infinity or a negative radiance"));
                 }
             }

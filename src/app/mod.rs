@@ -564,7 +564,9 @@ impl EditorApp {
         // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
         let overlays_ready = self.slot_method(0) != Method::Local || self.overlays_ready();
-        if !(overlays_ready && self.radiosity_ready() && self.traced_ready()) && started.elapsed().as_secs() < 60 {
+        if !(overlays_ready && self.radiosity_ready() && self.traced_ready())
+            && started.elapsed().as_secs() < 60
+        {
             return;
         }
         let Some(request) = &self.screenshot else {
