@@ -113,6 +113,9 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
         ..Material::default()
     };
     let mut harness = common::editor(scene);
+    // The rule is said where a global method is shown.
+    harness.state_mut().method = shadelab::app::Method::RayTracing;
+    harness.run();
     let warned = |h: &egui_kittest::Harness<'_, shadelab::app::EditorApp>| {
         h.query_by_label_contains("reflects more light than it receives")
             .is_some()
@@ -148,6 +151,10 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
             .query_by_label_contains("(0.3, 1.2, 0.55), over 1 in channel g")
             .is_some()
     );
+    // The local model shows any material as it is, without the warning.
+    harness.state_mut().method = shadelab::app::Method::Local;
+    harness.run();
+    assert!(!warned(&harness), "the local model warns of no energy rule");
     // Out of range is held to the range.
     type_into(&mut harness, "Index of refraction", "50");
     assert_eq!(harness.state().scene.objects[1].material.ior, 10.0);

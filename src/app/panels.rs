@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use super::overlays::{DIAGNOSIS_COLORS, HEATMAP_SCALE, false_color};
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
-use super::{Compare, EditorApp};
+use super::{Compare, EditorApp, Method};
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
     Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Normals,
@@ -311,7 +311,8 @@ fn toggle(ui: &mut egui::Ui, name: &str, tooltip: &str) -> bool {
 /// SPEC.md 8.1's energy warning on one line (its hover holds the whole
 /// text), so that the View, Compare and Plots sections stay in reach at
 /// 1280×800.
-fn object_ui(ui: &mut egui::Ui, object: &mut Object, space: ColorSpace) {
+/// `global`: a global method is shown, and the energy rule matters.
+fn object_ui(ui: &mut egui::Ui, object: &mut Object, space: ColorSpace, global: bool) {
     let m = &mut object.material;
     material_ui(ui, m, space);
     let (glass, transform) = ui
@@ -340,7 +341,9 @@ fn object_ui(ui: &mut egui::Ui, object: &mut Object, space: ColorSpace) {
     if transform {
         transform_ui(ui, &mut object.transform);
     }
-    if let Some(warning) = object.material.energy_warning() {
+    // The local model shows any material as it is (the lecture's cube has
+    // Kd + Ks = 1.8): the rule is said where a global method is shown.
+    if let Some(warning) = object.material.energy_warning().filter(|_| global) {
         let text = format!("Warning: this material {warning}");
         ui.add(
             egui::Label::new(egui::RichText::new(&text).color(ui.visuals().warn_fg_color))
@@ -1277,8 +1280,9 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                                 }
                             });
                         let space = color_space(app.scene.encoding);
+                        let global = (0..2).any(|slot| app.slot_method(slot) != Method::Local);
                         if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                            object_ui(ui, object, space);
+                            object_ui(ui, object, space, global);
                         }
                     });
                 egui::CollapsingHeader::new("Lights")
@@ -1294,7 +1298,7 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                     });
                 egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
                 egui::CollapsingHeader::new("Global illumination")
-                    .default_open(app.method != super::Method::Local)
+                    .default_open(app.method != Method::Local)
                     .show(ui, |ui| app.global_panel(ui));
                 egui::CollapsingHeader::new("Overlays")
                     .default_open(true)
