@@ -646,8 +646,11 @@ impl EditorApp {
             .get(self.selected_object)
             .map(|o| o.name.clone())
             .unwrap_or_default();
-        ui.label("Built-in")
-            .on_hover_text("The lecture's scene and the classic fixed-function material table");
+        ui.label("Built-in").on_hover_text(
+            "The lecture's scene, the scenes for the global methods (the Cornell box, \
+             with spheres, the lecture's scene under an area light) and the classic \
+             fixed-function material table",
+        );
         ui.horizontal_wrapped(|ui| {
             for (name, preset) in builtin_presets() {
                 let tooltip = match &preset {

@@ -399,8 +399,10 @@ pub fn save_png_with_preset(
     write_atomically(path, &bytes)
 }
 
-/// The presets shipped in `presets/`: the lecture's scene, then the classic
-/// fixed-function material table (see `presets/README.md` for its source).
+/// The presets shipped in `presets/`: the lecture's scene, the scenes for
+/// the global methods (the Cornell box, with spheres, and the lecture's
+/// scene under an area light), then the classic fixed-function material
+/// table (see `presets/README.md` and `docs/presets.md` for their sources).
 pub fn builtin_presets() -> Vec<(&'static str, Preset)> {
     BUILTIN
         .iter()
@@ -421,8 +423,14 @@ macro_rules! builtin {
 }
 
 /// Display name, file name in `presets/`, contents.
-const BUILTIN: [(&str, &str, &str); 25] = [
+///
+/// A compiled-in preset has no folder to find a model file in, so the
+/// global methods' scenes are procedural planes, cubes and spheres.
+const BUILTIN: [(&str, &str, &str); 28] = [
     builtin!("Lecture scene", "lecture-scene.toml"),
+    builtin!("Cornell box", "cornell-box.toml"),
+    builtin!("Cornell box with spheres", "cornell-box-spheres.toml"),
+    builtin!("Lecture scene, area light", "lecture-area-light.toml"),
     builtin!("Emerald", "emerald.toml"),
     builtin!("Jade", "jade.toml"),
     builtin!("Obsidian", "obsidian.toml"),
@@ -1438,7 +1446,10 @@ mod tests {
         let preset = Preset::Scene(scene);
         assert_eq!(written(&preset).1, 2);
         let text = to_toml(&preset).expect("serializable");
-        assert!(text.contains("[objects.mesh.normals]\ncrease_deg = 60.0\n"), "{text}");
+        assert!(
+            text.contains("[objects.mesh.normals]\ncrease_deg = 60.0\n"),
+            "{text}"
+        );
     }
 
     #[test]
