@@ -950,7 +950,7 @@ fn the_documented_examples_load() {
         .skip(1)
         .filter_map(|block| block.split_once("```").map(|(toml, _)| toml))
         .collect();
-    assert_eq!(examples.len(), 2);
+    assert_eq!(examples.len(), 3);
     let scene = parse_preset_bytes(examples[0].as_bytes(), &docs).unwrap_or_else(|e| panic!("{e}"));
     let Preset::Scene(scene) = scene else {
         panic!("the first example is a scene");
@@ -960,6 +960,13 @@ fn the_documented_examples_load() {
         parse_preset_bytes(examples[1].as_bytes(), &docs),
         Ok(Preset::Material(_))
     ));
+    // The global methods' glass, a version 2 material.
+    match parse_preset_bytes(examples[2].as_bytes(), &docs) {
+        Ok(Preset::Material(glass)) => {
+            assert_eq!((glass.transmission, glass.ior), (Vec3::ONE, 1.5));
+        }
+        other => panic!("the third example is a material: {other:?}"),
+    }
 
     let readme = Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
     let text = fs::read_to_string(&readme).expect("README.md");
