@@ -166,6 +166,10 @@ pub struct RenderArgs {
     /// Ray tracing: samples per pixel (1: the pixel center; more: jittered).
     #[arg(long, default_value_t = 1)]
     pub spp: u32,
+    /// Ray tracing: where the jittered samples come from (the same seed
+    /// gives the same image on any number of threads).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -440,7 +444,7 @@ fn render_raytrace(
     let settings = raytrace::Settings {
         depth: args.depth,
         samples: args.spp,
-        ..raytrace::Settings::default()
+        seed: args.seed,
     };
     let started = Instant::now();
     let image = with_progress("ray tracing", |progress| {

@@ -246,6 +246,73 @@ fn render_by_radiosity_writes_the_cornell_box_as_png_and_linear_exr() {
     );
 }
 
+/// Ray tracing from the command line: the EXR holds the ray tracer's own
+/// linear image, a seed fixes the jitter, a bad depth is refused in words.
+#[test]
+fn render_by_ray_tracing_writes_the_traced_image_and_follows_its_seed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let trace = |name: &str, extra: &[&str]| {
+        let (png, exr) = (
+            dir.path().join(format!("{name}.png")),
+            dir.path().join(format!("{name}.exr")),
+        );
+        let mut args = vec![
+            "render", "--method", "raytrace", "--width", "64", "--height", "48",
+        ];
+        args.extend_from_slice(extra);
+        let (png_arg, exr_arg) = (
+            png.to_str().expect("utf-8").to_owned(),
+            exr.to_str().expect("utf-8").to_owned(),
+        );
+        args.extend_from_slice(&["--out", &png_arg, "--out-exr", &exr_arg]);
+        let output = shadelab(&args, NO_ADAPTER);
+        assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+        assert!(text(&output.stdout).contains("by ray tracing"));
+        image::open(&exr).expect("an EXR").to_rgb32f()
+    };
+    let linear = trace("center", &[]);
+    let scene = shadelab::scene::Scene::default();
+    let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
+    let expected = shadelab::global::raytrace::render(
+        &scene,
+        &meshes,
+        0.0,
+        shadelab::global::raytrace::Settings::default(),
+        (64, 48),
+        &shadelab::jobs::Progress::default(),
+    )
+    .expect("traces")
+    .expect("not cancelled");
+    for (shown, want) in linear.pixels().zip(&expected.pixels) {
+        let want = [want.x, want.y, want.z].map(|c| c as f32);
+        assert_eq!(shown.0, want, "the EXR is the ray tracer's linear image");
+    }
+    let one = trace("one", &["--spp", "4", "--seed", "1"]);
+    let again = trace("again", &["--spp", "4", "--seed", "1"]);
+    let two = trace("two", &["--spp", "4", "--seed", "2"]);
+    assert_eq!(one, again, "the same seed, the same image");
+    assert_ne!(one, two, "another seed, other jitter");
+
+    let output = shadelab(
+        &[
+            "render",
+            "--method",
+            "raytrace",
+            "--depth",
+            "99",
+            "--out",
+            dir.path().join("bad.png").to_str().expect("utf-8"),
+        ],
+        NO_ADAPTER,
+    );
+    assert!(!output.status.success());
+    assert!(
+        text(&output.stderr).contains("depth limit"),
+        "{}",
+        text(&output.stderr)
+    );
+}
+
 #[test]
 fn out_exr_without_radiosity_is_refused_in_words() {
     let dir = tempfile::tempdir().expect("tempdir");
