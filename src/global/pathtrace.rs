@@ -1,0 +1,653 @@
+//! Path tracing (SPEC.md 8.4): an unbiased Monte Carlo estimate of the
+//! radiance through each pixel with the BRDF of SPEC.md 8.1
+//! (`f_r = Kd/π + Ks · lobe`, the lobe normalized), ambient dropped.
+//!
+//! At each diffuse or glossy hit the path gathers light twice: next-event
+//! estimation (a shadow ray to every delta light, and one to a point on an
+//! emissive triangle picked by power), and the emission the next,
+//! BRDF-sampled, bounce happens to hit; the two estimates of the area
+//! lights are weighted by the power heuristic (multiple importance
+//! sampling), so each is kept where it has the lower variance. Mirror `Km`
+//! and glass `Kt` are delta lobes, chosen beside the BRDF by their weights.
+//! Past [`ROULETTE_AFTER`] bounces Russian roulette ends paths in
+//! proportion to what they can still carry.
+//!
+//! Every sample of every pixel draws its random numbers from a generator
+//! seeded by the settings' seed, the pixel and the sample index alone: the
+//! image is the same, bit for bit, on any thread count.
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::caster::Caster;
+use super::raytrace::{reflect, refract};
+use crate::jobs::Progress;
+use crate::mesh::SceneMeshes;
+use crate::reference::{PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles};
+use crate::scene::{Scene, SpecularModel};
+use crate::shading::{
+    LightGeometry, ShadingLight, ShadingMaterial, light_direction, light_falloff, specular,
+};
+
+/// Bounces a path may take by default; Russian roulette ends nearly every
+/// path well before.
+pub const DEFAULT_DEPTH: u32 = 16;
+/// The deepest a path may go.
+pub const MAX_DEPTH: u32 = 256;
+/// The most samples a pixel may take in one render.
+pub const MAX_SAMPLES: u32 = 1 << 16;
+/// Bounces a path takes before Russian roulette may end it.
+pub const ROULETTE_AFTER: u32 = 3;
+/// The highest survival probability of Russian roulette: a path through
+/// white surfaces still ends.
+const MAX_SURVIVAL: f64 = 0.95;
+
+/// How a path-traced image is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Settings {
+    /// Paths per pixel, each through a point uniform over the pixel.
+    pub samples: u32,
+    /// The most bounces after the camera ray's hit (0: emission and direct
+    /// light only).
+    pub depth: u32,
+    /// Where the random numbers come from (see the module's note).
+    pub seed: u64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            samples: 16,
+            depth: DEFAULT_DEPTH,
+            seed: 0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PathtraceError {
+    #[error(transparent)]
+    Input(#[from] ReferenceError),
+    #[error("the depth limit must be 0 to {MAX_DEPTH} bounces, not {0}")]
+    Depth(u32),
+    #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]
+    Samples(u32),
+}
+
+/// A path-traced image: the mean linear radiance per pixel, before
+/// clamping, and how uncertain each mean is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major.
+    pub pixels: Vec<DVec3>,
+    /// Per pixel and channel, the estimated variance of the mean (the
+    /// samples' variance over their count; 0 with one sample).
+    pub variances: Vec<DVec3>,
+    pub samples: u32,
+    /// Rays cast: camera, bounce and shadow.
+    pub rays: u64,
+}
+
+impl Image {
+    /// The estimated standard error of a pixel's mean, root mean square
+    /// over the pixels and channels.
+    pub fn standard_error(&self) -> f64 {
+        let sum: f64 = self.variances.iter().map(|v| v.element_sum()).sum();
+        (sum / (3 * self.variances.len().max(1)) as f64).sqrt()
+    }
+}
+
+/// Path traces `scene` at `time` seconds into a `width × height` image.
+/// `progress` counts rows; `Ok(None)` once it is cancelled.
+pub fn render(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: Settings,
+    (width, height): (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Image>, PathtraceError> {
+    check_inputs(scene, meshes, width, height)?;
+    if settings.depth > MAX_DEPTH {
+        return Err(PathtraceError::Depth(settings.depth));
+    }
+    if !(1..=MAX_SAMPLES).contains(&settings.samples) {
+        return Err(PathtraceError::Samples(settings.samples));
+    }
+    let tracer = Tracer::new(scene, meshes, time);
+    let rays = PixelRays::new(&scene.camera, width, height);
+    progress.set_total(u64::from(height));
+    let n = f64::from(settings.samples);
+    let rows: Option<Vec<_>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            if progress.is_cancelled() {
+                return None;
+            }
+            let mut count = 0;
+            let row: Vec<(DVec3, DVec3)> = (0..width)
+                .map(|x| {
+                    let (mut sum, mut squares) = (DVec3::ZERO, DVec3::ZERO);
+                    for k in 0..settings.samples {
+                        let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
+                        let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
+                        let (origin, dir) = rays.ray_through(px, py);
+                        let c = tracer.radiance(origin, dir, settings.depth, &mut rng, &mut count);
+                        sum += c;
+                        squares += c * c;
+                    }
+                    let mean = sum / n;
+                    let variance = if settings.samples > 1 {
+                        ((squares / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO)
+                    } else {
+                        DVec3::ZERO
+                    };
+                    (mean, variance)
+                })
+                .collect();
+            progress.advance(1);
+            Some((row, count))
+        })
+        .collect();
+    let Some(rows) = rows else {
+        return Ok(None);
+    };
+    let mut image = Image {
+        width,
+        height,
+        pixels: Vec::with_capacity((width * height) as usize),
+        variances: Vec::with_capacity((width * height) as usize),
+        samples: settings.samples,
+        rays: 0,
+    };
+    for (row, count) in rows {
+        image.rays += count;
+        for (mean, variance) in row {
+            image.pixels.push(mean);
+            image.variances.push(variance);
+        }
+    }
+    Ok(Some(image))
+}
+
+/// SplitMix64 as a stream: small, fast, and seeded from a hash of the
+/// sample's key, so that no state is shared between samples.
+struct Rng(u64);
+
+impl Rng {
+    fn new(key: [u64; 4]) -> Self {
+        let mut rng = Rng(0);
+        for v in key {
+            rng.0 ^= v;
+            rng.0 = rng.next_u64();
+        }
+        rng
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`: the top 53 bits.
+    fn next(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The diffuse and glossy part of SPEC.md 8.1's BRDF at one point, seen
+/// from `wo`, with its importance sampling: the cosine lobe for `Kd/π`,
+/// the specular lobe itself for `Ks · lobe`, one of the two picked by the
+/// channels' mean weight; the estimate divides by the mixture's density.
+#[derive(Clone, Copy, Debug)]
+pub struct Brdf {
+    kd: DVec3,
+    ks: DVec3,
+    s: f64,
+    model: SpecularModel,
+    /// Unit, on the side of `wo`.
+    n: DVec3,
+    wo: DVec3,
+    /// The chance of sampling the diffuse lobe rather than the specular.
+    diffuse_share: f64,
+}
+
+impl Brdf {
+    pub fn new(
+        kd: DVec3,
+        ks: DVec3,
+        s: f64,
+        model: SpecularModel,
+        n: DVec3,
+        wo: DVec3,
+    ) -> Option<Self> {
+        let (wd, ws) = (
+            kd.max(DVec3::ZERO).element_sum(),
+            ks.max(DVec3::ZERO).element_sum(),
+        );
+        (wd + ws > 0.0).then(|| Self {
+            kd,
+            ks,
+            s: s.max(0.0),
+            model,
+            n,
+            wo,
+            diffuse_share: wd / (wd + ws),
+        })
+    }
+
+    /// `(s + 8) / 8π` (Blinn-Phong) or `(s + 2) / 2π` (Phong).
+    fn lobe_scale(&self) -> f64 {
+        match self.model {
+            SpecularModel::BlinnPhong => (self.s + 8.0) / (8.0 * PI),
+            SpecularModel::Phong => (self.s + 2.0) / (2.0 * PI),
+        }
+    }
+
+    /// `f_r(wi, wo)`.
+    pub fn eval(&self, wi: DVec3) -> DVec3 {
+        self.kd / PI
+            + self.ks * self.lobe_scale() * specular(self.model, self.n, wi, self.wo, self.s)
+    }
+
+    /// The density (per solid angle) with which [`Self::sample`] gives `wi`.
+    pub fn pdf(&self, wi: DVec3) -> f64 {
+        let cos = self.n.dot(wi);
+        if cos <= 0.0 {
+            return 0.0;
+        }
+        let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * c.max(0.0).powf(self.s);
+        let specular = match self.model {
+            SpecularModel::Phong => power_pdf(reflect(-self.wo, self.n).dot(wi)),
+            SpecularModel::BlinnPhong => {
+                let h = (wi + self.wo).normalize_or_zero();
+                let wo_h = self.wo.dot(h);
+                if wo_h <= 0.0 {
+                    0.0
+                } else {
+                    power_pdf(self.n.dot(h)) / (4.0 * wo_h)
+                }
+            }
+        };
+        self.diffuse_share * cos / PI + (1.0 - self.diffuse_share) * specular
+    }
+
+    /// A direction `wi` from three uniform numbers, its density, and the
+    /// estimate's weight `f_r · cos / pdf`; `None` where the sample leaves
+    /// below the surface (it carries nothing).
+    pub fn sample(&self, u: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
+        let wi = if u[0] < self.diffuse_share {
+            let r = u[1].sqrt();
+            let phi = 2.0 * PI * u[2];
+            around(self.n, r * phi.cos(), r * phi.sin(), (1.0 - u[1]).sqrt())
+        } else {
+            let cos = u[1].powf(1.0 / (self.s + 1.0));
+            let sin = (1.0 - cos * cos).max(0.0).sqrt();
+            let phi = 2.0 * PI * u[2];
+            match self.model {
+                SpecularModel::Phong => around(
+                    reflect(-self.wo, self.n),
+                    sin * phi.cos(),
+                    sin * phi.sin(),
+                    cos,
+                ),
+                SpecularModel::BlinnPhong => {
+                    let h = around(self.n, sin * phi.cos(), sin * phi.sin(), cos);
+                    if self.wo.dot(h) <= 0.0 {
+                        return None;
+                    }
+                    reflect(-self.wo, h)
+                }
+            }
+        };
+        let pdf = self.pdf(wi);
+        (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * self.n.dot(wi) / pdf))
+    }
+}
+
+/// `x · t + y · b + z · axis` in an orthonormal frame `(t, b, axis)`
+/// around the unit `axis` (Duff et al., "Building an orthonormal basis,
+/// revisited", 2017).
+fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
+    let sign = 1.0f64.copysign(axis.z);
+    let a = -1.0 / (sign + axis.z);
+    let b = axis.x * axis.y * a;
+    let t = DVec3::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
+    let bt = DVec3::new(b, sign + axis.y * axis.y * a, -axis.y);
+    (x * t + y * bt + z * axis).normalize()
+}
+
+/// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
+fn power_heuristic(a: f64, b: f64) -> f64 {
+    let (a, b) = (a * a, b * b);
+    if a + b > 0.0 { a / (a + b) } else { 0.0 }
+}
+
+/// How far a ray starts off its surface, as a share of the largest
+/// coordinate of the triangle it leaves (the ray tracer's margin: some
+/// hundred f32 roundings).
+const RAY_OFFSET: f64 = 1e-5;
+
+struct Tracer<'a> {
+    scene: &'a Scene,
+    triangles: Vec<WorldTriangle>,
+    caster: Caster,
+    lights: Vec<ShadingLight>,
+    /// Emissive triangles (front side), and the running sum of their power.
+    emitters: Vec<usize>,
+    cumulative: Vec<f64>,
+    /// Per triangle: the chance that next-event estimation picks it over
+    /// its area (0 for one that does not emit).
+    pick_per_area: Vec<f64>,
+}
+
+/// Where a path is, past its last bounce.
+struct Bounce {
+    /// The density per solid angle with which the bounce chose its
+    /// direction; `None` for a delta lobe or the camera (emission seen
+    /// that way is not also estimated by light sampling).
+    pdf: Option<f64>,
+    from: DVec3,
+}
+
+impl<'a> Tracer<'a> {
+    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
+        let triangles = world_triangles(scene, meshes, |_| true);
+        let caster = Caster::new(
+            &triangles
+                .iter()
+                .map(|t| t.positions.map(|p| p.as_vec3()))
+                .collect::<Vec<_>>(),
+        );
+        let mut emitters = Vec::new();
+        let mut cumulative = Vec::new();
+        let mut total = 0.0;
+        for (i, t) in triangles.iter().enumerate() {
+            let ke = scene.objects[t.object].material.emissive.as_dvec3();
+            let power = ke.max(DVec3::ZERO).element_sum() * area(t);
+            if t.face_normal.is_some() && power > 0.0 {
+                total += power;
+                emitters.push(i);
+                cumulative.push(total);
+            }
+        }
+        let mut pick_per_area = vec![0.0; triangles.len()];
+        for &i in &emitters {
+            let t = &triangles[i];
+            let ke = scene.objects[t.object].material.emissive.as_dvec3();
+            pick_per_area[i] = ke.max(DVec3::ZERO).element_sum() / total;
+        }
+        Self {
+            scene,
+            triangles,
+            caster,
+            lights: (scene.lights.iter())
+                .filter_map(|l| ShadingLight::from_light(l, time))
+                .collect(),
+            emitters,
+            cumulative,
+            pick_per_area,
+        }
+    }
+
+    /// One path's estimate of the radiance along the camera ray
+    /// `origin + t · dir`, `t` in `(0, 1)` (near to far plane).
+    fn radiance(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        depth: u32,
+        rng: &mut Rng,
+        count: &mut u64,
+    ) -> DVec3 {
+        let (mut origin, mut dir, mut t_max) = (origin, dir, 1.0f32);
+        let mut throughput = DVec3::ONE;
+        let mut total = DVec3::ZERO;
+        let mut last = Bounce {
+            pdf: None,
+            from: origin,
+        };
+        // Past the last bounce the path's last ray still goes out, for the
+        // emission it finds (the other half of that vertex's MIS).
+        for bounce in 0..=depth + 1 {
+            *count += 1;
+            let Some(hit) = self.caster.nearest(origin.as_vec3(), dir.as_vec3(), t_max) else {
+                if bounce == 0 {
+                    total += self.scene.background.as_dvec3();
+                }
+                break;
+            };
+            let triangle = &self.triangles[hit.triangle as usize];
+            let b = DVec3::new(
+                1.0 - f64::from(hit.u) - f64::from(hit.v),
+                hit.u.into(),
+                hit.v.into(),
+            );
+            let (p, n, vertex_color) = triangle.phong_inputs(b);
+            let dir_unit = dir.normalize();
+            let face = triangle.face_normal.unwrap_or(-dir_unit);
+            let front = face.dot(dir_unit) < 0.0;
+            let side = if front { 1.0 } else { -1.0 };
+            let face = face * side;
+            // The interpolated normal shades where it faces the ray; past a
+            // silhouette, where it does not, the facet's does.
+            let n = n
+                .map(|n| n * side)
+                .filter(|n| n.dot(dir_unit) < 0.0)
+                .unwrap_or(face);
+            let material = &self.scene.objects[triangle.object].material;
+            let shading = ShadingMaterial::at(material, vertex_color);
+
+            if front && shading.ke != DVec3::ZERO {
+                let weight = match last.pdf {
+                    None => 1.0,
+                    Some(pdf) => {
+                        power_heuristic(pdf, self.light_pdf(hit.triangle as usize, last.from, p))
+                    }
+                };
+                total += throughput * shading.ke * weight;
+            }
+            if bounce > depth {
+                break;
+            }
+            let offset = RAY_OFFSET
+                * (triangle.positions.iter())
+                    .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
+                    .max(f64::MIN_POSITIVE);
+            let above = p + face * offset;
+            let wo = -dir_unit;
+
+            // Lobes: the BRDF's (diffuse and glossy together), mirror, glass.
+            let (km, kt) = (material.mirror.as_dvec3(), material.transmission.as_dvec3());
+            let brdf = Brdf::new(
+                shading.kd,
+                shading.ks,
+                shading.s,
+                self.scene.specular_model,
+                n,
+                wo,
+            );
+            let weights = [
+                brdf.map_or(0.0, |_| {
+                    (shading.kd.max(DVec3::ZERO) + shading.ks.max(DVec3::ZERO)).element_sum()
+                }),
+                km.max(DVec3::ZERO).element_sum(),
+                kt.max(DVec3::ZERO).element_sum(),
+            ];
+            let sum: f64 = weights.iter().sum();
+            if sum <= 0.0 {
+                break;
+            }
+            let brdf_share = weights[0] / sum;
+            if let Some(brdf) = &brdf {
+                total += throughput * self.direct(brdf, p, above, brdf_share, rng, count);
+            }
+
+            let pick = rng.next() * sum;
+            let u = [rng.next(), rng.next(), rng.next()];
+            if pick < weights[0] {
+                let Some(brdf) = &brdf else { break };
+                let Some((wi, pdf, weight)) = brdf.sample(u) else {
+                    break;
+                };
+                if wi.dot(face) <= 0.0 {
+                    break;
+                }
+                throughput *= weight / brdf_share;
+                (origin, dir) = (above, wi);
+                last = Bounce {
+                    pdf: Some(pdf * brdf_share),
+                    from: p,
+                };
+            } else {
+                let mut mirrored = pick < weights[0] + weights[1];
+                let share = if mirrored { weights[1] } else { weights[2] } / sum;
+                throughput *= if mirrored { km } else { kt } / share;
+                if !mirrored {
+                    let ior = f64::from(material.ior);
+                    let eta = if front { ior.recip() } else { ior };
+                    // As the ray tracer bends it: by the interpolated normal,
+                    // or the facet's where that would leave by the wrong side.
+                    let bent = refract(dir_unit, n, eta).and_then(|t| {
+                        if t.dot(face) < 0.0 {
+                            Some(t)
+                        } else {
+                            refract(dir_unit, face, eta)
+                        }
+                    });
+                    match bent {
+                        Some(t) => (origin, dir) = (p - face * offset, t),
+                        // Total internal reflection: the transmitted share is mirrored.
+                        None => mirrored = true,
+                    }
+                }
+                if mirrored {
+                    let r = reflect(dir_unit, n);
+                    let r = if r.dot(face) > 0.0 {
+                        r
+                    } else {
+                        reflect(dir_unit, face)
+                    };
+                    (origin, dir) = (above, r);
+                }
+                last = Bounce { pdf: None, from: p };
+            }
+            t_max = f32::INFINITY;
+            if bounce >= ROULETTE_AFTER {
+                let survival = throughput.max_element().min(MAX_SURVIVAL);
+                if rng.next() >= survival {
+                    break;
+                }
+                throughput /= survival;
+            }
+        }
+        total
+    }
+
+    /// Next-event estimation at `p` (whose shadow rays leave from `above`):
+    /// every delta light (SPEC.md 8.1's `f_r · π · C · att · spot · N·L ·
+    /// vis`) and one point on an emissive triangle, weighted against the
+    /// BRDF's sampling, chosen with chance `brdf_share`, by the power
+    /// heuristic.
+    fn direct(
+        &self,
+        brdf: &Brdf,
+        p: DVec3,
+        above: DVec3,
+        brdf_share: f64,
+        rng: &mut Rng,
+        count: &mut u64,
+    ) -> DVec3 {
+        let mut sum = DVec3::ZERO;
+        for light in &self.lights {
+            let (l, d) = light_direction(light, p, brdf.n);
+            let cos = brdf.n.dot(l);
+            if cos <= 0.0 {
+                continue;
+            }
+            let visible = match light.geometry {
+                LightGeometry::Directional { .. } => {
+                    *count += 1;
+                    !self
+                        .caster
+                        .occluded(above.as_vec3(), l.as_vec3(), f32::INFINITY)
+                }
+                // A light on the point: nothing lies between.
+                _ if d == 0.0 => true,
+                LightGeometry::Point { position } | LightGeometry::Spot { position, .. } => {
+                    *count += 1;
+                    !self
+                        .caster
+                        .occluded(above.as_vec3(), (position - above).as_vec3(), 1.0)
+                }
+            };
+            if visible {
+                sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
+            }
+        }
+        let (u, su, sv) = (rng.next(), rng.next().sqrt(), rng.next());
+        let Some(&total) = self.cumulative.last() else {
+            return sum;
+        };
+        let k = self
+            .cumulative
+            .partition_point(|&c| c <= u * total)
+            .min(self.emitters.len() - 1);
+        let index = self.emitters[k];
+        let t = &self.triangles[index];
+        let [a, b, c] = t.positions;
+        let q = a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv);
+        let to = q - p;
+        let d2 = to.length_squared();
+        if d2 == 0.0 {
+            return sum;
+        }
+        let wi = to / d2.sqrt();
+        let cos = brdf.n.dot(wi);
+        let cos_light = -t.face_normal.map_or(0.0, |f| f.dot(wi));
+        if cos <= 0.0 || cos_light <= 0.0 {
+            return sum;
+        }
+        *count += 1;
+        // Stop short of the emitter itself.
+        if self
+            .caster
+            .occluded(above.as_vec3(), (q - above).as_vec3(), 1.0 - 1e-4)
+        {
+            return sum;
+        }
+        let light_pdf = self.pick_per_area[index] * d2 / cos_light;
+        let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
+        let weight = power_heuristic(light_pdf, brdf_share * brdf.pdf(wi));
+        sum + brdf.eval(wi) * cos * ke * weight / light_pdf
+    }
+
+    /// The density per solid angle, seen from `from`, with which next-event
+    /// estimation picks the point `q` of triangle `index`.
+    fn light_pdf(&self, index: usize, from: DVec3, q: DVec3) -> f64 {
+        let pick = self.pick_per_area[index];
+        let Some(face) = self.triangles[index].face_normal else {
+            return 0.0;
+        };
+        let to = q - from;
+        let d2 = to.length_squared();
+        let cos = -face.dot(to) / d2.sqrt();
+        if pick == 0.0 || cos <= 0.0 {
+            0.0
+        } else {
+            pick * d2 / cos
+        }
+    }
+}
+
+fn area(t: &WorldTriangle) -> f64 {
+    let [a, b, c] = t.positions;
+    0.5 * (b - a).cross(c - a).length()
+}

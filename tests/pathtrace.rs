@@ -1,0 +1,496 @@
+//! Path tracing (SPEC.md 8.4) against physics: the furnace of SPEC.md 8.6,
+//! the BRDF sampler's albedo, bit-identical images on any thread count, and
+//! finite pixels on extreme scenes.
+
+mod common;
+
+use glam::{DVec3, Vec3};
+use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
+use shadelab::jobs::Progress;
+use shadelab::scene::{
+    Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
+};
+
+fn trace(scene: &Scene, settings: Settings, size: (u32, u32)) -> Image {
+    pathtrace::render(
+        scene,
+        &common::meshes(scene),
+        0.0,
+        settings,
+        size,
+        &Progress::default(),
+    )
+    .expect("path trace")
+    .expect("not cancelled")
+}
+
+/// The box `[-1, 1]³` of six planes facing inwards, all of `material`,
+/// seen from inside.
+fn inward_box(material: Material) -> Scene {
+    let wall = |name: &str, translation: Vec3, rotation_deg: Vec3| Object {
+        name: name.into(),
+        mesh: MeshSource::Plane {
+            size: 2.0,
+            tessellation: 1,
+        },
+        transform: Transform {
+            translation,
+            rotation_deg,
+            scale: Vec3::ONE,
+        },
+        material: material.clone(),
+    };
+    Scene {
+        objects: vec![
+            wall("floor", -Vec3::Y, Vec3::ZERO),
+            wall("ceiling", Vec3::Y, Vec3::new(180.0, 0.0, 0.0)),
+            wall("x = -1", -Vec3::X, Vec3::new(0.0, 0.0, -90.0)),
+            wall("x = 1", Vec3::X, Vec3::new(0.0, 0.0, 90.0)),
+            wall("z = -1", -Vec3::Z, Vec3::new(90.0, 0.0, 0.0)),
+            wall("z = 1", Vec3::Z, Vec3::new(-90.0, 0.0, 0.0)),
+        ],
+        lights: vec![],
+        camera: Camera {
+            target: Vec3::ZERO,
+            distance: 0.5,
+            fov_y_deg: 90.0,
+            near: 0.01,
+            far: 10.0,
+            ..Camera::default()
+        },
+        ..Scene::default()
+    }
+}
+
+fn lambertian(albedo: f32, emission: f32) -> Material {
+    Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(albedo),
+        specular: Vec3::ZERO,
+        emissive: Vec3::splat(emission),
+        ..Material::default()
+    }
+}
+
+/// The mean radiance over the pixels and channels.
+fn mean(image: &Image) -> f64 {
+    let sum: f64 = image.pixels.iter().map(|c| c.element_sum()).sum();
+    sum / (3 * image.pixels.len()) as f64
+}
+
+#[test]
+fn the_furnace_gives_le_over_one_minus_rho() {
+    let scene = inward_box(lambertian(0.5, 1.0));
+    let settings = Settings {
+        samples: 1024,
+        ..Settings::default()
+    };
+    let image = trace(&scene, settings, (16, 16));
+    let mean = mean(&image);
+    let worst = (image.pixels.iter())
+        .map(|c| (*c - DVec3::splat(2.0)).abs().max_element())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "furnace: mean {mean:.5}, worst pixel off by {worst:.4}, standard error {:.2e}",
+        image.standard_error()
+    );
+    assert!((mean - 2.0).abs() <= 0.02, "mean {mean}, not 2 within 1 %");
+    // About six standard errors of one pixel's mean (0.017 at 1,024 spp).
+    assert!(worst <= 0.1, "a pixel is {worst} from 2");
+}
+
+#[test]
+fn a_furnace_cut_at_depth_k_gives_the_first_k_plus_two_terms() {
+    // Emission, direct light, then one term `ρ^i · Le` a bounce:
+    // `Σ_{i <= k + 1} 0.5^i`, 1.5 at depth 0 and 1.75 at depth 1.
+    let scene = inward_box(lambertian(0.5, 1.0));
+    for depth in [0, 1, 2] {
+        let settings = Settings {
+            samples: 256,
+            depth,
+            ..Settings::default()
+        };
+        let image = trace(&scene, settings, (8, 8));
+        let mean = mean(&image);
+        let expected = 2.0 - 0.5f64.powi(depth as i32 + 1);
+        eprintln!("furnace at depth {depth}: {mean:.4}, expected {expected}");
+        assert!(
+            (mean - expected).abs() <= 0.01 * expected,
+            "depth {depth}: {mean}, not {expected}"
+        );
+    }
+}
+
+/// The mean and standard error of `f_r · cos / pdf` over `n` samples.
+fn albedo(brdf: &Brdf, n: u32) -> (DVec3, f64) {
+    let mut state = 0x1234_5678_u64;
+    let mut next = move || {
+        // A fixed LCG: reproducible numbers, independent of the tracer's.
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut sum, mut squares) = (DVec3::ZERO, 0.0);
+    for _ in 0..n {
+        if let Some((_, _, w)) = brdf.sample([next(), next(), next()]) {
+            sum += w;
+            squares += w.x * w.x;
+        }
+    }
+    let mean = sum / f64::from(n);
+    let variance = squares / f64::from(n) - mean.x * mean.x;
+    (mean, (variance / f64::from(n)).sqrt())
+}
+
+fn incident(degrees: f64) -> DVec3 {
+    let a = degrees.to_radians();
+    DVec3::new(a.sin(), a.cos(), 0.0)
+}
+
+#[test]
+fn the_sampled_albedo_of_kd_half_is_half_and_the_normalized_lobes_stay_near_one() {
+    for degrees in [0.0, 45.0, 80.0] {
+        let diffuse = Brdf::new(
+            DVec3::splat(0.5),
+            DVec3::ZERO,
+            32.0,
+            SpecularModel::BlinnPhong,
+            DVec3::Y,
+            incident(degrees),
+        )
+        .expect("a BRDF");
+        let (a, se) = albedo(&diffuse, 20_000);
+        assert!(
+            (a.x - 0.5).abs() <= 1e-9 + 4.0 * se,
+            "Kd 0.5 at {degrees}°: {a}"
+        );
+    }
+    for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+        for s in [1.0, 10.0, 100.0, 1000.0] {
+            for degrees in [0.0, 30.0, 60.0, 85.0] {
+                let lobe = Brdf::new(
+                    DVec3::ZERO,
+                    DVec3::ONE,
+                    s,
+                    model,
+                    DVec3::Y,
+                    incident(degrees),
+                )
+                .expect("a BRDF");
+                let (a, se) = albedo(&lobe, 200_000);
+                eprintln!(
+                    "{model:?} s = {s} at {degrees}°: albedo {:.4} ± {se:.4}",
+                    a.x
+                );
+                // Phong's `(s + 2) / 2π` is exact at normal incidence and
+                // loses energy past it. Blinn-Phong's `(s + 8) / 8π` is an
+                // approximation: by quadrature its albedo at normal incidence
+                // is 1.024 at s = 1, 1.075 at s = 10, 1.018 at s = 100.
+                let bound = match model {
+                    SpecularModel::Phong => 1.0,
+                    SpecularModel::BlinnPhong => 1.08,
+                };
+                assert!(
+                    a.x <= bound + 4.0 * se,
+                    "{model:?} s = {s} at {degrees}°: {a}"
+                );
+                assert!(
+                    a.x > 0.0,
+                    "{model:?} s = {s} at {degrees}°: nothing reflected"
+                );
+            }
+        }
+    }
+}
+
+/// The sampler's density is the one it samples by: `E[f cos / pdf]` equals
+/// the albedo found by uniform hemisphere sampling of `f cos`.
+#[test]
+fn the_sampler_agrees_with_uniform_hemisphere_integration() {
+    for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+        let brdf = Brdf::new(
+            DVec3::splat(0.3),
+            DVec3::splat(0.6),
+            8.0,
+            model,
+            DVec3::Y,
+            incident(40.0),
+        )
+        .expect("a BRDF");
+        let (sampled, se) = albedo(&brdf, 200_000);
+        let n = 400;
+        let mut uniform = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                // Midpoints in (cos θ, φ): uniform over the hemisphere.
+                let cos = (f64::from(i) + 0.5) / f64::from(n);
+                let phi = (f64::from(j) + 0.5) / f64::from(n) * std::f64::consts::TAU;
+                let sin = (1.0 - cos * cos).sqrt();
+                let wi = DVec3::new(sin * phi.cos(), cos, sin * phi.sin());
+                uniform += brdf.eval(wi).x * cos;
+            }
+        }
+        uniform *= std::f64::consts::TAU / f64::from(n * n);
+        assert!(
+            (sampled.x - uniform).abs() <= 4.0 * se + 2e-3,
+            "{model:?}: sampled {} against {uniform}",
+            sampled.x
+        );
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
+    let mut scene = Scene::default();
+    scene.objects[1].material.mirror = Vec3::splat(0.3);
+    let settings = Settings {
+        samples: 4,
+        seed: 7,
+        ..Settings::default()
+    };
+    let on = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        pool.install(|| trace(&scene, settings, (24, 18)))
+    };
+    let bits = |image: &Image| -> Vec<[u64; 3]> {
+        (image.pixels.iter())
+            .map(|c| c.to_array().map(f64::to_bits))
+            .collect()
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(bits(&one), bits(&two));
+    assert!(
+        one.pixels.iter().any(|c| c.max_element() > 0.0),
+        "all black"
+    );
+    let reseeded = trace(
+        &scene,
+        Settings {
+            seed: 8,
+            ..settings
+        },
+        (24, 18),
+    );
+    assert_ne!(bits(&one), bits(&reseeded), "the seed changes nothing");
+}
+
+#[test]
+fn extreme_scenes_give_finite_pixels() {
+    let mut cases: Vec<(&str, Scene)> = Vec::new();
+    let with = |name, edit: &dyn Fn(&mut Material)| {
+        let mut scene = Scene::default();
+        for object in &mut scene.objects {
+            edit(&mut object.material);
+        }
+        (name, scene)
+    };
+    cases.push(with("glass", &|m| {
+        m.transmission = Vec3::ONE;
+        m.diffuse = Vec3::ZERO;
+        m.specular = Vec3::ZERO;
+    }));
+    cases.push(with("dense glass", &|m| {
+        m.transmission = Vec3::splat(0.9);
+        m.ior = 3.0;
+    }));
+    cases.push(with("mirror", &|m| m.mirror = Vec3::ONE));
+    cases.push(with("shininess 0", &|m| m.shininess = 0.0));
+    cases.push(with("shininess 1e4", &|m| m.shininess = 1e4));
+    cases.push(with("gain", &|m| m.diffuse = Vec3::splat(2.0)));
+    cases.push(with("bright emitters", &|m| m.emissive = Vec3::splat(1e6)));
+    cases.push(with("black", &|m| {
+        *m = Material {
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            ..Material::default()
+        }
+    }));
+    // On the plane, and on the cube's top face.
+    let on_surface = Scene {
+        lights: vec![
+            Light::point(Vec3::new(2.0, 0.0, 0.0), Vec3::ONE),
+            Light::point(Vec3::new(0.0, 1.0, 0.0), Vec3::ONE),
+        ],
+        ..Scene::default()
+    };
+    cases.push(("lights on surfaces", on_surface));
+    for (name, scene) in cases {
+        let image = trace(
+            &scene,
+            Settings {
+                samples: 2,
+                ..Settings::default()
+            },
+            (16, 12),
+        );
+        for (c, v) in image.pixels.iter().zip(&image.variances) {
+            assert!(c.is_finite() && v.is_finite(), "{name}: {c} ± {v}");
+        }
+    }
+}
+
+#[test]
+fn bad_settings_are_said_in_words() {
+    let scene = Scene::default();
+    let meshes = common::meshes(&scene);
+    for (settings, words) in [
+        (
+            Settings {
+                samples: 0,
+                ..Settings::default()
+            },
+            "samples per pixel",
+        ),
+        (
+            Settings {
+                depth: pathtrace::MAX_DEPTH + 1,
+                ..Settings::default()
+            },
+            "depth limit",
+        ),
+    ] {
+        let error = pathtrace::render(&scene, &meshes, 0.0, settings, (4, 4), &Progress::default())
+            .expect_err("refused");
+        assert!(error.to_string().contains(words), "{error}");
+    }
+}
+
+#[test]
+fn a_directional_light_on_a_lambertian_plane_gives_the_local_diffuse_term() {
+    let mut scene = Scene::default();
+    scene.objects.truncate(1);
+    scene.objects[0].material = lambertian(0.5, 0.0);
+    // 60° from the normal: Kd · C · N·L = 0.5 · 0.8 · 0.5 (the factor π of
+    // SPEC.md 8.1 cancels the BRDF's 1/π).
+    scene.lights = vec![Light::directional(
+        Vec3::new(3f32.sqrt(), -1.0, 0.0),
+        Vec3::splat(0.8),
+    )];
+    let image = trace(&scene, Settings::default(), (24, 18));
+    let background = scene.background.as_dvec3();
+    let lit = DVec3::splat(0.2);
+    let mut seen = 0;
+    for c in &image.pixels {
+        // A pixel on the horizon mixes the two: by the same share in
+        // every channel.
+        let share = (*c - background) / (lit - background);
+        assert!(share.max_element() - share.min_element() < 1e-6, "{c}");
+        if (*c - lit).abs().max_element() < 1e-6 {
+            seen += 1;
+        }
+    }
+    assert!(seen > 100, "the plane fills {seen} pixels");
+}
+
+/// The mean of `image` per object over the pixels whose eight neighbours
+/// show the same face (the same object and plane): the path tracer's
+/// jitter mixes the pixels across an edge, and a face's radiance jumps
+/// there.
+fn face_interior_means(
+    keys: &[Option<(usize, [i64; 3])>],
+    (w, h): (u32, u32),
+    image: &[DVec3],
+    objects: usize,
+) -> Vec<DVec3> {
+    let mut sums = vec![(DVec3::ZERO, 0u32); objects];
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let key = keys[(y * w + x) as usize];
+            let inside = (-1i32..=1).all(|dy| {
+                (-1i32..=1).all(|dx| {
+                    keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
+                })
+            });
+            if let (true, Some((object, _))) = (inside, key) {
+                sums[object].0 += image[(y * w + x) as usize];
+                sums[object].1 += 1;
+            }
+        }
+    }
+    sums.iter().map(|&(s, n)| s / f64::from(n.max(1))).collect()
+}
+
+#[test]
+fn on_the_cornell_box_each_wall_agrees_with_radiosity() {
+    use shadelab::global::radiosity;
+    use shadelab::scene::preset::{Preset, builtin_presets};
+    let Some((_, Preset::Scene(scene))) = builtin_presets()
+        .into_iter()
+        .find(|(n, _)| *n == "Cornell box")
+    else {
+        panic!("no built-in Cornell box");
+    };
+    let size = (48, 48);
+    let meshes = common::meshes(&scene);
+    let started = std::time::Instant::now();
+    let radiosity = radiosity::render(
+        &scene,
+        &meshes,
+        0.0,
+        radiosity::Settings {
+            max_patch_area: Some(0.0008),
+            ..radiosity::Settings::default()
+        },
+        size,
+        &Progress::default(),
+    )
+    .expect("radiosity")
+    .expect("not cancelled");
+    let radiosity_seconds = started.elapsed().as_secs_f64();
+    let settings = Settings {
+        samples: 1024,
+        ..Settings::default()
+    };
+    let started = std::time::Instant::now();
+    let traced = trace(&scene, settings, size);
+    let seconds = started.elapsed().as_secs_f64();
+    // Each pixel center's face: its object and its plane's normal.
+    let rays = shadelab::reference::PixelRays::new(&scene.camera, size.0, size.1);
+    let keys: Vec<_> = (0..size.0 * size.1)
+        .map(|i| {
+            let (origin, dir) = rays.ray(i % size.0, i / size.0);
+            let hit = (radiosity.solved.caster).nearest(origin.as_vec3(), dir.as_vec3(), 1.0)?;
+            let patch = &radiosity.solved.patches[hit.triangle as usize];
+            Some((
+                patch.object,
+                (patch.normal * 1e3).round().as_i64vec3().to_array(),
+            ))
+        })
+        .collect();
+    let n = scene.objects.len();
+    let ours = face_interior_means(&keys, size, &traced.pixels, n);
+    let theirs = face_interior_means(&keys, size, &radiosity.image, n);
+    eprintln!(
+        "Cornell box {}×{}: radiosity {} patches in {radiosity_seconds:.1} s, path tracing {} spp \
+         in {seconds:.1} s ({} rays)",
+        size.0,
+        size.1,
+        radiosity.solved.patches.len(),
+        settings.samples,
+        traced.rays
+    );
+    let mut worst: f64 = 0.0;
+    for (i, object) in scene.objects.iter().enumerate() {
+        let (a, b) = (ours[i], theirs[i]);
+        if b.max_element() <= 0.0 {
+            continue;
+        }
+        let off = (a - b).abs().max_element() / b.max_element();
+        eprintln!(
+            "  {}: path {a:.4}, radiosity {b:.4}, {:.2} %",
+            object.name,
+            off * 100.0
+        );
+        worst = worst.max(off);
+    }
+    assert!(
+        worst <= 0.025,
+        "a wall is {:.1} % from radiosity",
+        worst * 100.0
+    );
+}
