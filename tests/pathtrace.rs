@@ -494,3 +494,80 @@ fn on_the_cornell_box_each_wall_agrees_with_radiosity() {
         worst * 100.0
     );
 }
+
+#[test]
+fn a_point_light_behind_the_cube_leaves_its_shadow_dark() {
+    // The lecture's cube on its plane, both Lambertian, one point light low
+    // on the cube's +x side: its shadow falls on the plane at -x.
+    let mut scene = Scene {
+        lights: vec![Light::point(Vec3::new(2.0, 1.2, 0.0), Vec3::ONE)],
+        ..Scene::default()
+    };
+    for object in &mut scene.objects {
+        object.material = lambertian(0.5, 0.0);
+    }
+    let size = (48, 36);
+    // Depth 0: direct light alone, so a shadowed point is exactly black.
+    let settings = Settings {
+        depth: 0,
+        samples: 4,
+        ..Settings::default()
+    };
+    let image = trace(&scene, settings, size);
+    let local = shadelab::reference::render(&scene, &common::meshes(&scene), 0.0, size.0, size.1)
+        .expect("reference");
+    let on_plane: Vec<usize> = (0..image.pixels.len())
+        .filter(|&i| local.object_ids[i] == 0)
+        .collect();
+    let dark = on_plane
+        .iter()
+        .filter(|&&i| image.pixels[i] == DVec3::ZERO)
+        .count();
+    // The local model lights every one of them: no pixel of its plane is black.
+    assert!(
+        on_plane
+            .iter()
+            .all(|&i| local.pixels[i].max_element() > 0.0),
+        "the local model shadows"
+    );
+    assert!(
+        dark >= 20,
+        "{dark} of the plane's {} pixels in shadow",
+        on_plane.len()
+    );
+    assert!(
+        dark * 2 < on_plane.len(),
+        "{dark} of the plane's {} pixels in shadow",
+        on_plane.len()
+    );
+}
+
+#[test]
+fn the_furnace_error_falls_as_one_over_the_root_of_the_samples() {
+    let scene = inward_box(lambertian(0.5, 1.0));
+    let points: Vec<(f64, f64)> = [4u32, 16, 64, 256, 1024]
+        .into_iter()
+        .map(|samples| {
+            let settings = Settings {
+                samples,
+                seed: 3,
+                ..Settings::default()
+            };
+            let image = trace(&scene, settings, (16, 16));
+            let squares: f64 = (image.pixels.iter())
+                .map(|c| (*c - DVec3::splat(2.0)).length_squared() / 3.0)
+                .sum();
+            let rmse = (squares / image.pixels.len() as f64).sqrt();
+            (f64::from(samples).ln(), rmse.ln())
+        })
+        .collect();
+    let n = points.len() as f64;
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    eprintln!("furnace RMSE against 2: log-log slope {slope:.3} over 4 to 1,024 spp");
+    assert!((slope + 0.5).abs() <= 0.1, "slope {slope}");
+}
