@@ -571,3 +571,42 @@ fn the_furnace_error_falls_as_one_over_the_root_of_the_samples() {
     eprintln!("furnace RMSE against 2: log-log slope {slope:.3} over 4 to 1,024 spp");
     assert!((slope + 0.5).abs() <= 0.1, "slope {slope}");
 }
+
+#[test]
+fn passes_of_one_sample_merge_into_the_image_of_all_their_samples() {
+    let mut scene = Scene::default();
+    scene.objects[1].material.emissive = Vec3::splat(0.5);
+    let settings = Settings {
+        samples: 8,
+        seed: 5,
+        ..Settings::default()
+    };
+    let whole = trace(&scene, settings, (16, 12));
+    let pass = |k| {
+        let one = Settings {
+            samples: 1,
+            first_sample: k,
+            ..settings
+        };
+        trace(&scene, one, (16, 12))
+    };
+    let mut merged = pass(0);
+    for k in 1..8 {
+        merged.merge(&pass(k));
+    }
+    assert_eq!(merged.samples, 8);
+    assert_eq!(merged.rays, whole.rays);
+    for i in 0..whole.pixels.len() {
+        let (a, b) = (merged.pixels[i], whole.pixels[i]);
+        assert!(
+            (a - b).abs().max_element() <= 1e-12 * (1.0 + b.max_element()),
+            "{a} {b}"
+        );
+        let (a, b) = (merged.variances[i], whole.variances[i]);
+        assert!(
+            (a - b).abs().max_element() <= 1e-9 * (1.0 + b.max_element()),
+            "{a} {b}"
+        );
+    }
+    assert!(whole.standard_error() > 0.0);
+}

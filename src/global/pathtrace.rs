@@ -54,6 +54,10 @@ pub struct Settings {
     pub depth: u32,
     /// Where the random numbers come from (see the module's note).
     pub seed: u64,
+    /// The index of the first sample: a progressive render's pass `k` of
+    /// one sample a pixel takes sample `k`, and [`Image::merge`] of the
+    /// passes is the image of all their samples at once.
+    pub first_sample: u32,
 }
 
 impl Default for Settings {
@@ -62,6 +66,7 @@ impl Default for Settings {
             samples: 16,
             depth: DEFAULT_DEPTH,
             seed: 0,
+            first_sample: 0,
         }
     }
 }
@@ -93,6 +98,31 @@ pub struct Image {
 }
 
 impl Image {
+    /// Adds the samples of `other`, an image of the same scene and size
+    /// from other samples (another pass): the mean and variance of all of
+    /// them, to rounding as if they had been taken in one render.
+    pub fn merge(&mut self, other: &Image) {
+        assert_eq!(
+            (self.width, self.height),
+            (other.width, other.height),
+            "passes of one image"
+        );
+        let (n1, n2) = (f64::from(self.samples), f64::from(other.samples));
+        let n = n1 + n2;
+        // The sum of squares each mean and variance stand for.
+        let squares =
+            |mean: DVec3, variance: DVec3, n: f64| n * (variance * (n - 1.0) + mean * mean);
+        for i in 0..self.pixels.len() {
+            let (m1, m2) = (self.pixels[i], other.pixels[i]);
+            let mean = (m1 * n1 + m2 * n2) / n;
+            let sum = squares(m1, self.variances[i], n1) + squares(m2, other.variances[i], n2);
+            self.pixels[i] = mean;
+            self.variances[i] = ((sum / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO);
+        }
+        self.samples += other.samples;
+        self.rays += other.rays;
+    }
+
     /// The estimated standard error of a pixel's mean, root mean square
     /// over the pixels and channels.
     pub fn standard_error(&self) -> f64 {
@@ -132,7 +162,8 @@ pub fn render(
             let row: Vec<(DVec3, DVec3)> = (0..width)
                 .map(|x| {
                     let (mut sum, mut squares) = (DVec3::ZERO, DVec3::ZERO);
-                    for k in 0..settings.samples {
+                    let first = settings.first_sample;
+                    for k in first..first.saturating_add(settings.samples) {
                         let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
                         let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
                         let (origin, dir) = rays.ray_through(px, py);
