@@ -610,3 +610,83 @@ fn passes_of_one_sample_merge_into_the_image_of_all_their_samples() {
     }
     assert!(whole.standard_error() > 0.0);
 }
+
+#[test]
+fn a_mirror_sphere_and_a_glass_cube_in_the_furnace_change_nothing() {
+    // Lossless delta lobes (Km = 1, Kt = 1, no BRDF) neither absorb nor
+    // emit: the closed box's radiance stays Le / (1 - ρ) = 2 everywhere,
+    // seen through the glass (total internal reflection included) or in
+    // the mirror.
+    let mut scene = inward_box(lambertian(0.5, 1.0));
+    let sphere = |name: &str, x: f32, material: Material| Object {
+        name: name.into(),
+        mesh: MeshSource::Sphere { tessellation: 24 },
+        transform: Transform {
+            translation: Vec3::new(x, -0.5, 0.0),
+            rotation_deg: Vec3::ZERO,
+            scale: Vec3::splat(0.35),
+        },
+        material,
+    };
+    let lossless = Material {
+        specular: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        ambient: Vec3::ZERO,
+        ..Material::default()
+    };
+    scene.objects.push(sphere(
+        "mirror",
+        -0.4,
+        Material {
+            mirror: Vec3::ONE,
+            ..lossless.clone()
+        },
+    ));
+    // A cube: inside it, unlike a sphere, light meets faces past the
+    // critical angle.
+    scene.objects.push(Object {
+        mesh: MeshSource::Cube { tessellation: 1 },
+        transform: Transform {
+            rotation_deg: Vec3::new(20.0, 35.0, 0.0),
+            scale: Vec3::splat(0.5),
+            ..sphere("glass", 0.4, lossless.clone()).transform
+        },
+        ..sphere(
+            "glass",
+            0.4,
+            Material {
+                transmission: Vec3::ONE,
+                ..lossless
+            },
+        )
+    });
+    scene.camera = Camera {
+        target: Vec3::new(0.0, -0.5, 0.0),
+        yaw_deg: 0.0,
+        pitch_deg: 0.0,
+        distance: 0.9,
+        ..scene.camera
+    };
+    let settings = Settings {
+        samples: 1024,
+        ..Settings::default()
+    };
+    let size = (24, 16);
+    let ids = shadelab::reference::render(&scene, &common::meshes(&scene), 0.0, size.0, size.1)
+        .expect("reference")
+        .object_ids;
+    for (object, name) in [(6, "mirror sphere"), (7, "glass cube")] {
+        let seen = ids.iter().filter(|&&id| id == object).count();
+        assert!(seen >= 20, "the {name} fills {seen} pixels");
+    }
+    let image = trace(&scene, settings, size);
+    let mean = mean(&image);
+    let worst = (image.pixels.iter())
+        .map(|c| (*c - DVec3::splat(2.0)).abs().max_element())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "furnace with a mirror sphere and a glass cube: mean {mean:.4}, worst pixel off by {worst:.3}"
+    );
+    assert!((mean - 2.0).abs() <= 0.02, "mean {mean}");
+    assert!(worst <= 0.25, "a pixel is {worst} from 2");
+}
