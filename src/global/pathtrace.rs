@@ -1,6 +1,7 @@
-//! Path tracing (SPEC.md 8.4): an unbiased Monte Carlo estimate of the
-//! radiance through each pixel with the BRDF of SPEC.md 8.1
-//! (`f_r = Kd/π + Ks · lobe`, the lobe normalized), ambient dropped.
+//! Path tracing (SPEC.md 8.4): a Monte Carlo estimate of the radiance
+//! through each pixel with the BRDF of SPEC.md 8.1 (`f_r = Kd/π + Ks ·
+//! lobe`, the lobe normalized), ambient dropped; unbiased but for the depth
+//! limit, which the default puts far past where Russian roulette ends paths.
 //!
 //! At each diffuse or glossy hit the path gathers light twice: next-event
 //! estimation (a shadow ray to every delta light, and one to a point on an
@@ -237,6 +238,10 @@ impl Rng {
 /// from `wo`, with its importance sampling: the cosine lobe for `Kd/π`,
 /// the specular lobe itself for `Ks · lobe`, one of the two picked by the
 /// channels' mean weight; the estimate divides by the mixture's density.
+///
+/// Blinn-Phong's `(s + 8) / 8π` is the usual approximation of its
+/// normalization: at normal incidence its albedo with `Ks = 1` is up to
+/// 1.075 (s near 10), where Phong's `(s + 2) / 2π` gives 1 exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Brdf {
     kd: DVec3,
