@@ -22,6 +22,7 @@ use std::f64::consts::PI;
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::RAY_OFFSET;
 use super::caster::Caster;
 use super::raytrace::{reflect, refract};
 use crate::jobs::Progress;
@@ -366,11 +367,6 @@ fn power_heuristic(a: f64, b: f64) -> f64 {
     if a + b > 0.0 { a / (a + b) } else { 0.0 }
 }
 
-/// How far a ray starts off its surface, as a share of the largest
-/// coordinate of the triangle it leaves (the ray tracer's margin: some
-/// hundred f32 roundings).
-const RAY_OFFSET: f64 = 1e-5;
-
 struct Tracer<'a> {
     scene: &'a Scene,
     triangles: Vec<WorldTriangle>,
@@ -684,6 +680,5 @@ impl<'a> Tracer<'a> {
 }
 
 fn area(t: &WorldTriangle) -> f64 {
-    let [a, b, c] = t.positions;
-    0.5 * (b - a).cross(c - a).length()
+    super::radiosity::triangle_area(&t.positions)
 }

@@ -143,7 +143,7 @@ pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, Rad
     Ok(out)
 }
 
-fn triangle_area(c: &[DVec3; 3]) -> f64 {
+pub(crate) fn triangle_area(c: &[DVec3; 3]) -> f64 {
     0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length()
 }
 

@@ -13,6 +13,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::RAY_OFFSET;
 use super::caster::Caster;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -239,10 +240,6 @@ pub fn refract(dir: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
     Some(eta * dir + (eta * cos_i - (1.0 - sin2_t).sqrt()) * n)
 }
 
-/// How far a secondary ray starts off its surface, as a share of the
-/// largest coordinate of the triangle it leaves: some hundred f32
-/// roundings, so that the f32 caster does not find that surface again.
-const RAY_OFFSET: f64 = 1e-5;
 /// A ray leaving its surface at a grazing angle moves along itself at most
 /// this many offsets to get off it.
 const MAX_LEAVE: f64 = 100.0;
