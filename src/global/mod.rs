@@ -4,12 +4,41 @@
 //! photon mapping is next.
 
 pub mod caster;
+mod random;
 
 /// How far a secondary ray of the ray and path tracers starts off its
 /// surface, as a share of the largest coordinate of the triangle it leaves:
 /// some hundred f32 roundings, so that the f32 caster does not find that
 /// surface again.
 const RAY_OFFSET: f64 = 1e-5;
+
+/// Calls `pixel(x, y, rays)` for every pixel of a `width × height` image,
+/// rows in parallel, `rays` counting what each casts; each row done
+/// advances `progress`. The pixels row-major and the rays cast, or `None`
+/// once `progress` is cancelled.
+fn trace_rows<T: Send>(
+    (width, height): (u32, u32),
+    progress: &crate::jobs::Progress,
+    pixel: impl Fn(u32, u32, &mut u64) -> T + Sync,
+) -> Option<(Vec<T>, u64)> {
+    use rayon::prelude::*;
+    progress.set_total(u64::from(height));
+    let rows: Option<Vec<(Vec<T>, u64)>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            if progress.is_cancelled() {
+                return None;
+            }
+            let mut rays = 0;
+            let row = (0..width).map(|x| pixel(x, y, &mut rays)).collect();
+            progress.advance(1);
+            Some((row, rays))
+        })
+        .collect();
+    let rows = rows?;
+    let rays = rows.iter().map(|(_, r)| r).sum();
+    Some((rows.into_iter().flat_map(|(row, _)| row).collect(), rays))
+}
 
 pub mod pathtrace;
 pub mod radiosity;

@@ -20,11 +20,11 @@
 use std::f64::consts::PI;
 
 use glam::DVec3;
-use rayon::prelude::*;
 
-use super::RAY_OFFSET;
 use super::caster::Caster;
+use super::random::Rng;
 use super::raytrace::{reflect, refract};
+use super::{RAY_OFFSET, trace_rows};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles};
@@ -152,87 +152,38 @@ pub fn render(
     }
     let tracer = Tracer::new(scene, meshes, time);
     let rays = PixelRays::new(&scene.camera, width, height);
-    progress.set_total(u64::from(height));
     let n = f64::from(settings.samples);
-    let rows: Option<Vec<_>> = (0..height)
-        .into_par_iter()
-        .map(|y| {
-            if progress.is_cancelled() {
-                return None;
-            }
-            let mut count = 0;
-            let row: Vec<(DVec3, DVec3)> = (0..width)
-                .map(|x| {
-                    let (mut sum, mut squares) = (DVec3::ZERO, DVec3::ZERO);
-                    let first = settings.first_sample;
-                    for k in first..first.saturating_add(settings.samples) {
-                        let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
-                        let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
-                        let (origin, dir) = rays.ray_through(px, py);
-                        let c = tracer.radiance(origin, dir, settings.depth, &mut rng, &mut count);
-                        sum += c;
-                        squares += c * c;
-                    }
-                    let mean = sum / n;
-                    let variance = if settings.samples > 1 {
-                        ((squares / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO)
-                    } else {
-                        DVec3::ZERO
-                    };
-                    (mean, variance)
-                })
-                .collect();
-            progress.advance(1);
-            Some((row, count))
-        })
-        .collect();
-    let Some(rows) = rows else {
+    let traced = trace_rows((width, height), progress, |x, y, count| {
+        let (mut sum, mut squares) = (DVec3::ZERO, DVec3::ZERO);
+        let first = settings.first_sample;
+        for k in first..first.saturating_add(settings.samples) {
+            let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
+            let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
+            let (origin, dir) = rays.ray_through(px, py);
+            let c = tracer.radiance(origin, dir, settings.depth, &mut rng, count);
+            sum += c;
+            squares += c * c;
+        }
+        let mean = sum / n;
+        let variance = if settings.samples > 1 {
+            ((squares / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO)
+        } else {
+            DVec3::ZERO
+        };
+        (mean, variance)
+    });
+    let Some((pixels, rays)) = traced else {
         return Ok(None);
     };
-    let mut image = Image {
+    let (pixels, variances) = pixels.into_iter().unzip();
+    Ok(Some(Image {
         width,
         height,
-        pixels: Vec::with_capacity((width * height) as usize),
-        variances: Vec::with_capacity((width * height) as usize),
+        pixels,
+        variances,
         samples: settings.samples,
-        rays: 0,
-    };
-    for (row, count) in rows {
-        image.rays += count;
-        for (mean, variance) in row {
-            image.pixels.push(mean);
-            image.variances.push(variance);
-        }
-    }
-    Ok(Some(image))
-}
-
-/// SplitMix64 as a stream: small, fast, and seeded from a hash of the
-/// sample's key, so that no state is shared between samples.
-struct Rng(u64);
-
-impl Rng {
-    fn new(key: [u64; 4]) -> Self {
-        let mut rng = Rng(0);
-        for v in key {
-            rng.0 ^= v;
-            rng.0 = rng.next_u64();
-        }
-        rng
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`: the top 53 bits.
-    fn next(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
+        rays,
+    }))
 }
 
 /// The diffuse and glossy part of SPEC.md 8.1's BRDF at one point, seen

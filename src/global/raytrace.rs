@@ -11,10 +11,10 @@
 //! the image is the reference's Phong image.
 
 use glam::DVec3;
-use rayon::prelude::*;
 
-use super::RAY_OFFSET;
 use super::caster::Caster;
+use super::random::{split_mix, unit_interval};
+use super::{RAY_OFFSET, trace_rows};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{
@@ -107,8 +107,6 @@ impl Image {
 }
 
 /// One row of pixels (radiance and object) and the rays it cast.
-type Row = (Vec<(DVec3, u32)>, u64);
-
 /// Ray traces `scene` at `time` seconds into a `width × height` image.
 /// `progress` counts rows; `Ok(None)` once it is cancelled.
 pub fn render(
@@ -129,62 +127,41 @@ pub fn render(
     let tracer = Tracer::new(scene, meshes, time);
     let rays = PixelRays::new(&scene.camera, width, height);
     let eye = scene.camera.eye().as_dvec3();
-    progress.set_total(u64::from(height));
-    let rows: Option<Vec<Row>> = (0..height)
-        .into_par_iter()
-        .map(|y| {
-            if progress.is_cancelled() {
-                return None;
-            }
-            let mut count = 0;
-            let row = (0..width)
-                .map(|x| {
-                    let mut sum = DVec3::ZERO;
-                    let mut object = BACKGROUND;
-                    for k in 0..settings.samples {
-                        let (px, py) = sample_position(settings, x, y, k);
-                        let (origin, dir) = rays.ray_through(px, py);
-                        // From the near plane (t = 0) to the far plane (t = 1), as on the GPU.
-                        let camera = Ray {
-                            origin,
-                            dir,
-                            t_max: 1.0,
-                        };
-                        match tracer.trace(camera, eye, settings.depth, &mut count) {
-                            Some((c, hit)) => {
-                                sum += c;
-                                if object == BACKGROUND {
-                                    object = hit;
-                                }
-                            }
-                            None => sum += scene.background.as_dvec3(),
-                        }
+    let traced = trace_rows((width, height), progress, |x, y, count| {
+        let mut sum = DVec3::ZERO;
+        let mut object = BACKGROUND;
+        for k in 0..settings.samples {
+            let (px, py) = sample_position(settings, x, y, k);
+            let (origin, dir) = rays.ray_through(px, py);
+            // From the near plane (t = 0) to the far plane (t = 1), as on the GPU.
+            let camera = Ray {
+                origin,
+                dir,
+                t_max: 1.0,
+            };
+            match tracer.trace(camera, eye, settings.depth, count) {
+                Some((c, hit)) => {
+                    sum += c;
+                    if object == BACKGROUND {
+                        object = hit;
                     }
-                    (sum / f64::from(settings.samples), object)
-                })
-                .collect();
-            progress.advance(1);
-            Some((row, count))
-        })
-        .collect();
-    let Some(rows) = rows else {
+                }
+                None => sum += scene.background.as_dvec3(),
+            }
+        }
+        (sum / f64::from(settings.samples), object)
+    });
+    let Some((pixels, rays)) = traced else {
         return Ok(None);
     };
-    let mut image = Image {
+    let (pixels, object_ids) = pixels.into_iter().unzip();
+    Ok(Some(Image {
         width,
         height,
-        pixels: Vec::with_capacity((width * height) as usize),
-        object_ids: Vec::with_capacity((width * height) as usize),
-        rays: 0,
-    };
-    for (row, count) in rows {
-        image.rays += count;
-        for (c, object) in row {
-            image.pixels.push(c);
-            image.object_ids.push(object);
-        }
-    }
-    Ok(Some(image))
+        pixels,
+        object_ids,
+        rays,
+    }))
 }
 
 /// Where sample `k` of pixel `(x, y)` looks, in pixels from the image's top
@@ -199,19 +176,6 @@ fn sample_position(settings: Settings, x: u32, y: u32, k: u32) -> (f64, f64) {
         .into_iter()
         .fold(settings.seed, |h, v| split_mix(h ^ v));
     (x + unit_interval(key), y + unit_interval(split_mix(key)))
-}
-
-/// SplitMix64's output function: a well-mixed 64-bit hash of `z`.
-fn split_mix(z: u64) -> u64 {
-    let mut z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// The top 53 bits of `z` as a number in `[0, 1)`.
-fn unit_interval(z: u64) -> f64 {
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// `origin + t · dir` for `t` in `(0, t_max)`.
