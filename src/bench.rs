@@ -947,12 +947,21 @@ fn significant(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-/// Error (RMSE, log) against GPU frame time (log), one panel per scene, each
-/// mode's Pareto frontier drawn as a line through its frontier points.
-fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
+/// Draws a `size` plot titled `title` with `draw` (plotters on a bitmap,
+/// labels in egui's font) and saves it as a PNG at `path`.
+pub(crate) fn save_plot(
+    path: &Path,
+    (width, height): (u32, u32),
+    title: &str,
+    draw: impl FnOnce(
+        &plotters::drawing::DrawingArea<
+            plotters::prelude::BitMapBackend<'_>,
+            plotters::coord::Shift,
+        >,
+    ) -> Result<(), String>,
+) -> Result<(), String> {
     use plotters::prelude::*;
 
-    let (width, height) = (1800u32, 1250u32);
     plotters::style::register_font(
         "sans-serif",
         FontStyle::Normal,
@@ -964,113 +973,126 @@ fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
         let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
         let err = |e: DrawingAreaErrorKind<_>| e.to_string();
         root.fill(&WHITE).map_err(err)?;
-        let root = root
-            .titled(
-                "Error against the exact sphere vs GPU frame time (lines: each mode's Pareto frontier; labels: tessellation)",
-                ("sans-serif", 26),
-            )
-            .map_err(err)?;
-        let colors = [
-            RGBColor(230, 120, 20),
-            RGBColor(30, 110, 200),
-            RGBColor(30, 160, 70),
-        ];
-        let panels = root.split_evenly((SHININESS.len(), LIGHT_COUNTS.len()));
-        for (panel, (shininess, lights)) in panels.iter().zip(
-            SHININESS
-                .iter()
-                .flat_map(|&s| LIGHT_COUNTS.iter().map(move |&l| (s, l))),
-        ) {
-            let scene: Vec<&Case> = cases
-                .iter()
-                .filter(|c| c.shininess == shininess && c.lights == lights)
-                .collect();
-            let time = |c: &Case| ms(c.gpu.median).max(1e-3);
-            let error = |c: &Case| c.error.rmse.max(1e-7);
-            let range = |values: Vec<f64>| {
-                let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = values.iter().copied().fold(0.0, f64::max);
-                (lo / 1.3)..(hi * 1.3)
-            };
-            let x = range(scene.iter().map(|c| time(c)).collect());
-            let y = range(scene.iter().map(|c| error(c)).collect());
-            let mut chart = ChartBuilder::on(panel)
-                .caption(
-                    format!("shininess {shininess}, {lights} light(s)"),
-                    ("sans-serif", 20),
-                )
-                .margin(8)
-                .x_label_area_size(36)
-                .y_label_area_size(60)
-                .build_cartesian_2d(x.log_scale(), y.log_scale())
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("GPU frame ms")
-                .y_desc("RMSE")
-                .x_labels(6)
-                .y_labels(6)
-                .x_label_formatter(&|&v| significant(v))
-                .y_label_formatter(&|v| format!("{v:.0e}"))
-                .light_line_style(WHITE)
-                .label_style(("sans-serif", 13))
-                .draw()
-                .map_err(err)?;
-            for (mode, color) in ShadingMode::ALL.iter().zip(colors) {
-                let of_mode: Vec<&&Case> = scene.iter().filter(|c| c.shading == *mode).collect();
-                let mut frontier: Vec<(f64, f64, u32)> = of_mode
-                    .iter()
-                    .filter(|c| c.pareto)
-                    .map(|c| (time(c), error(c), c.tessellation))
-                    .collect();
-                frontier.sort_by(|a, b| a.0.total_cmp(&b.0));
-                chart
-                    .draw_series(LineSeries::new(
-                        frontier.iter().map(|&(t, e, _)| (t, e)),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(err)?
-                    .label(format!("{mode:?}"))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-                    });
-                chart
-                    .draw_series(of_mode.iter().map(|c| {
-                        let style = if c.pareto {
-                            color.filled()
-                        } else {
-                            color.stroke_width(1)
-                        };
-                        Circle::new((time(c), error(c)), 4, style)
-                    }))
-                    .map_err(err)?;
-                // Labels beside the points, not under them.
-                chart
-                    .draw_series(frontier.iter().map(|&(t, e, n)| {
-                        EmptyElement::at((t, e))
-                            + Text::new(
-                                n.to_string(),
-                                (5, -14),
-                                ("sans-serif", 12).into_font().color(&color),
-                            )
-                    }))
-                    .map_err(err)?;
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()
-                .map_err(err)?;
-        }
+        let root = root.titled(title, ("sans-serif", 26)).map_err(err)?;
+        draw(&root)?;
         root.present().map_err(err)?;
     }
     image::RgbImage::from_raw(width, height, pixels)
         .ok_or("the plot's buffer has the wrong size")?
         .save(path)
         .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Error (RMSE, log) against GPU frame time (log), one panel per scene, each
+/// mode's Pareto frontier drawn as a line through its frontier points.
+fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
+    use plotters::prelude::*;
+
+    save_plot(
+        path,
+        (1800u32, 1250u32),
+        "Error against the exact sphere vs GPU frame time (lines: each mode's Pareto frontier; labels: tessellation)",
+        |root| {
+            let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+            let colors = [
+                RGBColor(230, 120, 20),
+                RGBColor(30, 110, 200),
+                RGBColor(30, 160, 70),
+            ];
+            let panels = root.split_evenly((SHININESS.len(), LIGHT_COUNTS.len()));
+            for (panel, (shininess, lights)) in panels.iter().zip(
+                SHININESS
+                    .iter()
+                    .flat_map(|&s| LIGHT_COUNTS.iter().map(move |&l| (s, l))),
+            ) {
+                let scene: Vec<&Case> = cases
+                    .iter()
+                    .filter(|c| c.shininess == shininess && c.lights == lights)
+                    .collect();
+                let time = |c: &Case| ms(c.gpu.median).max(1e-3);
+                let error = |c: &Case| c.error.rmse.max(1e-7);
+                let range = |values: Vec<f64>| {
+                    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = values.iter().copied().fold(0.0, f64::max);
+                    (lo / 1.3)..(hi * 1.3)
+                };
+                let x = range(scene.iter().map(|c| time(c)).collect());
+                let y = range(scene.iter().map(|c| error(c)).collect());
+                let mut chart = ChartBuilder::on(panel)
+                    .caption(
+                        format!("shininess {shininess}, {lights} light(s)"),
+                        ("sans-serif", 20),
+                    )
+                    .margin(8)
+                    .x_label_area_size(36)
+                    .y_label_area_size(60)
+                    .build_cartesian_2d(x.log_scale(), y.log_scale())
+                    .map_err(err)?;
+                chart
+                    .configure_mesh()
+                    .x_desc("GPU frame ms")
+                    .y_desc("RMSE")
+                    .x_labels(6)
+                    .y_labels(6)
+                    .x_label_formatter(&|&v| significant(v))
+                    .y_label_formatter(&|v| format!("{v:.0e}"))
+                    .light_line_style(WHITE)
+                    .label_style(("sans-serif", 13))
+                    .draw()
+                    .map_err(err)?;
+                for (mode, color) in ShadingMode::ALL.iter().zip(colors) {
+                    let of_mode: Vec<&&Case> =
+                        scene.iter().filter(|c| c.shading == *mode).collect();
+                    let mut frontier: Vec<(f64, f64, u32)> = of_mode
+                        .iter()
+                        .filter(|c| c.pareto)
+                        .map(|c| (time(c), error(c), c.tessellation))
+                        .collect();
+                    frontier.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    chart
+                        .draw_series(LineSeries::new(
+                            frontier.iter().map(|&(t, e, _)| (t, e)),
+                            color.stroke_width(2),
+                        ))
+                        .map_err(err)?
+                        .label(format!("{mode:?}"))
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                        });
+                    chart
+                        .draw_series(of_mode.iter().map(|c| {
+                            let style = if c.pareto {
+                                color.filled()
+                            } else {
+                                color.stroke_width(1)
+                            };
+                            Circle::new((time(c), error(c)), 4, style)
+                        }))
+                        .map_err(err)?;
+                    // Labels beside the points, not under them.
+                    chart
+                        .draw_series(frontier.iter().map(|&(t, e, n)| {
+                            EmptyElement::at((t, e))
+                                + Text::new(
+                                    n.to_string(),
+                                    (5, -14),
+                                    ("sans-serif", 12).into_font().color(&color),
+                                )
+                        }))
+                        .map_err(err)?;
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14))
+                    .draw()
+                    .map_err(err)?;
+            }
+            Ok(())
+        },
+    )
 }
 
 #[cfg(test)]

@@ -189,10 +189,9 @@ fn radiosity_holds_memory_and_buffers_over_two_thousand_frames() {
             .state_mut()
             .radiosity
             .latest()
-            .map(|s| std::sync::Arc::as_ptr(&s) as usize)
+            .map(|s| s.id)
     };
-    // A new solution shows as a new address (freed ones may be reused,
-    // so each change counts, not each distinct address).
+    // Each change of the solution shown counts.
     let (mut shown, mut changes) = (None, 0);
     let mut count = |harness: &mut Harness<'_, EditorApp>| {
         let now = solutions(harness);

@@ -67,10 +67,10 @@ pub struct GlobalTeaching {
     /// The difference pane's texture and what it was made from.
     difference: Option<(DifferenceKey, egui::TextureHandle)>,
     pub show_form_factors: bool,
-    form_factor_texture: Option<(usize, egui::TextureHandle)>,
+    form_factor_texture: Option<(u64, egui::TextureHandle)>,
     pub show_residuals: bool,
-    /// Keyed by the solution's address: a new solution is a new Arc.
-    residuals: Option<LatestJob<usize, Histories>>,
+    /// Keyed by the solution's id.
+    residuals: Option<LatestJob<u64, Histories>>,
     /// The probed patch: the pixel clicked, and the patch under it.
     pub probed: Option<(u32, u32)>,
 }
@@ -180,7 +180,7 @@ impl EditorApp {
         if !open {
             return;
         }
-        let id = Arc::as_ptr(solved) as usize;
+        let id = solved.id;
         if self.teaching.form_factor_texture.as_ref().map(|(k, _)| *k) != Some(id) {
             let texture = ctx.load_texture(
                 "form factors",
@@ -230,7 +230,7 @@ impl EditorApp {
         if !open {
             return;
         }
-        let id = Arc::as_ptr(solved) as usize;
+        let id = solved.id;
         let job = self.teaching.residuals.get_or_insert_with(|| {
             let ctx = ctx.clone();
             LatestJob::new("solver residuals", move || ctx.request_repaint())

@@ -44,6 +44,26 @@ pub fn false_color(t: f64) -> egui::Color32 {
     egui::Color32::from_rgb(r, g, b)
 }
 
+/// A line of white text on a dark box at the foot of `rect`, `row` lines
+/// up: what background work is doing, over the image it will replace.
+pub(super) fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: String) {
+    let painter = ui.painter_at(rect);
+    let at = rect.left_bottom() + egui::vec2(8.0, -8.0 - 20.0 * row as f32);
+    let galley = painter.layout_no_wrap(
+        text,
+        egui::FontId::proportional(13.0),
+        egui::Color32::WHITE,
+    );
+    let frame = egui::Rect::from_min_size(at - egui::vec2(0.0, galley.size().y), galley.size())
+        .expand(3.0);
+    painter.rect_filled(frame, 3.0, egui::Color32::from_black_alpha(170));
+    painter.galley(
+        frame.min + egui::vec2(3.0, 3.0),
+        galley,
+        egui::Color32::WHITE,
+    );
+}
+
 /// What an overlay image was computed for: the scene, the time and the
 /// image's size in pixels.
 type OverlayKey = (Scene, f32, [u32; 2]);
@@ -104,22 +124,7 @@ impl OverlayLayer {
                 Some(f) => format!("{}: computing… {:.0} %", self.name, f * 100.0),
                 None => format!("{}: computing…", self.name),
             };
-            let painter = ui.painter_at(rect);
-            let at = rect.left_bottom() + egui::vec2(8.0, -8.0 - 20.0 * note_row as f32);
-            let galley = painter.layout_no_wrap(
-                text,
-                egui::FontId::proportional(13.0),
-                egui::Color32::WHITE,
-            );
-            let frame =
-                egui::Rect::from_min_size(at - egui::vec2(0.0, galley.size().y), galley.size())
-                    .expand(3.0);
-            painter.rect_filled(frame, 3.0, egui::Color32::from_black_alpha(170));
-            painter.galley(
-                frame.min + egui::vec2(3.0, 3.0),
-                galley,
-                egui::Color32::WHITE,
-            );
+            paint_note(ui, rect, note_row, text);
         }
     }
 

@@ -170,22 +170,7 @@ impl EditorApp {
                 fraction * 100.0,
                 elapsed.as_secs_f64()
             );
-            let painter = ui.painter_at(rect);
-            let at = rect.left_bottom() + egui::vec2(8.0, -8.0);
-            let galley = painter.layout_no_wrap(
-                text,
-                egui::FontId::proportional(13.0),
-                egui::Color32::WHITE,
-            );
-            let frame =
-                egui::Rect::from_min_size(at - egui::vec2(0.0, galley.size().y), galley.size())
-                    .expand(3.0);
-            painter.rect_filled(frame, 3.0, egui::Color32::from_black_alpha(170));
-            painter.galley(
-                frame.min + egui::vec2(3.0, 3.0),
-                galley,
-                egui::Color32::WHITE,
-            );
+            super::overlays::paint_note(ui, rect, 0, text);
         }
     }
 

@@ -308,138 +308,124 @@ pub fn table(cases: &[Case]) -> String {
 pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
     use plotters::prelude::*;
 
-    let (width, height) = (1600u32, 700u32);
-    plotters::style::register_font(
-        "sans-serif",
-        FontStyle::Normal,
-        epaint_default_fonts::UBUNTU_LIGHT,
-    )
-    .map_err(|_| "the plot's font does not load")?;
-    let mut pixels = vec![0u8; (width * height * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-        let err = |e: DrawingAreaErrorKind<_>| e.to_string();
-        root.fill(&WHITE).map_err(err)?;
-        let root = root
-            .titled(
-                "Radiosity on the Cornell box against the patch count",
-                ("sans-serif", 26),
-            )
-            .map_err(err)?;
-        let panels = root.split_evenly((1, 2));
-        let counts = || cases.iter().map(|c| c.run.patches as f64);
-        let x =
-            (counts().fold(f64::INFINITY, f64::min) / 1.3)..(counts().fold(0.0, f64::max) * 1.3);
+    super::save_plot(
+        path,
+        (1600u32, 700u32),
+        "Radiosity on the Cornell box against the patch count",
+        |root| {
+            let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+            let panels = root.split_evenly((1, 2));
+            let counts = || cases.iter().map(|c| c.run.patches as f64);
+            let x = (counts().fold(f64::INFINITY, f64::min) / 1.3)
+                ..(counts().fold(0.0, f64::max) * 1.3);
 
-        let colors = [
-            RGBColor(0, 0, 0),
-            RGBColor(230, 120, 20),
-            RGBColor(30, 110, 200),
-            RGBColor(30, 160, 70),
-            RGBColor(170, 40, 160),
-        ];
-        let mut series: Vec<(String, Vec<(f64, f64)>)> = vec![(
-            "form factors".into(),
-            cases
-                .iter()
-                .map(|c| (c.run.patches as f64, c.run.form_factor_seconds))
-                .collect(),
-        )];
-        for (k, solver) in Solver::ALL.iter().enumerate() {
-            series.push((
-                format!("{} to {TOLERANCE:.0e}", solver.name()),
+            let colors = [
+                RGBColor(0, 0, 0),
+                RGBColor(230, 120, 20),
+                RGBColor(30, 110, 200),
+                RGBColor(30, 160, 70),
+                RGBColor(170, 40, 160),
+            ];
+            let mut series: Vec<(String, Vec<(f64, f64)>)> = vec![(
+                "form factors".into(),
                 cases
                     .iter()
-                    .filter_map(|c| Some((c.run.patches as f64, c.run.solvers[k].seconds?)))
+                    .map(|c| (c.run.patches as f64, c.run.form_factor_seconds))
                     .collect(),
-            ));
-        }
-        let times: Vec<f64> = series
-            .iter()
-            .flat_map(|(_, s)| s.iter().map(|p| p.1.max(1e-4)))
-            .collect();
-        let y = (times.iter().copied().fold(f64::INFINITY, f64::min) / 1.5)
-            ..(times.iter().copied().fold(0.0, f64::max) * 1.5);
-        let mut chart = ChartBuilder::on(&panels[0])
-            .caption("time (s)", ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("patches")
-            .x_labels(6)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_desc("seconds")
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .light_line_style(WHITE)
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(err)?;
-        for ((label, points), color) in series.iter().zip(colors) {
-            let shown: Vec<(f64, f64)> = points.iter().map(|&(n, t)| (n, t.max(1e-4))).collect();
-            chart
-                .draw_series(LineSeries::new(shown.clone(), color.stroke_width(2)))
-                .map_err(err)?
-                .label(label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-                });
-            chart
-                .draw_series(shown.iter().map(|&p| Circle::new(p, 4, color.filled())))
+            )];
+            for (k, solver) in Solver::ALL.iter().enumerate() {
+                series.push((
+                    format!("{} to {TOLERANCE:.0e}", solver.name()),
+                    cases
+                        .iter()
+                        .filter_map(|c| Some((c.run.patches as f64, c.run.solvers[k].seconds?)))
+                        .collect(),
+                ));
+            }
+            let times: Vec<f64> = series
+                .iter()
+                .flat_map(|(_, s)| s.iter().map(|p| p.1.max(1e-4)))
+                .collect();
+            let y = (times.iter().copied().fold(f64::INFINITY, f64::min) / 1.5)
+                ..(times.iter().copied().fold(0.0, f64::max) * 1.5);
+            let mut chart = ChartBuilder::on(&panels[0])
+                .caption("time (s)", ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
                 .map_err(err)?;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .draw()
-            .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("patches")
+                .x_labels(6)
+                .x_label_formatter(&|v| format!("{v:.0}"))
+                .y_desc("seconds")
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .light_line_style(WHITE)
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(err)?;
+            for ((label, points), color) in series.iter().zip(colors) {
+                let shown: Vec<(f64, f64)> =
+                    points.iter().map(|&(n, t)| (n, t.max(1e-4))).collect();
+                chart
+                    .draw_series(LineSeries::new(shown.clone(), color.stroke_width(2)))
+                    .map_err(err)?
+                    .label(label.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                    });
+                chart
+                    .draw_series(shown.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                    .map_err(err)?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .draw()
+                .map_err(err)?;
 
-        // The reference has no error: the panel shows the others.
-        let errors: Vec<(f64, f64)> = cases
-            .iter()
-            .filter(|c| c.error.rmse > 0.0)
-            .map(|c| (c.run.patches as f64, c.error.rmse))
-            .collect();
-        let y = (errors.iter().map(|e| e.1).fold(f64::INFINITY, f64::min) / 1.5).max(1e-6)
-            ..(errors.iter().map(|e| e.1).fold(0.0, f64::max) * 1.5).max(1e-5);
-        let mut chart = ChartBuilder::on(&panels[1])
-            .caption(
-                "image RMSE against the finest count (LU)",
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.log_scale(), y.log_scale())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("patches")
-            .x_labels(6)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_desc("RMSE (encoded, 1 = full scale)")
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .light_line_style(WHITE)
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(err)?;
-        let color = colors[2];
-        chart
-            .draw_series(LineSeries::new(errors.clone(), color.stroke_width(2)))
-            .map_err(err)?;
-        chart
-            .draw_series(errors.iter().map(|&p| Circle::new(p, 4, color.filled())))
-            .map_err(err)?;
-        root.present().map_err(err)?;
-    }
-    image::RgbImage::from_raw(width, height, pixels)
-        .ok_or("the plot's buffer has the wrong size")?
-        .save(path)
-        .map_err(|e| format!("{}: {e}", path.display()))
+            // The reference has no error: the panel shows the others.
+            let errors: Vec<(f64, f64)> = cases
+                .iter()
+                .filter(|c| c.error.rmse > 0.0)
+                .map(|c| (c.run.patches as f64, c.error.rmse))
+                .collect();
+            let y = (errors.iter().map(|e| e.1).fold(f64::INFINITY, f64::min) / 1.5).max(1e-6)
+                ..(errors.iter().map(|e| e.1).fold(0.0, f64::max) * 1.5).max(1e-5);
+            let mut chart = ChartBuilder::on(&panels[1])
+                .caption(
+                    "image RMSE against the finest count (LU)",
+                    ("sans-serif", 20),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x.log_scale(), y.log_scale())
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("patches")
+                .x_labels(6)
+                .x_label_formatter(&|v| format!("{v:.0}"))
+                .y_desc("RMSE (encoded, 1 = full scale)")
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .light_line_style(WHITE)
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(err)?;
+            let color = colors[2];
+            chart
+                .draw_series(LineSeries::new(errors.clone(), color.stroke_width(2)))
+                .map_err(err)?;
+            chart
+                .draw_series(errors.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(err)?;
+            Ok(())
+        },
+    )
 }

@@ -693,6 +693,9 @@ impl Default for Settings {
 /// A scene's radiosity, view-independent: what the editor draws and the
 /// CLI renders from.
 pub struct Solved {
+    /// Unique to this solve in the process: what views made from a
+    /// solution are keyed by (an address may be reused once it is freed).
+    pub id: u64,
     /// See [`energy_warnings`].
     pub warnings: Vec<String>,
     pub patches: Vec<Patch>,
@@ -752,7 +755,9 @@ pub fn solve_scene(
     if progress.is_cancelled() {
         return Ok(None);
     }
+    static SOLVES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     Ok(Some(Solved {
+        id: SOLVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         warnings: energy_warnings(scene),
         patches,
         caster,

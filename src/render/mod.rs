@@ -221,23 +221,8 @@ impl Renderer {
         // anew at every draw and never freed; Flat and Gouraud grew by
         // megabytes a second while animating. Storage is not inlined, and
         // costs the fragment-lit Phong nothing measurable there.
-        let block_layout = |label, dynamic| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(label),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: dynamic,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                }],
-            })
-        };
-        let frame_layout = block_layout("frame layout", false);
-        let object_layout = block_layout("object layout", true);
+        let frame_layout = block_layout(&device, "frame layout", false);
+        let object_layout = block_layout(&device, "object layout", true);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh pipeline layout"),
             bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
@@ -726,6 +711,24 @@ impl Renderer {
             .map(|px| Vec4::from_array(bytemuck::pod_read_unaligned(px)))
             .collect())
     }
+}
+
+/// The layout of one read-only storage block at binding 0, seen by both
+/// stages (storage, not uniform: see [`Renderer::from_device`]).
+fn block_layout(device: &wgpu::Device, label: &str, dynamic: bool) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: dynamic,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    })
 }
 
 /// A pass on `target` cleared to the scene's background (clamped, as the

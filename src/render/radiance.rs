@@ -107,19 +107,7 @@ impl RadianceLayer {
             label: Some("radiance.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("radiance view layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: true },
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
+        let view_layout = super::block_layout(device, "radiance view layout", false);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("radiance pipeline layout"),
             bind_group_layouts: &[Some(&view_layout)],
