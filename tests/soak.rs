@@ -184,13 +184,8 @@ fn radiosity_holds_memory_and_buffers_over_two_thousand_frames() {
         .next()
         .expect("a slider in the side panel")
         .rect();
-    let solutions = |harness: &mut Harness<'_, EditorApp>| {
-        harness
-            .state_mut()
-            .radiosity
-            .latest()
-            .map(|s| s.id)
-    };
+    let solutions =
+        |harness: &mut Harness<'_, EditorApp>| harness.state_mut().radiosity.latest().map(|s| s.id);
     // Each change of the solution shown counts.
     let (mut shown, mut changes) = (None, 0);
     let mut count = |harness: &mut Harness<'_, EditorApp>| {

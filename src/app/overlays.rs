@@ -49,13 +49,10 @@ pub fn false_color(t: f64) -> egui::Color32 {
 pub(super) fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: String) {
     let painter = ui.painter_at(rect);
     let at = rect.left_bottom() + egui::vec2(8.0, -8.0 - 20.0 * row as f32);
-    let galley = painter.layout_no_wrap(
-        text,
-        egui::FontId::proportional(13.0),
-        egui::Color32::WHITE,
-    );
-    let frame = egui::Rect::from_min_size(at - egui::vec2(0.0, galley.size().y), galley.size())
-        .expand(3.0);
+    let galley =
+        painter.layout_no_wrap(text, egui::FontId::proportional(13.0), egui::Color32::WHITE);
+    let frame =
+        egui::Rect::from_min_size(at - egui::vec2(0.0, galley.size().y), galley.size()).expand(3.0);
     painter.rect_filled(frame, 3.0, egui::Color32::from_black_alpha(170));
     painter.galley(
         frame.min + egui::vec2(3.0, 3.0),
