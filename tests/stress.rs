@@ -690,3 +690,44 @@ fn ray_tracing_is_finite_on_every_extreme() {
     println!("ray tracing: {cases} extreme scenes");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Path tracing on every extreme of the grid, and on each with every
+/// material a mirror and glass at once (24×24, 4 samples, the deepest
+/// depth, so that Russian roulette alone ends paths): every pixel and its
+/// variance finite and not negative.
+#[test]
+fn path_tracing_is_finite_on_every_extreme() {
+    use shadelab::global::pathtrace::{self, MAX_DEPTH, Settings};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let obj = dir.path().join("stress.obj");
+    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
+    let (mut cases, mut failures) = (0, Vec::new());
+    for (name, scene) in extremes(&obj) {
+        let mut glass = scene.clone();
+        for o in &mut glass.objects {
+            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
+        }
+        for (variant, scene) in [("", scene), (" in glass", glass)] {
+            cases += 1;
+            let settings = Settings {
+                samples: 4,
+                depth: MAX_DEPTH,
+                ..Settings::default()
+            };
+            let progress = shadelab::jobs::Progress::default();
+            let meshes = common::meshes(&scene);
+            let finite = |c: &glam::DVec3| c.is_finite() && c.min_element() >= 0.0;
+            match pathtrace::render(&scene, &meshes, 0.0, settings, (24, 24), &progress) {
+                Ok(Some(image)) => {
+                    if !(image.pixels.iter().chain(&image.variances)).all(finite) {
+                        failures.push(format!("{name}{variant}: a NaN, an infinity or a negative"));
+                    }
+                }
+                Ok(None) => failures.push(format!("{name}{variant}: cancelled")),
+                Err(e) => failures.push(format!("{name}{variant}: {e}")),
+            }
+        }
+    }
+    println!("path tracing: {cases} extreme scenes");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
