@@ -7,6 +7,7 @@ mod common;
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
 use shadelab::jobs::Progress;
+use common::global::{face_interior_means, inward_box, lambertian};
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
 };
@@ -22,54 +23,6 @@ fn trace(scene: &Scene, settings: Settings, size: (u32, u32)) -> Image {
     )
     .expect("path trace")
     .expect("not cancelled")
-}
-
-/// The box `[-1, 1]³` of six planes facing inwards, all of `material`,
-/// seen from inside.
-fn inward_box(material: Material) -> Scene {
-    let wall = |name: &str, translation: Vec3, rotation_deg: Vec3| Object {
-        name: name.into(),
-        mesh: MeshSource::Plane {
-            size: 2.0,
-            tessellation: 1,
-        },
-        transform: Transform {
-            translation,
-            rotation_deg,
-            scale: Vec3::ONE,
-        },
-        material: material.clone(),
-    };
-    Scene {
-        objects: vec![
-            wall("floor", -Vec3::Y, Vec3::ZERO),
-            wall("ceiling", Vec3::Y, Vec3::new(180.0, 0.0, 0.0)),
-            wall("x = -1", -Vec3::X, Vec3::new(0.0, 0.0, -90.0)),
-            wall("x = 1", Vec3::X, Vec3::new(0.0, 0.0, 90.0)),
-            wall("z = -1", -Vec3::Z, Vec3::new(90.0, 0.0, 0.0)),
-            wall("z = 1", Vec3::Z, Vec3::new(-90.0, 0.0, 0.0)),
-        ],
-        lights: vec![],
-        camera: Camera {
-            target: Vec3::ZERO,
-            distance: 0.5,
-            fov_y_deg: 90.0,
-            near: 0.01,
-            far: 10.0,
-            ..Camera::default()
-        },
-        ..Scene::default()
-    }
-}
-
-fn lambertian(albedo: f32, emission: f32) -> Material {
-    Material {
-        ambient: Vec3::ZERO,
-        diffuse: Vec3::splat(albedo),
-        specular: Vec3::ZERO,
-        emissive: Vec3::splat(emission),
-        ..Material::default()
-    }
 }
 
 /// The mean radiance over the pixels and channels.
@@ -385,34 +338,6 @@ fn a_directional_light_on_a_lambertian_plane_gives_the_local_diffuse_term() {
         }
     }
     assert!(seen > 100, "the plane fills {seen} pixels");
-}
-
-/// The mean of `image` per object over the pixels whose eight neighbours
-/// show the same face (the same object and plane): the path tracer's
-/// jitter mixes the pixels across an edge, and a face's radiance jumps
-/// there.
-fn face_interior_means(
-    keys: &[Option<(usize, [i64; 3])>],
-    (w, h): (u32, u32),
-    image: &[DVec3],
-    objects: usize,
-) -> Vec<DVec3> {
-    let mut sums = vec![(DVec3::ZERO, 0u32); objects];
-    for y in 1..h - 1 {
-        for x in 1..w - 1 {
-            let key = keys[(y * w + x) as usize];
-            let inside = (-1i32..=1).all(|dy| {
-                (-1i32..=1).all(|dx| {
-                    keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
-                })
-            });
-            if let (true, Some((object, _))) = (inside, key) {
-                sums[object].0 += image[(y * w + x) as usize];
-                sums[object].1 += 1;
-            }
-        }
-    }
-    sums.iter().map(|&(s, n)| s / f64::from(n.max(1))).collect()
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! The global models of the lecture (SPEC.md section 8), beside the local
 //! ones: the fast f32 ray caster they share at the bottom, then one file
-//! per method. Radiosity, Whitted ray tracing and path tracing are here;
-//! photon mapping is next.
+//! per method: radiosity, Whitted ray tracing, path tracing and photon
+//! mapping (with its kd-tree).
 
 pub mod caster;
+mod kdtree;
 mod random;
 
 /// How far a secondary ray of the ray and path tracers starts off its
@@ -41,5 +42,6 @@ fn trace_rows<T: Send>(
 }
 
 pub mod pathtrace;
+pub mod photon;
 pub mod radiosity;
 pub mod raytrace;

@@ -303,7 +303,7 @@ impl Brdf {
 /// `x · t + y · b + z · axis` in an orthonormal frame `(t, b, axis)`
 /// around the unit `axis` (Duff et al., "Building an orthonormal basis,
 /// revisited", 2017).
-fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
+pub(crate) fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
     let sign = 1.0f64.copysign(axis.z);
     let a = -1.0 / (sign + axis.z);
     let b = axis.x * axis.y * a;
@@ -313,19 +313,19 @@ fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
 }
 
 /// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
-fn power_heuristic(a: f64, b: f64) -> f64 {
+pub(crate) fn power_heuristic(a: f64, b: f64) -> f64 {
     let (a, b) = (a * a, b * b);
     if a + b > 0.0 { a / (a + b) } else { 0.0 }
 }
 
-struct Tracer<'a> {
+pub(crate) struct Tracer<'a> {
     scene: &'a Scene,
-    triangles: Vec<WorldTriangle>,
-    caster: Caster,
-    lights: Vec<ShadingLight>,
+    pub(crate) triangles: Vec<WorldTriangle>,
+    pub(crate) caster: Caster,
+    pub(crate) lights: Vec<ShadingLight>,
     /// Emissive triangles (front side), and the running sum of their power.
-    emitters: Vec<usize>,
-    cumulative: Vec<f64>,
+    pub(crate) emitters: Vec<usize>,
+    pub(crate) cumulative: Vec<f64>,
     /// Per triangle: the chance that next-event estimation picks it over
     /// its area (0 for one that does not emit).
     pick_per_area: Vec<f64>,
@@ -341,7 +341,7 @@ struct Bounce {
 }
 
 impl<'a> Tracer<'a> {
-    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
+    pub(crate) fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
         let triangles = world_triangles(scene, meshes, |_| true);
         let caster = Caster::new(
             &triangles
@@ -539,7 +539,7 @@ impl<'a> Tracer<'a> {
     /// vis`) and one point on an emissive triangle, weighted against the
     /// BRDF's sampling, chosen with chance `brdf_share`, by the power
     /// heuristic.
-    fn direct(
+    pub(crate) fn direct(
         &self,
         brdf: &Brdf,
         p: DVec3,
@@ -614,7 +614,7 @@ impl<'a> Tracer<'a> {
 
     /// The density per solid angle, seen from `from`, with which next-event
     /// estimation picks the point `q` of triangle `index`.
-    fn light_pdf(&self, index: usize, from: DVec3, q: DVec3) -> f64 {
+    pub(crate) fn light_pdf(&self, index: usize, from: DVec3, q: DVec3) -> f64 {
         let pick = self.pick_per_area[index];
         let Some(face) = self.triangles[index].face_normal else {
             return 0.0;

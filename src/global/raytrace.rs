@@ -94,16 +94,22 @@ impl Image {
         self.object_ids[(y * self.width + x) as usize]
     }
 
-    /// What the display shows (SPEC.md section 5): each pixel clamped and
-    /// encoded; the background, as in the local modes, clamped only.
+    /// What the display shows (SPEC.md section 5), by [`encoded`].
     pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
-        (self.pixels.iter().zip(&self.object_ids))
-            .map(|(&c, &id)| match id {
-                BACKGROUND => saturate(c),
-                _ => encode_output(saturate(c), encoding),
-            })
-            .collect()
+        encoded(&self.pixels, &self.object_ids, encoding)
     }
+}
+
+/// What the display shows of a traced image (SPEC.md section 5): each
+/// pixel clamped and encoded; where `object_ids` says the pixel shows the
+/// background, as in the local modes, clamped only.
+pub fn encoded(pixels: &[DVec3], object_ids: &[u32], encoding: OutputEncoding) -> Vec<DVec3> {
+    (pixels.iter().zip(object_ids))
+        .map(|(&c, &id)| match id {
+            BACKGROUND => saturate(c),
+            _ => encode_output(saturate(c), encoding),
+        })
+        .collect()
 }
 
 /// One row of pixels (radiance and object) and the rays it cast.

@@ -118,3 +118,5 @@ pub fn drag(
     harness.drop_at(to);
     harness.run();
 }
+
+pub mod global;

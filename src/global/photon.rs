@@ -1,0 +1,962 @@
+//! Photon mapping (SPEC.md 8.5), Jensen's two passes.
+//!
+//! **Photons.** [`Settings::photons`] photons leave the lights, each light
+//! chosen in proportion to its power: a point light sends them uniformly
+//! over the sphere, a spot light over its outer cone, a directional light
+//! from a disc that covers the scene's bounding sphere, an emissive
+//! triangle (picked by power, as the path tracer picks it) from a uniform
+//! point, cosine-distributed about its front normal. A photon's power is its
+//! light's over the photons it is expected to send; at a delta light's
+//! first hit it is scaled by `att · spot · d²`, so that the photons'
+//! irradiance is SPEC.md 8.1's `π · C · att · spot · N·L` whatever the
+//! attenuation. At every hit with a BRDF (`Kd` or `Ks`) a photon is stored,
+//! with the direction it came from; it then goes on by one lobe (the BRDF's
+//! sample, mirror `Km` or glass `Kt`) chosen with chance its mean albedo,
+//! or is absorbed (Russian roulette), its power divided by that chance.
+//!
+//! **Maps.** The caustic map holds the photons that came light → mirror or
+//! glass (one or more) → here; they are a share of the one emission, not
+//! extra photons aimed at the specular objects as Jensen aims them. The
+//! global map holds every other stored photon, each marked direct (no
+//! bounce yet) or indirect.
+//!
+//! **Camera rays** follow mirror and glass (one lobe by weight) to every
+//! hit with a BRDF, where the radiance is the emission, direct light by the
+//! path tracer's light sampling (next-event estimation to delta lights and
+//! a point on an emitter), the caustic map's estimate, and the indirect
+//! light: the global map's indirect photons read there, or, with
+//! [`Settings::final_gather`] rays, the mean over cosine- (BRDF-) sampled
+//! rays of what both maps estimate where each lands. Each light path is
+//! counted once: light → diffuse by light sampling, light → specular+ →
+//! diffuse by the caustic map, the rest by the global map or the gather.
+//!
+//! **The estimate** at a point takes the `k` nearest photons within the
+//! maximum radius that arrived from its side, and divides the BRDF-weighted
+//! power of all but the farthest by the disc through the farthest (`π r²`):
+//! the farthest lies on the disc's edge by construction, and counting it
+//! would overestimate a uniform density by `k / (k − 1)`. Fewer than `k`
+//! photons in the radius are all counted over the disc of the radius.
+//!
+//! Every photon and every pixel sample draws its random numbers from a
+//! generator seeded by the seed and its own index alone, and the kd-trees'
+//! build is deterministic: the same seed gives the same image, bit for bit,
+//! on any thread count.
+
+use std::f64::consts::PI;
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use super::kdtree::{KdTree, Nearest};
+use super::pathtrace::{Brdf, Tracer, around, power_heuristic};
+use super::random::Rng;
+use super::raytrace::{reflect, refract};
+use super::{RAY_OFFSET, trace_rows};
+use crate::jobs::Progress;
+use crate::mesh::SceneMeshes;
+use crate::reference::{BACKGROUND, PixelRays, ReferenceError, check_inputs};
+use crate::scene::{Material, OutputEncoding, Scene};
+use crate::shading::{LightGeometry, ShadingLight, ShadingMaterial, light_falloff};
+
+/// Photons emitted by default.
+pub const DEFAULT_PHOTONS: u32 = 200_000;
+/// The most photons one build may emit.
+pub const MAX_PHOTONS: u32 = 20_000_000;
+/// Nearest photons an estimate takes by default.
+pub const DEFAULT_K: u32 = 50;
+/// The most photons an estimate may take.
+pub const MAX_K: u32 = super::kdtree::MAX_K as u32;
+/// Bounces of photons, and of camera and gather rays through mirrors and
+/// glass, by default: Russian roulette ends nearly every photon before.
+pub const DEFAULT_DEPTH: u32 = 16;
+pub const MAX_DEPTH: u32 = 256;
+/// The most camera samples per pixel and gather rays per camera hit.
+pub const MAX_SAMPLES: u32 = 4096;
+pub const MAX_FINAL_GATHER: u32 = 4096;
+/// The automatic maximum radius, as a share of the diagonal of the scene's
+/// bounding box.
+pub const AUTO_RADIUS_SHARE: f64 = 0.05;
+/// How far off the tangent plane a photon an estimate counts may lie, as a
+/// share of the maximum radius.
+const DISC_THICKNESS: f32 = 0.1;
+/// Photons traced between two checks of cancel (and one progress step).
+const CHUNK: u32 = 4096;
+/// Keeps the photons' random numbers apart from the pixels'.
+const PHOTON_STREAM: u64 = 0x5048_4f54_4f4e;
+
+/// How a photon-mapped image is made.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    /// Photons emitted; the caustic map's are a share of them (see the
+    /// module's note).
+    pub photons: u32,
+    /// Nearest photons an estimate takes, 2 to [`MAX_K`].
+    pub k: u32,
+    /// The largest radius an estimate searches, in metres; 0 is
+    /// [`AUTO_RADIUS_SHARE`] of the scene's bounding-box diagonal.
+    pub max_radius: f32,
+    /// Gather rays per camera hit; 0 reads the global map at the hit.
+    pub final_gather: u32,
+    /// The most bounces of a photon, and of a camera or gather ray through
+    /// mirrors and glass.
+    pub depth: u32,
+    pub seed: u64,
+    /// Camera samples per pixel: 1 is the pixel center; more are uniform
+    /// over the pixel and averaged.
+    pub samples: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            photons: DEFAULT_PHOTONS,
+            k: DEFAULT_K,
+            max_radius: 0.0,
+            final_gather: 0,
+            depth: DEFAULT_DEPTH,
+            seed: 0,
+            samples: 1,
+        }
+    }
+}
+
+impl Settings {
+    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32) {
+        (
+            self.photons,
+            self.k,
+            self.max_radius.to_bits(),
+            self.final_gather,
+            self.depth,
+            self.seed,
+            self.samples,
+        )
+    }
+
+    fn check(&self) -> Result<(), PhotonError> {
+        if !(1..=MAX_PHOTONS).contains(&self.photons) {
+            return Err(PhotonError::Photons(self.photons));
+        }
+        if !(2..=MAX_K).contains(&self.k) {
+            return Err(PhotonError::K(self.k));
+        }
+        if !(self.max_radius.is_finite() && self.max_radius >= 0.0) {
+            return Err(PhotonError::Radius(self.max_radius));
+        }
+        if self.final_gather > MAX_FINAL_GATHER {
+            return Err(PhotonError::FinalGather(self.final_gather));
+        }
+        if self.depth > MAX_DEPTH {
+            return Err(PhotonError::Depth(self.depth));
+        }
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(PhotonError::Samples(self.samples));
+        }
+        Ok(())
+    }
+}
+
+/// Equal when every field is, `max_radius` by its bits: the editor keys
+/// its jobs by settings.
+impl PartialEq for Settings {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+
+impl Eq for Settings {}
+
+impl std::hash::Hash for Settings {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.key().hash(state);
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PhotonError {
+    #[error(transparent)]
+    Input(#[from] ReferenceError),
+    #[error("the photon count must be 1 to {MAX_PHOTONS}, not {0}")]
+    Photons(u32),
+    #[error(
+        "the nearest photons an estimate takes (k) must be 2 to {MAX_K}, not {0} (the estimate \
+         counts the k − 1 nearest over the disc through the k-th)"
+    )]
+    K(u32),
+    #[error("the maximum radius must be a finite number of metres >= 0 (0: automatic), not {0}")]
+    Radius(f32),
+    #[error("the final gather rays per hit must be 0 to {MAX_FINAL_GATHER}, not {0}")]
+    FinalGather(u32),
+    #[error("the depth limit must be 0 to {MAX_DEPTH} bounces, not {0}")]
+    Depth(u32),
+    #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]
+    Samples(u32),
+}
+
+/// A stored photon: its power (RGB), the unit direction it came from, and
+/// whether it had bounced before (the global map's indirect photons).
+#[derive(Clone, Copy, Debug)]
+struct Photon {
+    power: Vec3,
+    from: Vec3,
+    indirect: bool,
+}
+
+/// The two photon maps of a scene at one time; they do not depend on the
+/// camera. [`render_with`] must be given the scene they were built for.
+pub struct PhotonMaps {
+    global: KdTree<Photon>,
+    caustic: KdTree<Photon>,
+    emitted: u32,
+}
+
+impl PhotonMaps {
+    /// Traces `settings.photons` photons (with `seed` and `depth`) through
+    /// `scene` at `time` seconds. `progress` counts chunks of photons;
+    /// `Ok(None)` once it is cancelled.
+    pub fn build(
+        scene: &Scene,
+        meshes: &SceneMeshes,
+        time: f32,
+        settings: &Settings,
+        progress: &Progress,
+    ) -> Result<Option<PhotonMaps>, PhotonError> {
+        check_inputs(scene, meshes, 1, 1)?;
+        settings.check()?;
+        let shooter = Shooter::new(Scenery::new(scene, meshes, time), settings);
+        let chunks = settings.photons.div_ceil(CHUNK);
+        progress.set_total(u64::from(chunks));
+        let traced: Option<Vec<Stores>> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                if progress.is_cancelled() {
+                    return None;
+                }
+                let mut stores = Stores::default();
+                let end = ((c + 1) * CHUNK).min(settings.photons);
+                for i in c * CHUNK..end {
+                    shooter.trace(i, &mut stores);
+                }
+                progress.advance(1);
+                Some(stores)
+            })
+            .collect();
+        let Some(traced) = traced else {
+            return Ok(None);
+        };
+        let (mut global, mut caustic) = (Vec::new(), Vec::new());
+        for stores in traced {
+            global.extend(stores.global);
+            caustic.extend(stores.caustic);
+        }
+        Ok(Some(PhotonMaps {
+            global: KdTree::build(global),
+            caustic: KdTree::build(caustic),
+            emitted: settings.photons,
+        }))
+    }
+
+    /// Each photon of the global map: its position and power (RGB), as
+    /// drawn over the viewport.
+    pub fn global_positions(&self) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
+        self.global.iter().map(|(p, photon)| (p, photon.power))
+    }
+
+    pub fn caustic_positions(&self) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
+        self.caustic.iter().map(|(p, photon)| (p, photon.power))
+    }
+
+    pub fn len_global(&self) -> usize {
+        self.global.len()
+    }
+
+    pub fn len_caustic(&self) -> usize {
+        self.caustic.len()
+    }
+
+    /// The photons the build emitted.
+    pub fn emitted(&self) -> u32 {
+        self.emitted
+    }
+}
+
+/// A photon-mapped image: linear radiance per pixel, before clamping.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major.
+    pub pixels: Vec<DVec3>,
+    /// The object the pixel's first camera ray that hit something hit;
+    /// [`BACKGROUND`] where every sample missed.
+    pub object_ids: Vec<u32>,
+    /// Rays cast from the camera: camera, shadow, mirror, glass and gather.
+    pub rays: u64,
+    pub photons_global: usize,
+    pub photons_caustic: usize,
+}
+
+impl Image {
+    pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    pub fn object_id(&self, x: u32, y: u32) -> u32 {
+        self.object_ids[(y * self.width + x) as usize]
+    }
+
+    /// What the display shows (SPEC.md section 5), as a ray-traced image.
+    pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
+        super::raytrace::encoded(&self.pixels, &self.object_ids, encoding)
+    }
+}
+
+/// Builds the photon maps of `scene` and renders it with them.
+pub fn render(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: &Settings,
+    size: (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Image>, PhotonError> {
+    check_inputs(scene, meshes, size.0, size.1)?;
+    let Some(maps) = PhotonMaps::build(scene, meshes, time, settings, progress)? else {
+        return Ok(None);
+    };
+    render_with(&maps, scene, meshes, time, settings, size, progress)
+}
+
+/// Renders `scene` at `time` seconds into a `width × height` image with
+/// `maps`, built for that scene and time (`settings.photons` is not read).
+/// `progress` counts rows; `Ok(None)` once it is cancelled.
+pub fn render_with(
+    maps: &PhotonMaps,
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: &Settings,
+    (width, height): (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Image>, PhotonError> {
+    check_inputs(scene, meshes, width, height)?;
+    settings.check()?;
+    let scenery = Scenery::new(scene, meshes, time);
+    let radius = if settings.max_radius > 0.0 {
+        f64::from(settings.max_radius)
+    } else {
+        AUTO_RADIUS_SHARE * scenery.diagonal()
+    };
+    let camera = Camera {
+        scenery,
+        maps,
+        settings,
+        r2_max: (radius * radius) as f32,
+    };
+    let rays = PixelRays::new(&scene.camera, width, height);
+    let n = f64::from(settings.samples);
+    let traced = trace_rows((width, height), progress, |x, y, count| {
+        let mut sum = DVec3::ZERO;
+        let mut object = BACKGROUND;
+        for k in 0..settings.samples {
+            let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
+            let (px, py) = if settings.samples == 1 {
+                (f64::from(x) + 0.5, f64::from(y) + 0.5)
+            } else {
+                (f64::from(x) + rng.next(), f64::from(y) + rng.next())
+            };
+            let (origin, dir) = rays.ray_through(px, py);
+            let (c, hit) = camera.radiance(origin, dir, &mut rng, count);
+            sum += c;
+            if object == BACKGROUND {
+                object = hit;
+            }
+        }
+        (sum / n, object)
+    });
+    let Some((pixels, rays)) = traced else {
+        return Ok(None);
+    };
+    let (pixels, object_ids) = pixels.into_iter().unzip();
+    Ok(Some(Image {
+        width,
+        height,
+        pixels,
+        object_ids,
+        rays,
+        photons_global: maps.len_global(),
+        photons_caustic: maps.len_caustic(),
+    }))
+}
+
+/// The scene as both passes see it: the path tracer's triangles, caster,
+/// lights and emitters.
+struct Scenery<'a> {
+    tracer: Tracer<'a>,
+    scene: &'a Scene,
+    min: DVec3,
+    max: DVec3,
+}
+
+/// What a ray hit, and how far along it.
+struct Hit {
+    object: u32,
+    triangle: usize,
+    t: f64,
+}
+
+/// A ray's hit, ready to be lit or bounced.
+struct Surface<'a> {
+    p: DVec3,
+    /// The shading normal and the facet's, both on the side the ray came from.
+    n: DVec3,
+    face: DVec3,
+    front: bool,
+    /// The unit direction the ray travelled.
+    dir: DVec3,
+    offset: f64,
+    material: &'a Material,
+    shading: ShadingMaterial,
+    brdf: Option<Brdf>,
+}
+
+impl Surface<'_> {
+    /// Where rays leaving by the side the ray came from start.
+    fn above(&self) -> DVec3 {
+        self.p + self.face * self.offset
+    }
+
+    /// The mirrored (`glass` false) or refracted ray's start and unit
+    /// direction, as the path tracer bends them; total internal
+    /// reflection mirrors.
+    fn delta(&self, glass: bool) -> (DVec3, DVec3) {
+        if glass {
+            let ior = f64::from(self.material.ior);
+            let eta = if self.front { ior.recip() } else { ior };
+            let bent = refract(self.dir, self.n, eta).and_then(|t| {
+                if t.dot(self.face) < 0.0 {
+                    Some(t)
+                } else {
+                    refract(self.dir, self.face, eta)
+                }
+            });
+            if let Some(t) = bent {
+                return (self.p - self.face * self.offset, t);
+            }
+        }
+        let r = reflect(self.dir, self.n);
+        let r = if r.dot(self.face) > 0.0 {
+            r
+        } else {
+            reflect(self.dir, self.face)
+        };
+        (self.above(), r)
+    }
+
+    /// `Km` and `Kt`, and the sum of their channels (0: no delta lobe).
+    fn delta_weights(&self) -> (DVec3, DVec3, f64) {
+        let (km, kt) = (
+            self.material.mirror.as_dvec3().max(DVec3::ZERO),
+            self.material.transmission.as_dvec3().max(DVec3::ZERO),
+        );
+        (km, kt, km.element_sum() + kt.element_sum())
+    }
+}
+
+impl<'a> Scenery<'a> {
+    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
+        let tracer = Tracer::new(scene, meshes, time);
+        let (mut min, mut max) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for p in tracer.triangles.iter().flat_map(|t| t.positions) {
+            (min, max) = (min.min(p), max.max(p));
+        }
+        if tracer.triangles.is_empty() {
+            (min, max) = (DVec3::ZERO, DVec3::ZERO);
+        }
+        Self {
+            tracer,
+            scene,
+            min,
+            max,
+        }
+    }
+
+    fn diagonal(&self) -> f64 {
+        (self.max - self.min).length()
+    }
+
+    /// The nearest surface along `origin + t · dir` (`dir` unit), `t` in
+    /// `(0, t_max)`, and its distance.
+    fn hit(&self, origin: DVec3, dir: DVec3, t_max: f32) -> Option<(Surface<'_>, Hit)> {
+        let hit = (self.tracer.caster).nearest(origin.as_vec3(), dir.as_vec3(), t_max)?;
+        let triangle = &self.tracer.triangles[hit.triangle as usize];
+        let b = DVec3::new(
+            1.0 - f64::from(hit.u) - f64::from(hit.v),
+            hit.u.into(),
+            hit.v.into(),
+        );
+        let (p, n, vertex_color) = triangle.phong_inputs(b);
+        let face = triangle.face_normal.unwrap_or(-dir);
+        let front = face.dot(dir) < 0.0;
+        let side = if front { 1.0 } else { -1.0 };
+        let face = face * side;
+        // As in the path tracer: the interpolated normal where it faces the
+        // ray, the facet's past a silhouette.
+        let n = n
+            .map(|n| n * side)
+            .filter(|n| n.dot(dir) < 0.0)
+            .unwrap_or(face);
+        let material = &self.scene.objects[triangle.object].material;
+        let shading = ShadingMaterial::at(material, vertex_color);
+        let offset = RAY_OFFSET
+            * (triangle.positions.iter())
+                .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
+                .max(f64::MIN_POSITIVE);
+        let brdf = Brdf::new(
+            shading.kd,
+            shading.ks,
+            shading.s,
+            self.scene.specular_model,
+            n,
+            -dir,
+        );
+        let surface = Surface {
+            p,
+            n,
+            face,
+            front,
+            dir,
+            offset,
+            material,
+            shading,
+            brdf,
+        };
+        let hit = Hit {
+            object: triangle.object as u32,
+            triangle: hit.triangle as usize,
+            t: f64::from(hit.t),
+        };
+        Some((surface, hit))
+    }
+}
+
+/// Where a photon starts.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    /// A delta light, by its index among the enabled ones.
+    Delta(usize),
+    /// The emissive triangles, by power.
+    Area,
+}
+
+/// Photons from one chunk, in the order they were traced.
+#[derive(Default)]
+struct Stores {
+    global: Vec<(Vec3, Photon)>,
+    caustic: Vec<(Vec3, Photon)>,
+}
+
+/// The photon pass: the lights as sources with their share of the photons.
+struct Shooter<'a> {
+    scenery: Scenery<'a>,
+    settings: &'a Settings,
+    sources: Vec<(Source, DVec3)>,
+    /// The running sum of the sources' power (channels summed).
+    cumulative: Vec<f64>,
+    /// The bounding sphere.
+    center: DVec3,
+    radius: f64,
+}
+
+impl<'a> Shooter<'a> {
+    fn new(scenery: Scenery<'a>, settings: &'a Settings) -> Self {
+        let center = (scenery.min + scenery.max) / 2.0;
+        let radius = scenery.diagonal() / 2.0;
+        // A delta light's power reaching the scene: at distance d a surface
+        // receives π · C · att(d) · spot per unit area facing it; the share
+        // is judged at the bounding sphere's radius (the build's photon
+        // powers are exact whatever it is).
+        let mut sources: Vec<(Source, DVec3)> = (scenery.tracer.lights.iter().enumerate())
+            .map(|(i, light)| {
+                // The solid angle photons leave over (for a directional
+                // light, the disc's area), and `att · d²` at the radius.
+                let (spread, reach) = match light.geometry {
+                    LightGeometry::Directional { .. } => (PI * radius * radius, 1.0),
+                    LightGeometry::Point { .. } => (4.0 * PI, falloff_reach(light, radius)),
+                    LightGeometry::Spot { cos_outer, .. } => {
+                        (2.0 * PI * (1.0 - cos_outer), falloff_reach(light, radius))
+                    }
+                };
+                (
+                    Source::Delta(i),
+                    PI * light.color.max(DVec3::ZERO) * spread * reach,
+                )
+            })
+            .collect();
+        let area: DVec3 = (scenery.tracer.emitters.iter())
+            .map(|&i| {
+                let t = &scenery.tracer.triangles[i];
+                let ke = scenery.scene.objects[t.object].material.emissive.as_dvec3();
+                PI * ke.max(DVec3::ZERO) * super::radiosity::triangle_area(&t.positions)
+            })
+            .sum();
+        sources.push((Source::Area, area));
+        let mut total = 0.0;
+        let cumulative = (sources.iter())
+            .map(|(_, power)| {
+                total += power.element_sum();
+                total
+            })
+            .collect();
+        Self {
+            scenery,
+            settings,
+            sources,
+            cumulative,
+            center,
+            radius,
+        }
+    }
+
+    /// Traces photon `index`, storing it where it lands on surfaces.
+    fn trace(&self, index: u32, stores: &mut Stores) {
+        let Some(&total) = self.cumulative.last() else {
+            return;
+        };
+        if total <= 0.0 {
+            return;
+        }
+        let mut rng = Rng::new([self.settings.seed, index.into(), PHOTON_STREAM, 0]);
+        let pick = rng.next() * total;
+        let k = (self.cumulative.partition_point(|&c| c <= pick)).min(self.sources.len() - 1);
+        let (source, power) = self.sources[k];
+        let chance = power.element_sum() / total;
+        let Some((mut origin, mut dir, mut power, light)) = self.emit(source, power, &mut rng)
+        else {
+            return;
+        };
+        power /= chance * f64::from(self.settings.photons);
+        let mut specular_only = true;
+        for bounce in 0..=self.settings.depth {
+            let Some((s, hit)) = self.scenery.hit(origin, dir, f32::INFINITY) else {
+                return;
+            };
+            if let (0, Some(light)) = (bounce, light) {
+                power *= light_falloff(light, -dir, hit.t) * hit.t * hit.t;
+            }
+            if s.brdf.is_some() {
+                let photon = Photon {
+                    power: power.as_vec3(),
+                    from: (-s.dir).as_vec3(),
+                    indirect: bounce > 0,
+                };
+                let at = (s.p.as_vec3(), photon);
+                if bounce > 0 && specular_only {
+                    stores.caustic.push(at);
+                } else {
+                    stores.global.push(at);
+                }
+            }
+            if bounce == self.settings.depth {
+                return;
+            }
+            // Russian roulette: a lobe with chance its mean albedo, scaled
+            // so that the chances sum to at most 1.
+            let (km, kt, _) = s.delta_weights();
+            let albedo = [
+                s.brdf.map_or(0.0, |_| {
+                    (s.shading.kd.max(DVec3::ZERO) + s.shading.ks.max(DVec3::ZERO)).element_sum()
+                }),
+                km.element_sum(),
+                kt.element_sum(),
+            ]
+            .map(|a| a / 3.0);
+            let scale = albedo.iter().sum::<f64>().max(1.0);
+            let u = rng.next() * scale;
+            if u < albedo[0] {
+                let Some(brdf) = &s.brdf else { return };
+                let Some((wi, _, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()])
+                else {
+                    return;
+                };
+                if wi.dot(s.face) <= 0.0 {
+                    return;
+                }
+                power *= weight * scale / albedo[0];
+                specular_only = false;
+                (origin, dir) = (s.above(), wi);
+            } else if u < albedo[0] + albedo[1] + albedo[2] {
+                let glass = u >= albedo[0] + albedo[1];
+                let (k, a) = if glass {
+                    (kt, albedo[2])
+                } else {
+                    (km, albedo[1])
+                };
+                power *= k * scale / a;
+                (origin, dir) = s.delta(glass);
+            } else {
+                return;
+            }
+            if power == DVec3::ZERO {
+                return;
+            }
+        }
+    }
+
+    /// A photon's start, unit direction and power (the source's, before
+    /// dividing by the photons it sends), and the delta light whose falloff
+    /// scales it at its first hit.
+    fn emit(
+        &self,
+        source: Source,
+        power: DVec3,
+        rng: &mut Rng,
+    ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
+        let Source::Delta(i) = source else {
+            let tracer = &self.scenery.tracer;
+            let total = *tracer.cumulative.last()?;
+            let u = rng.next() * total;
+            let k = (tracer.cumulative.partition_point(|&c| c <= u)).min(tracer.emitters.len() - 1);
+            let t = &tracer.triangles[tracer.emitters[k]];
+            let (su, sv) = (rng.next().sqrt(), rng.next());
+            let [a, b, c] = t.positions;
+            let q = a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv);
+            let face = t.face_normal?;
+            let (r, phi) = (rng.next().sqrt(), 2.0 * PI * rng.next());
+            let dir = around(face, r * phi.cos(), r * phi.sin(), (1.0 - r * r).sqrt());
+            let offset = RAY_OFFSET * a.abs().max(b.abs()).max(c.abs()).max_element();
+            // Each emitter sends in proportion to its power (channels
+            // summed): the photon carries its own colour at the mean power.
+            let ke = self.scenery.scene.objects[t.object]
+                .material
+                .emissive
+                .as_dvec3();
+            let colour = ke.max(DVec3::ZERO) / ke.max(DVec3::ZERO).element_sum();
+            return Some((q + face * offset, dir, colour * power.element_sum(), None));
+        };
+        let light = &self.scenery.tracer.lights[i];
+        let (u, v) = (rng.next(), rng.next());
+        match light.geometry {
+            LightGeometry::Directional { direction } => {
+                let (r, phi) = (u.sqrt() * self.radius, 2.0 * PI * v);
+                // `around` gives a unit vector: scaled to the radius.
+                let on_disc = around(direction, phi.cos(), phi.sin(), 0.0) * r;
+                let origin = self.center - direction * (2.0 * self.radius + 1.0) + on_disc;
+                Some((origin, direction, power, None))
+            }
+            LightGeometry::Point { position } => {
+                let z = 1.0 - 2.0 * u;
+                let sin = (1.0 - z * z).max(0.0).sqrt();
+                let phi = 2.0 * PI * v;
+                let dir = DVec3::new(sin * phi.cos(), sin * phi.sin(), z);
+                Some((
+                    position,
+                    dir,
+                    power / falloff_reach(light, self.radius),
+                    Some(light),
+                ))
+            }
+            LightGeometry::Spot {
+                position,
+                direction,
+                cos_outer,
+                ..
+            } => {
+                let z = 1.0 - u * (1.0 - cos_outer);
+                let sin = (1.0 - z * z).max(0.0).sqrt();
+                let phi = 2.0 * PI * v;
+                let dir = around(direction, sin * phi.cos(), sin * phi.sin(), z);
+                Some((
+                    position,
+                    dir,
+                    power / falloff_reach(light, self.radius),
+                    Some(light),
+                ))
+            }
+        }
+    }
+}
+
+/// A point or spot light's `att · d²` at the bounding radius: folded into
+/// its source power to share the photons, taken out again at emission,
+/// since each photon's first hit applies its own.
+fn falloff_reach(light: &ShadingLight, radius: f64) -> f64 {
+    let reach = crate::shading::attenuation(light.kc, light.kl, light.kq, radius) * radius * radius;
+    if reach > 0.0 { reach } else { 1.0 }
+}
+
+/// The camera pass.
+struct Camera<'a> {
+    scenery: Scenery<'a>,
+    maps: &'a PhotonMaps,
+    settings: &'a Settings,
+    r2_max: f32,
+}
+
+/// Which photons of the global map an estimate counts.
+#[derive(Clone, Copy, PartialEq)]
+enum Photons {
+    Indirect,
+    All,
+}
+
+impl Camera<'_> {
+    /// The radiance along the camera ray `origin + t · dir`, `t` in
+    /// `(0, 1)`, and the object it hits first.
+    fn radiance(&self, origin: DVec3, dir: DVec3, rng: &mut Rng, count: &mut u64) -> (DVec3, u32) {
+        let mut total = DVec3::ZERO;
+        let first = self.walk(
+            origin,
+            dir,
+            1.0,
+            rng,
+            count,
+            &mut |s, throughput, rng, count| {
+                let mut c = if s.front { s.shading.ke } else { DVec3::ZERO };
+                if let Some(brdf) = &s.brdf {
+                    c += self.direct(s, brdf, rng, count);
+                    c += self.estimate(&self.maps.caustic, s, brdf, Photons::All);
+                    c += if self.settings.final_gather == 0 {
+                        self.estimate(&self.maps.global, s, brdf, Photons::Indirect)
+                    } else {
+                        self.gather(s, brdf, rng, count)
+                    };
+                }
+                total += throughput * c;
+            },
+        );
+        match first {
+            Some(object) => (total, object),
+            None => (self.scenery.scene.background.as_dvec3(), BACKGROUND),
+        }
+    }
+
+    /// The direct light at `s` as the path tracer finds it: light sampling,
+    /// and the emission a BRDF sample hits, weighed by multiple importance
+    /// sampling (light sampling alone has a heavy tail where an emitter
+    /// meets the surface, as in a room's corners).
+    fn direct(&self, s: &Surface, brdf: &Brdf, rng: &mut Rng, count: &mut u64) -> DVec3 {
+        let tracer = &self.scenery.tracer;
+        let mut c = tracer.direct(brdf, s.p, s.above(), 1.0, rng, count);
+        let Some((wi, pdf, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
+            return c;
+        };
+        if wi.dot(s.face) <= 0.0 {
+            return c;
+        }
+        *count += 1;
+        if let Some((y, hit)) = self.scenery.hit(s.above(), wi, f32::INFINITY)
+            && y.front
+            && y.shading.ke != DVec3::ZERO
+        {
+            let light_pdf = tracer.light_pdf(hit.triangle, s.p, y.p);
+            c += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
+        }
+        c
+    }
+
+    /// The indirect light at `s` by final gathering: the mean over
+    /// BRDF-sampled rays of what the maps estimate where each lands
+    /// (through mirrors and glass), its emission left out (light sampling
+    /// and the caustic map count the light that comes that way).
+    fn gather(&self, s: &Surface, brdf: &Brdf, rng: &mut Rng, count: &mut u64) -> DVec3 {
+        let mut sum = DVec3::ZERO;
+        for _ in 0..self.settings.final_gather {
+            let Some((wi, _, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
+                continue;
+            };
+            if wi.dot(s.face) <= 0.0 {
+                continue;
+            }
+            let mut found = DVec3::ZERO;
+            self.walk(
+                s.above(),
+                wi,
+                f32::INFINITY,
+                rng,
+                count,
+                &mut |y, throughput, _, _| {
+                    if let Some(b) = &y.brdf {
+                        found += throughput
+                            * (self.estimate(&self.maps.global, y, b, Photons::All)
+                                + self.estimate(&self.maps.caustic, y, b, Photons::All));
+                    }
+                },
+            );
+            sum += weight * found;
+        }
+        sum / f64::from(self.settings.final_gather)
+    }
+
+    /// Follows the ray through mirrors and glass (one lobe by weight at
+    /// each hit) for up to `depth` bounces, calling `at` with every surface
+    /// it meets and the throughput to it; the first object hit.
+    fn walk(
+        &self,
+        mut origin: DVec3,
+        dir: DVec3,
+        mut t_max: f32,
+        rng: &mut Rng,
+        count: &mut u64,
+        at: &mut dyn FnMut(&Surface, DVec3, &mut Rng, &mut u64),
+    ) -> Option<u32> {
+        // A camera ray's direction spans the near to far plane: `t_max` of
+        // it, in units of its length.
+        let length = dir.length();
+        let mut dir = dir / length;
+        t_max = (f64::from(t_max) * length) as f32;
+        let mut throughput = DVec3::ONE;
+        let mut first = None;
+        for bounce in 0..=self.settings.depth {
+            *count += 1;
+            let Some((s, hit)) = self.scenery.hit(origin, dir, t_max) else {
+                break;
+            };
+            first.get_or_insert(hit.object);
+            at(&s, throughput, rng, count);
+            let (km, kt, sum) = s.delta_weights();
+            if bounce == self.settings.depth || sum <= 0.0 {
+                break;
+            }
+            let glass = rng.next() * sum >= km.element_sum();
+            let k = if glass { kt } else { km };
+            throughput *= k * sum / k.element_sum();
+            (origin, dir) = s.delta(glass);
+            t_max = f32::INFINITY;
+        }
+        first
+    }
+
+    /// The radiance the photons of `map` near `s` reflect towards `-s.dir`.
+    fn estimate(&self, map: &KdTree<Photon>, s: &Surface, brdf: &Brdf, which: Photons) -> DVec3 {
+        let k = self.settings.k as usize;
+        let (x, n) = (s.p.as_vec3(), s.face.as_vec3());
+        // A disc, not a ball: photons off the surface's plane (on another
+        // surface that meets it, as at a block's foot) are not its light.
+        let thickness = DISC_THICKNESS * self.r2_max.sqrt();
+        let keep = |at: Vec3, p: &Photon| {
+            p.from.dot(n) > 0.0
+                && (at - x).dot(n).abs() <= thickness
+                && (which == Photons::All || p.indirect)
+        };
+        let mut near = Nearest::new();
+        map.nearest(x, k, self.r2_max, keep, &mut near);
+        let found = near.found();
+        // Full: all but the farthest (the root) over the disc through it.
+        let (counted, r2) = if found.len() == k {
+            (&found[1..], found[0].0)
+        } else {
+            (found, self.r2_max)
+        };
+        if r2 <= 0.0 {
+            return DVec3::ZERO;
+        }
+        let sum: DVec3 = (counted.iter())
+            .map(|&(_, i)| {
+                let p = map.item(i);
+                brdf.eval(p.from.as_dvec3()) * p.power.as_dvec3()
+            })
+            .sum();
+        sum / (PI * f64::from(r2))
+    }
+}

@@ -1,0 +1,89 @@
+//! Scenes and measures shared by the global methods' tests.
+
+use glam::{DVec3, Vec3};
+use shadelab::scene::preset::{Preset, builtin_presets};
+use shadelab::scene::{Camera, Material, MeshSource, Object, Scene, Transform};
+
+/// The box `[-1, 1]³` of six planes facing inwards, all of `material`,
+/// seen from inside.
+pub fn inward_box(material: Material) -> Scene {
+    let wall = |name: &str, translation: Vec3, rotation_deg: Vec3| Object {
+        name: name.into(),
+        mesh: MeshSource::Plane {
+            size: 2.0,
+            tessellation: 1,
+        },
+        transform: Transform {
+            translation,
+            rotation_deg,
+            scale: Vec3::ONE,
+        },
+        material: material.clone(),
+    };
+    Scene {
+        objects: vec![
+            wall("floor", -Vec3::Y, Vec3::ZERO),
+            wall("ceiling", Vec3::Y, Vec3::new(180.0, 0.0, 0.0)),
+            wall("x = -1", -Vec3::X, Vec3::new(0.0, 0.0, -90.0)),
+            wall("x = 1", Vec3::X, Vec3::new(0.0, 0.0, 90.0)),
+            wall("z = -1", -Vec3::Z, Vec3::new(90.0, 0.0, 0.0)),
+            wall("z = 1", Vec3::Z, Vec3::new(-90.0, 0.0, 0.0)),
+        ],
+        lights: vec![],
+        camera: Camera {
+            target: Vec3::ZERO,
+            distance: 0.5,
+            fov_y_deg: 90.0,
+            near: 0.01,
+            far: 10.0,
+            ..Camera::default()
+        },
+        ..Scene::default()
+    }
+}
+
+pub fn lambertian(albedo: f32, emission: f32) -> Material {
+    Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(albedo),
+        specular: Vec3::ZERO,
+        emissive: Vec3::splat(emission),
+        ..Material::default()
+    }
+}
+
+/// The mean of `image` per object over the pixels whose eight neighbours
+/// show the same face (the same object and plane): the path tracer's
+/// jitter mixes the pixels across an edge, and a face's radiance jumps
+/// there.
+pub fn face_interior_means(
+    keys: &[Option<(usize, [i64; 3])>],
+    (w, h): (u32, u32),
+    image: &[DVec3],
+    objects: usize,
+) -> Vec<DVec3> {
+    let mut sums = vec![(DVec3::ZERO, 0u32); objects];
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let key = keys[(y * w + x) as usize];
+            let inside = (-1i32..=1).all(|dy| {
+                (-1i32..=1).all(|dx| {
+                    keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
+                })
+            });
+            if let (true, Some((object, _))) = (inside, key) {
+                sums[object].0 += image[(y * w + x) as usize];
+                sums[object].1 += 1;
+            }
+        }
+    }
+    sums.iter().map(|&(s, n)| s / f64::from(n.max(1))).collect()
+}
+
+/// A built-in scene by name.
+pub fn builtin(name: &str) -> Scene {
+    match builtin_presets().into_iter().find(|(n, _)| *n == name) {
+        Some((_, Preset::Scene(scene))) => scene,
+        _ => panic!("no built-in scene {name:?}"),
+    }
+}

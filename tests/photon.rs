@@ -1,0 +1,386 @@
+//! Photon mapping (SPEC.md 8.5) against physics and against the path
+//! tracer: the furnace of SPEC.md 8.6, the Cornell box's walls converging
+//! to path tracing's as photons grow, bit-identical images on any thread
+//! count, finite pixels on extreme scenes, settings refused in words, and
+//! the photons lying on the surfaces.
+
+mod common;
+
+use common::global::{builtin, face_interior_means, inward_box, lambertian};
+use glam::{DVec3, Vec3};
+use shadelab::global::pathtrace;
+use shadelab::global::photon::{self, Image, PhotonMaps, Settings};
+use shadelab::jobs::Progress;
+use shadelab::scene::{Light, Material, MeshSource, Scene};
+
+fn photon_map(scene: &Scene, settings: &Settings, size: (u32, u32)) -> Image {
+    photon::render(
+        scene,
+        &common::meshes(scene),
+        0.0,
+        settings,
+        size,
+        &Progress::default(),
+    )
+    .expect("photon map")
+    .expect("not cancelled")
+}
+
+fn mean(image: &Image) -> f64 {
+    let sum: f64 = image.pixels.iter().map(|c| c.element_sum()).sum();
+    sum / (3 * image.pixels.len()) as f64
+}
+
+#[test]
+fn the_furnace_gives_le_over_one_minus_rho() {
+    // Le = 1, ρ = 0.5: 1 emitted + 0.5 by light sampling + 0.5 from the
+    // global map's indirect photons (or the gather).
+    let scene = inward_box(lambertian(0.5, 1.0));
+    for final_gather in [0, 8] {
+        let settings = Settings {
+            photons: 200_000,
+            k: 200,
+            final_gather,
+            samples: 4,
+            ..Settings::default()
+        };
+        let image = photon_map(&scene, &settings, (16, 16));
+        let mean = mean(&image);
+        eprintln!(
+            "furnace, final gather {final_gather}: mean {mean:.4} ({} global photons)",
+            image.photons_global
+        );
+        assert!(
+            (mean - 2.0).abs() <= 0.02,
+            "final gather {final_gather}: mean {mean}, not 2 within 1 %"
+        );
+        assert!(image.pixels.iter().all(|c| c.min_element() > 1.5));
+    }
+}
+
+#[test]
+fn on_the_cornell_box_the_walls_converge_to_path_tracing() {
+    let scene = builtin("Cornell box");
+    let size = (32, 32);
+    let meshes = common::meshes(&scene);
+    let traced = pathtrace::render(
+        &scene,
+        &meshes,
+        0.0,
+        pathtrace::Settings {
+            samples: 512,
+            ..pathtrace::Settings::default()
+        },
+        size,
+        &Progress::default(),
+    )
+    .expect("path trace")
+    .expect("not cancelled");
+    // The object each pixel center shows: both images jitter their samples
+    // over the pixel, so a face's edge mixes alike in both.
+    let ids = shadelab::reference::render(&scene, &meshes, 0.0, size.0, size.1)
+        .expect("reference")
+        .object_ids;
+    let keys: Vec<_> = (ids.iter())
+        .map(|&id| (id != u32::MAX).then_some((id as usize, [0i64; 3])))
+        .collect();
+    let n = scene.objects.len();
+    let reference = face_interior_means(&keys, size, &traced.pixels, n);
+    let mut errors = Vec::new();
+    for photons in [10_000, 100_000, 400_000] {
+        let settings = Settings {
+            photons,
+            samples: 16,
+            ..Settings::default()
+        };
+        let started = std::time::Instant::now();
+        let image = photon_map(&scene, &settings, size);
+        let seconds = started.elapsed().as_secs_f64();
+        let ours = face_interior_means(&keys, size, &image.pixels, n);
+        let mut worst: f64 = 0.0;
+        for (i, object) in scene.objects.iter().enumerate() {
+            let (a, b) = (ours[i], reference[i]);
+            let wall = matches!(object.mesh, MeshSource::Plane { .. });
+            if b.max_element() <= 0.0 || object.material.emissive != Vec3::ZERO {
+                continue;
+            }
+            let off = (a - b).abs().max_element() / b.max_element();
+            eprintln!(
+                "  {photons} photons, {}: photon {a:.4}, path {b:.4}, {:.2} %",
+                object.name,
+                off * 100.0
+            );
+            // The blocks are reported, not judged: their dim faces fill few
+            // pixels, and both images' noise is a large share of them.
+            if wall {
+                worst = worst.max(off);
+            }
+        }
+        eprintln!(
+            "Cornell box, {photons} photons: worst wall {:.2} % in {seconds:.2} s",
+            worst * 100.0
+        );
+        errors.push(worst);
+    }
+    assert!(
+        errors[2] < errors[0],
+        "the error does not fall with photons: {errors:?}"
+    );
+    assert!(
+        errors[2] <= 0.03,
+        "a wall is {:.1} % off",
+        errors[2] * 100.0
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
+    let mut scene = builtin("Cornell box with spheres");
+    scene.lights = vec![Light::point(Vec3::new(0.2, 0.4, 0.2), Vec3::splat(0.2))];
+    let settings = Settings {
+        photons: 20_000,
+        final_gather: 2,
+        samples: 2,
+        seed: 7,
+        ..Settings::default()
+    };
+    let on = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        pool.install(|| photon_map(&scene, &settings, (24, 18)))
+    };
+    let bits = |image: &Image| -> Vec<[u64; 3]> {
+        (image.pixels.iter())
+            .map(|c| c.to_array().map(f64::to_bits))
+            .collect()
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(bits(&one), bits(&two));
+    assert!(one.photons_caustic > 0, "no caustic photons");
+    let reseeded = photon_map(
+        &scene,
+        &Settings {
+            seed: 8,
+            ..settings
+        },
+        (24, 18),
+    );
+    assert_ne!(bits(&one), bits(&reseeded), "the seed changes nothing");
+}
+
+#[test]
+fn extreme_scenes_give_finite_pixels() {
+    let with = |name, edit: &dyn Fn(&mut Material)| {
+        let mut scene = Scene::default();
+        for object in &mut scene.objects {
+            edit(&mut object.material);
+        }
+        scene.objects[1].material.emissive = Vec3::splat(0.5);
+        (name, scene)
+    };
+    let mut cases = vec![
+        with("glass", &|m| {
+            m.transmission = Vec3::ONE;
+            m.diffuse = Vec3::ZERO;
+            m.specular = Vec3::ZERO;
+        }),
+        with("dense glass", &|m| {
+            m.transmission = Vec3::splat(0.9);
+            m.ior = 3.0;
+        }),
+        with("mirror", &|m| m.mirror = Vec3::ONE),
+        with("shininess 0", &|m| m.shininess = 0.0),
+        with("shininess 1e4", &|m| m.shininess = 1e4),
+        with("gain", &|m| m.diffuse = Vec3::splat(2.0)),
+        with("bright emitters", &|m| m.emissive = Vec3::splat(1e6)),
+        with("black", &|m| {
+            *m = Material {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ZERO,
+                ..Material::default()
+            }
+        }),
+    ];
+    cases.push((
+        "lights on surfaces",
+        Scene {
+            lights: vec![
+                Light::point(Vec3::new(2.0, 0.0, 0.0), Vec3::ONE),
+                Light::point(Vec3::new(0.0, 1.0, 0.0), Vec3::ONE),
+                Light::directional(Vec3::new(0.3, -1.0, 0.2), Vec3::ONE),
+            ],
+            ..Scene::default()
+        },
+    ));
+    cases.push(("no lights", {
+        let mut scene = Scene::default();
+        scene.lights.clear();
+        scene
+    }));
+    for (name, scene) in cases {
+        for final_gather in [0, 2] {
+            let settings = Settings {
+                photons: 5_000,
+                final_gather,
+                max_radius: 0.2,
+                ..Settings::default()
+            };
+            let image = photon_map(&scene, &settings, (16, 12));
+            for c in &image.pixels {
+                assert!(
+                    c.is_finite() && c.min_element() >= 0.0,
+                    "{name}, final gather {final_gather}: {c}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_settings_are_said_in_words() {
+    let scene = Scene::default();
+    let meshes = common::meshes(&scene);
+    let base = Settings::default();
+    for (settings, words) in [
+        (Settings { photons: 0, ..base }, "photon count"),
+        (
+            Settings {
+                photons: photon::MAX_PHOTONS + 1,
+                ..base
+            },
+            "photon count",
+        ),
+        (Settings { k: 1, ..base }, "nearest photons"),
+        (
+            Settings {
+                k: photon::MAX_K + 1,
+                ..base
+            },
+            "nearest photons",
+        ),
+        (
+            Settings {
+                max_radius: f32::NAN,
+                ..base
+            },
+            "maximum radius",
+        ),
+        (
+            Settings {
+                max_radius: -1.0,
+                ..base
+            },
+            "maximum radius",
+        ),
+        (
+            Settings {
+                final_gather: photon::MAX_FINAL_GATHER + 1,
+                ..base
+            },
+            "final gather",
+        ),
+        (
+            Settings {
+                depth: photon::MAX_DEPTH + 1,
+                ..base
+            },
+            "depth limit",
+        ),
+        (Settings { samples: 0, ..base }, "samples per pixel"),
+    ] {
+        let error = photon::render(
+            &scene,
+            &meshes,
+            0.0,
+            &settings,
+            (4, 4),
+            &Progress::default(),
+        )
+        .expect_err("refused");
+        assert!(error.to_string().contains(words), "{error}");
+        let error = PhotonMaps::build(&scene, &meshes, 0.0, &settings, &Progress::default())
+            .err()
+            .expect("refused");
+        assert!(error.to_string().contains(words), "{error}");
+    }
+}
+
+/// The distance from `p` to the triangle `[a, b, c]` (Ericson, Real-Time
+/// Collision Detection, 5.1.5).
+fn distance_to_triangle(p: Vec3, [a, b, c]: [Vec3; 3]) -> f32 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (p - (a + ab * (d1 / (d1 - d3)))).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (p - (a + ac * (d2 / (d2 - d6)))).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    (p - (a + ab * (vb * denom) + ac * (vc * denom))).length()
+}
+
+#[test]
+fn every_photon_lies_on_a_surface() {
+    let scene = builtin("Cornell box with spheres");
+    let meshes = common::meshes(&scene);
+    let settings = Settings {
+        photons: 20_000,
+        ..Settings::default()
+    };
+    let maps = PhotonMaps::build(&scene, &meshes, 0.0, &settings, &Progress::default())
+        .expect("maps")
+        .expect("not cancelled");
+    let triangles: Vec<[Vec3; 3]> = (scene.objects.iter().zip(&meshes.0))
+        .flat_map(|(object, mesh)| {
+            let m = object.transform.world_from_local();
+            (mesh.triangles.iter())
+                .map(move |t| t.map(|i| m.transform_point3(mesh.positions[i as usize])))
+        })
+        .collect();
+    // The ceiling light stores nothing in front of it and the box holds
+    // every photon: about two stores a photon (walls of albedo 0.7).
+    assert!(
+        maps.len_global() > 20_000,
+        "{} global photons",
+        maps.len_global()
+    );
+    assert!(
+        maps.len_caustic() > 100,
+        "{} caustic photons",
+        maps.len_caustic()
+    );
+    let mut power = DVec3::ZERO;
+    for (p, c) in maps.global_positions().chain(maps.caustic_positions()) {
+        let d = (triangles.iter())
+            .map(|&t| distance_to_triangle(p, t))
+            .fold(f32::INFINITY, f32::min);
+        assert!(d <= 1e-5, "a photon at {p} is {d} m from every triangle");
+        assert!(c.is_finite() && c.min_element() >= 0.0, "power {c}");
+        power += c.as_dvec3();
+    }
+    assert!(power.min_element() > 0.0);
+}
