@@ -384,3 +384,74 @@ fn every_photon_lies_on_a_surface() {
     }
     assert!(power.min_element() > 0.0);
 }
+
+/// The photons of each kind of delta light carry its power: in a closed
+/// grey box (and, for a directional light, on the lecture's plane and
+/// cube), where the delta light's indirect light is all the photons add,
+/// the image's mean equals the path tracer's.
+#[test]
+fn delta_lights_send_photons_of_their_power() {
+    let boxed = |light: Light| Scene {
+        lights: vec![light],
+        ..inward_box(lambertian(0.7, 0.0))
+    };
+    let inverse_square = Light {
+        kc: 0.0,
+        kq: 1.0,
+        ..Light::point(Vec3::new(0.3, 0.4, -0.2), Vec3::ONE)
+    };
+    let mut open = Scene {
+        lights: vec![Light::directional(Vec3::new(0.4, -1.0, 0.3), Vec3::ONE)],
+        ..Scene::default()
+    };
+    for object in &mut open.objects {
+        object.material = lambertian(0.7, 0.0);
+    }
+    let cases = [
+        (
+            "point, att 1",
+            boxed(Light::point(Vec3::new(0.3, 0.4, -0.2), Vec3::ONE)),
+        ),
+        ("point, att 1 / d²", boxed(inverse_square)),
+        (
+            "spot",
+            boxed(Light::spot(
+                Vec3::new(0.0, 0.8, 0.0),
+                Vec3::new(0.2, -1.0, 0.0),
+                20.0,
+                40.0,
+                Vec3::ONE,
+            )),
+        ),
+        ("directional", open),
+    ];
+    for (name, scene) in cases {
+        let size = (16, 16);
+        let traced = pathtrace::render(
+            &scene,
+            &common::meshes(&scene),
+            0.0,
+            pathtrace::Settings {
+                samples: 512,
+                ..pathtrace::Settings::default()
+            },
+            size,
+            &Progress::default(),
+        )
+        .expect("path trace")
+        .expect("not cancelled");
+        let path: f64 = traced.pixels.iter().map(|c| c.element_sum()).sum::<f64>()
+            / (3 * traced.pixels.len()) as f64;
+        let settings = Settings {
+            photons: 200_000,
+            samples: 4,
+            ..Settings::default()
+        };
+        let ours = mean(&photon_map(&scene, &settings, size));
+        eprintln!("{name}: photon mapping {ours:.4}, path tracing {path:.4}");
+        assert!(
+            (ours - path).abs() <= 0.03 * path,
+            "{name}: photon mapping {ours}, path tracing {path}"
+        );
+    }
+}
