@@ -159,6 +159,21 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
     let (one, two) = (on(1), on(2));
     assert_eq!(bits(&one), bits(&two));
     assert!(one.photons_caustic > 0, "no caustic photons");
+    // The maps depend on the photons, depth and seed alone.
+    let other = Settings {
+        k: 20,
+        samples: 1,
+        ..settings
+    };
+    assert_eq!(other.maps_key(), settings.maps_key());
+    assert_ne!(
+        Settings {
+            seed: 8,
+            ..settings
+        }
+        .maps_key(),
+        settings.maps_key()
+    );
     let reseeded = photon_map(
         &scene,
         &Settings {

@@ -121,6 +121,13 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// What [`PhotonMaps::build`] reads (photons, depth, seed): maps built
+    /// with equal keys for the same scene and time are the same, whatever
+    /// the other fields.
+    pub fn maps_key(&self) -> (u32, u32, u64) {
+        (self.photons, self.depth, self.seed)
+    }
+
     fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32) {
         (
             self.photons,
@@ -311,7 +318,9 @@ impl Image {
     }
 }
 
-/// Builds the photon maps of `scene` and renders it with them.
+/// Builds the photon maps of `scene` and renders it with them. `progress`
+/// counts the chunks of photons, then the rows; `Ok(None)` once it is
+/// cancelled.
 pub fn render(
     scene: &Scene,
     meshes: &SceneMeshes,
