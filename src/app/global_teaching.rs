@@ -55,8 +55,9 @@ pub fn diverging(t: f32) -> egui::Color32 {
     egui::Color32::from_rgb(r as u8, g as u8, b as u8)
 }
 
-/// The two views, and the ray-traced image over the right one.
-type DifferenceKey = (ViewKey, ViewKey, Option<TraceKey>);
+/// The two views, and the traced image over the right one with its
+/// samples (path tracing's grow pass by pass).
+type DifferenceKey = (ViewKey, ViewKey, Option<(TraceKey, u32)>);
 
 /// The residual histories of the four solvers on one set of form factors.
 type Histories = Vec<(Solver, Vec<ResidualPoint>)>;
@@ -82,7 +83,7 @@ impl EditorApp {
         painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
         let global = self.slot_method(1);
         let traced = match global {
-            super::Method::RayTracing => self.traced_current(),
+            super::Method::RayTracing | super::Method::PathTracing => self.traced_current(),
             _ => None,
         };
         if let (Some(local), Some(right)) = (
@@ -92,7 +93,11 @@ impl EditorApp {
             // The right view is drawn by its method (radiosity's upload, or
             // the finished ray-traced image), not the local stand-in.
             let drawn = right.3 == super::Method::Radiosity || traced.is_some();
-            let key = (local, right, traced.as_ref().map(|(k, _)| k.clone()));
+            let key = (
+                local,
+                right,
+                traced.as_ref().map(|(k, t)| (k.clone(), t.samples)),
+            );
             let stale = self
                 .teaching
                 .difference

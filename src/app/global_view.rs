@@ -1,5 +1,6 @@
 //! The global methods in the editor (SPEC.md 8): View › Method picks the
-//! local model (the GPU modes) or radiosity. Radiosity is solved on a
+//! local model (the GPU modes), radiosity, or a traced method (see
+//! `traced_view`). Radiosity is solved on a
 //! background [`LatestJob`] whenever the lit scene changes, never for a
 //! camera move; its solution is uploaded once and drawn by the GPU from any
 //! camera. Until the solve for the current scene finishes, the last
@@ -25,10 +26,17 @@ pub enum Method {
     Radiosity,
     /// Whitted's recursive ray tracing (SPEC.md 8.3).
     RayTracing,
+    /// Monte Carlo path tracing, progressive (SPEC.md 8.4).
+    PathTracing,
 }
 
 impl Method {
-    pub const ALL: [Self; 3] = [Self::Local, Self::Radiosity, Self::RayTracing];
+    pub const ALL: [Self; 4] = [
+        Self::Local,
+        Self::Radiosity,
+        Self::RayTracing,
+        Self::PathTracing,
+    ];
 
     /// The next in [`Method::ALL`], round (the M key).
     pub fn next(self) -> Self {
@@ -41,6 +49,7 @@ impl Method {
             Self::Local => "Local",
             Self::Radiosity => "Radiosity",
             Self::RayTracing => "Ray tracing",
+            Self::PathTracing => "Path tracing",
         }
     }
 
@@ -59,6 +68,11 @@ impl Method {
                 "Whitted ray tracing: the local model at each hit with hard shadows from \
                  every light, plus Km times the mirrored ray and Kt times the refracted one, to a \
                  depth limit; traced on the CPU for the camera as it is"
+            }
+            Self::PathTracing => {
+                "Path tracing: the rendering equation estimated by random light paths from the \
+                 eye, bouncing off every surface (soft shadows, color bleeding, caustics); the \
+                 image refines pass by pass, with its sample count and standard error"
             }
         }
     }
@@ -335,6 +349,7 @@ impl EditorApp {
                 Self::radiosity_panel as fn(&mut Self, &mut egui::Ui),
             ),
             (Method::RayTracing, Self::traced_panel),
+            (Method::PathTracing, Self::path_panel),
         ] {
             egui::CollapsingHeader::new(method.name())
                 .id_salt(("global settings", method))

@@ -31,6 +31,7 @@ use files::FileDialog;
 pub use global_view::{Method, RadiosityView};
 use history::History;
 pub use overlays::HEATMAP_SCALE;
+pub use traced_view::{PathSettings, Traced, TracedView, Tracer};
 use viewport::Viewport;
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
@@ -564,7 +565,7 @@ impl EditorApp {
         // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
         let overlays_ready = self.slot_method(0) != Method::Local || self.overlays_ready();
-        if !(overlays_ready && self.radiosity_ready() && self.traced_ready())
+        if !(overlays_ready && self.radiosity_ready() && self.traced_finished())
             && started.elapsed().as_secs() < 60
         {
             return;

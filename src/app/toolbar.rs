@@ -15,7 +15,7 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
     ("P", "play / pause the orbiting lights"),
     (
         "M",
-        "next method: Local, Radiosity, Ray tracing (View › Method)",
+        "next method: Local, Radiosity, Ray tracing, Path tracing (View › Method)",
     ),
     ("Ctrl+Z", "undo: one step per gesture (a whole slider drag)"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
@@ -30,7 +30,7 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
     ("F1", "this list"),
     (
         "Escape",
-        "close a dialog or this list; cancel a radiosity solve",
+        "close a dialog or this list; cancel a radiosity solve; stop tracing",
     ),
     (
         "Drag in the viewport",

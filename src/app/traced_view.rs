@@ -1,39 +1,132 @@
-//! The ray-traced methods in the editor: the image is made on the CPU on a
-//! background [`LatestJob`] for the scene and camera as they are, and
-//! painted over the viewport. While the camera or the scene changes, a
-//! quarter-resolution preview comes first, then the full image: moving the
-//! camera shows a coarse frame, never a frozen one.
+//! The traced methods in the editor, ray tracing and path tracing: the
+//! image is made on the CPU on a background [`LatestJob`] for the scene and
+//! camera as they are, and painted over the viewport. While the camera or
+//! the scene changes, a quarter-resolution preview comes first, then the
+//! full image: moving the camera shows a coarse frame, never a frozen one.
+//!
+//! Path tracing is progressive (SPEC.md 8.4): each request of the job is
+//! one pass, a sample a pixel (a few at small sizes) numbered on from the
+//! samples so far and merged into their mean, so that the image refines
+//! pass by pass until the target; any change of what the image shows
+//! starts it again from the preview.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use super::{EditorApp, Method};
-use crate::global::raytrace::{self, Settings};
-use crate::jobs::LatestJob;
+use crate::global::{pathtrace, raytrace};
+use crate::jobs::{JobStatus, LatestJob, Progress};
+use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
 
 /// Preview images are this many times smaller a side.
 const PREVIEW_SCALE: u32 = 4;
+/// A path-tracing pass traces at least this many paths (more than one a
+/// pixel at small sizes, the preview's): a pass much shorter than a frame
+/// spends its time waiting for the window to ask for the next.
+const PASS_PATHS: u32 = 1 << 16;
+
+/// Path tracing's settings in the editor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PathSettings {
+    /// The passes stop when every pixel has this many samples; `None`:
+    /// they go on until stopped.
+    pub target: Option<u32>,
+    /// The most bounces a path takes ([`pathtrace::Settings::depth`]).
+    pub depth: u32,
+    /// Where the random numbers come from.
+    pub seed: u64,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        Self {
+            target: Some(256),
+            depth: pathtrace::DEFAULT_DEPTH,
+            seed: 0,
+        }
+    }
+}
+
+/// Which tracer makes the image, with what changes it: a new value starts
+/// the image again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tracer {
+    Ray(raytrace::Settings),
+    /// Path tracing's depth and seed, and how many times Restart was
+    /// pressed. The target is left out: raising it goes on from the
+    /// samples so far.
+    Path {
+        depth: u32,
+        seed: u64,
+        restarts: u64,
+    },
+}
 
 /// What an image was traced for: the scene (camera included), the time,
-/// the image's size, the settings and the meshes.
-pub(super) type TraceKey = (Scene, f32, [u32; 2], Settings, u64);
+/// the image's size, the tracer and the meshes.
+pub(super) type TraceKey = (Scene, f32, [u32; 2], Tracer, u64);
 
-/// A finished image: what the display shows, and its linear radiance.
+/// A request of the job: the image, and the samples a pixel it will hold.
+type JobKey = (TraceKey, u32);
+
+/// A finished image (for path tracing, the passes so far): what the
+/// display shows, and what was spent on it.
 pub struct Traced {
     pub display: egui::ColorImage,
-    pub image: raytrace::Image,
+    /// Samples a pixel.
+    pub samples: u32,
+    /// Rays cast, all passes together.
+    pub rays: u64,
+    /// Seconds spent tracing, all passes together.
+    pub seconds: f64,
+    /// Path tracing: the mean and variance so far, to go on from.
+    accumulated: Option<Accumulated>,
+}
+
+struct Accumulated {
+    image: pathtrace::Image,
+    /// The object each pixel center shows, for the encoding; traced once
+    /// for the image's first pass.
+    object_ids: Arc<Vec<u32>>,
+}
+
+impl Traced {
+    /// Path tracing: the estimated standard error of a pixel's mean (root
+    /// mean square over the pixels) as a share of the image's mean
+    /// radiance; `None` before there are two samples to estimate it from.
+    pub fn relative_error(&self) -> Option<f64> {
+        let image = &self.accumulated.as_ref()?.image;
+        let count = 3 * image.pixels.len();
+        let mean = image.pixels.iter().map(|p| p.element_sum()).sum::<f64>() / count as f64;
+        (image.samples >= 2 && mean > 0.0).then(|| image.standard_error() / mean)
+    }
+
+    /// Path tracing: the mean linear radiance of each pixel so far.
+    pub fn path_image(&self) -> Option<&pathtrace::Image> {
+        self.accumulated.as_ref().map(|a| &a.image)
+    }
 }
 
 type TraceResult = Result<Arc<Traced>, String>;
 
-/// Ray tracing's settings, background job and texture.
+/// The traced methods' settings, background job and texture.
 #[derive(Default)]
 pub struct TracedView {
-    pub settings: Settings,
-    job: Option<LatestJob<TraceKey, TraceResult>>,
+    /// Ray tracing's.
+    pub settings: raytrace::Settings,
+    pub path: PathSettings,
+    restarts: u64,
+    job: Option<LatestJob<JobKey, TraceResult>>,
     /// Whether the last request was for a full image.
     full_in_flight: bool,
-    texture: Option<(TraceKey, egui::TextureHandle)>,
+    /// The image stopped by the user (Escape): no more passes until what
+    /// it shows changes, or Resume.
+    stopped: Option<TraceKey>,
+    /// The one texture the view paints, and the request it shows.
+    texture: Option<(JobKey, egui::TextureHandle)>,
+    /// Images sent to the texture so far.
+    uploads: u64,
 }
 
 impl TracedView {
@@ -41,97 +134,171 @@ impl TracedView {
     pub fn latest(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
         let finished = self.job.as_mut()?.latest()?;
         let traced = finished.value.as_ref().ok()?;
-        Some((finished.key.clone(), Arc::clone(traced)))
+        Some((finished.key.0.clone(), Arc::clone(traced)))
+    }
+
+    /// Starts path tracing's image again from its first sample.
+    pub fn restart(&mut self) {
+        self.restarts += 1;
+        self.stopped = None;
+    }
+
+    /// How many images were sent to the view's texture: one a finished
+    /// image or pass, none while nothing new is finished.
+    pub fn uploads(&self) -> u64 {
+        self.uploads
+    }
+
+    /// The samples a pixel path tracing stops at.
+    fn target(&self) -> u32 {
+        self.path.target.unwrap_or(u32::MAX)
     }
 }
 
+/// Whether `method` is drawn by this view.
+fn is_traced(method: Method) -> bool {
+    matches!(method, Method::RayTracing | Method::PathTracing)
+}
+
 impl EditorApp {
-    fn trace_key(&self, size: [u32; 2]) -> TraceKey {
+    /// The traced method the viewport shows, and the slot it is in.
+    fn traced_slot(&self) -> Option<(usize, Method)> {
+        (0..2)
+            .map(|slot| (slot, self.slot_method(slot)))
+            .find(|&(_, method)| is_traced(method))
+    }
+
+    fn trace_key(&self, method: Method, size: [u32; 2]) -> TraceKey {
+        let view = &self.traced;
+        let tracer = match method {
+            Method::PathTracing => Tracer::Path {
+                depth: view.path.depth,
+                seed: view.path.seed,
+                restarts: view.restarts,
+            },
+            _ => Tracer::Ray(view.settings),
+        };
         (
             self.scene.clone(),
             self.time,
             size,
-            self.traced.settings,
+            tracer,
             self.mesh_generation,
         )
     }
 
-    /// The size of the view that shows ray tracing, if one does.
-    fn traced_size(&self) -> Option<[u32; 2]> {
-        let slot = (0..2).find(|&slot| self.slot_method(slot) == Method::RayTracing)?;
+    /// The full-size key of the traced view, if one is shown.
+    fn traced_wanted(&self) -> Option<TraceKey> {
+        let (slot, method) = self.traced_slot()?;
         let viewport = self.views[slot].viewport.as_ref()?;
-        Some([viewport.target.width, viewport.target.height])
+        Some(self.trace_key(method, [viewport.target.width, viewport.target.height]))
     }
 
-    /// The full image of the current scene, if it is finished.
+    /// The full image of the current scene, if one is finished (for path
+    /// tracing, the passes so far).
     pub(super) fn traced_current(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
-        let wanted = self.trace_key(self.traced_size()?);
+        let wanted = self.traced_wanted()?;
         self.traced.latest().filter(|(key, _)| *key == wanted)
     }
 
-    /// Whether the ray-traced view shows the full image of the scene as it
-    /// is now (any full image while playing), or is not shown.
+    /// Whether the traced view shows the full image of the scene as it is
+    /// now (for path tracing, its first pass at least; any full image while
+    /// playing), or is not shown.
     pub fn traced_ready(&mut self) -> bool {
-        if !(0..2).any(|slot| self.slot_method(slot) == Method::RayTracing) {
+        if self.traced_slot().is_none() {
             return true;
         }
-        let Some(size) = self.traced_size() else {
+        let Some(wanted) = self.traced_wanted() else {
             return false;
         };
-        let wanted = self.trace_key(size);
         let playing = self.playing;
         self.traced
             .latest()
-            .is_some_and(|(key, _)| key.2 == size && (playing || key == wanted))
+            .is_some_and(|(key, _)| key.2 == wanted.2 && (playing || key == wanted))
+    }
+
+    /// Whether the traced view is done: ready, and for path tracing at its
+    /// target (or stopped). A screenshot waits for this.
+    pub fn traced_finished(&mut self) -> bool {
+        if !self.traced_ready() {
+            return false;
+        }
+        let Some(wanted) = self.traced_wanted() else {
+            return true;
+        };
+        if !matches!(wanted.3, Tracer::Path { .. }) || self.traced.stopped == Some(wanted) {
+            return true;
+        }
+        let target = self.traced.target();
+        self.traced
+            .latest()
+            .is_none_or(|(_, traced)| traced.samples >= target)
     }
 
     /// Asks for the image of the scene as it is at `size` (a preview first
-    /// when the last finished image is of another scene or camera), and
-    /// paints the newest finished one over `rect`.
-    pub(super) fn traced_view(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
+    /// when the last finished image is of another scene or camera; for path
+    /// tracing then pass after pass up to the target), and paints the
+    /// newest finished one over `rect`, with a note of where it stands.
+    pub(super) fn traced_view(
+        &mut self,
+        ui: &egui::Ui,
+        rect: egui::Rect,
+        method: Method,
+        size: [u32; 2],
+    ) {
         let Some(meshes) = self.meshes.clone() else {
             return;
         };
-        let full = self.trace_key(size);
-        let preview_size = size.map(|s| (s / PREVIEW_SCALE).max(1));
-        let preview = self.trace_key(preview_size);
+        let full = self.trace_key(method, size);
+        let preview = self.trace_key(method, size.map(|s| (s / PREVIEW_SCALE).max(1)));
+        let keys_free = !ui.ctx().text_edit_focused() && !self.modal_open();
         let view = &mut self.traced;
+        let target = match full.3 {
+            Tracer::Path { .. } => view.target(),
+            Tracer::Ray(settings) => settings.samples,
+        };
+        let stopped = view.stopped.as_ref() == Some(&full);
         let job = view.job.get_or_insert_with(|| {
             let ctx = ui.ctx().clone();
-            LatestJob::new("ray tracing", move || ctx.request_repaint())
+            LatestJob::new("tracing", move || ctx.request_repaint())
         });
-        let shown = job.latest().map(|f| f.key.clone());
-        let same_view = |k: &TraceKey| k.0 == full.0 && k.1 == full.1 && k.3 == full.3;
-        // The preview of this view is done (or the full image is): ask for
-        // the full one; otherwise for a preview.
-        let key = if shown.as_ref().is_some_and(same_view) {
-            full
-        } else {
-            preview
+        let shown = job
+            .latest()
+            .and_then(|f| Some((f.key.0.clone(), Arc::clone(f.value.as_ref().ok()?))));
+        let same_view =
+            |k: &TraceKey| k.0 == full.0 && k.1 == full.1 && k.3 == full.3 && k.4 == full.4;
+        // The full image (path tracing: its passes so far) is shown: go on
+        // to the target. A preview of this view is: the full image (its
+        // first pass). Otherwise a preview.
+        let (key, previous) = match &shown {
+            Some((key, traced)) if *key == full => {
+                let more = matches!(full.3, Tracer::Path { .. }) && traced.samples < target;
+                let samples = traced.samples + pass_samples(size, target - traced.samples);
+                let next = more.then(|| (full.clone(), samples));
+                (next, Some(Arc::clone(traced)))
+            }
+            Some((key, _)) if same_view(key) => (Some((full.clone(), first(&full, target))), None),
+            _ => (Some((preview.clone(), first(&preview, target))), None),
         };
-        if job.wants(&key) {
+        if let Some(key) = key.filter(|k| !stopped && job.wants(k)) {
             // A full image of a view left behind is worth nothing and slow:
             // stopped. A preview in flight finishes (stopping each one as
             // the camera moves would never show any).
-            let is_full = key.2 == size;
+            let is_full = key.0.2 == size;
             if !is_full && std::mem::take(&mut view.full_in_flight) {
                 job.cancel();
             }
             view.full_in_flight = is_full;
-            let (scene, time, key_size, settings, _) = key.clone();
-            job.request(key, move |progress| {
-                let traced = super::global_view::in_background(|| {
-                    raytrace::render(&scene, &meshes, time, settings, key_size.into(), progress)
-                });
-                match traced {
-                    Ok(Some(image)) => Some(Ok(Arc::new(Traced {
-                        display: display_image(&image, scene.encoding),
-                        image,
-                    }))),
-                    Ok(None) => None,
-                    Err(error) => Some(Err(error.to_string())),
-                }
+            job.request(key.clone(), move |progress| {
+                super::global_view::in_background(|| trace(&key, &meshes, previous, progress))
             });
+        }
+        if keys_free
+            && matches!(job.status(), JobStatus::Running { .. })
+            && ui.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape))
+        {
+            job.cancel();
+            view.stopped = Some(full.clone());
         }
         if let Some(finished) = job.latest() {
             let stale = view
@@ -140,12 +307,18 @@ impl EditorApp {
                 .is_none_or(|(k, _)| *k != finished.key);
             match &finished.value {
                 Ok(traced) if stale => {
-                    let texture = ui.ctx().load_texture(
-                        "ray traced",
-                        traced.display.clone(),
-                        egui::TextureOptions::LINEAR,
-                    );
-                    view.texture = Some((finished.key.clone(), texture));
+                    view.uploads += 1;
+                    let (image, options) = (traced.display.clone(), egui::TextureOptions::LINEAR);
+                    match &mut view.texture {
+                        Some((key, texture)) => {
+                            texture.set(image, options);
+                            *key = finished.key.clone();
+                        }
+                        None => {
+                            let texture = ui.ctx().load_texture("traced", image, options);
+                            view.texture = Some((finished.key.clone(), texture));
+                        }
+                    }
                 }
                 Err(error) => {
                     ui.painter().text(
@@ -163,14 +336,31 @@ impl EditorApp {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
         }
         let status = job.status();
-        if let crate::jobs::JobStatus::Running { fraction, elapsed } = status {
-            let fraction = fraction.unwrap_or(0.0);
-            let text = format!(
-                "Ray tracing {:.0} % · {:.1} s",
-                fraction * 100.0,
-                elapsed.as_secs_f64()
-            );
-            super::overlays::paint_note(ui, rect, 0, text);
+        let note = match (&full.3, &shown) {
+            (Tracer::Path { .. }, Some((key, traced))) if same_view(key) => {
+                let state = if key.2 != size {
+                    "preview: "
+                } else if view.stopped.as_ref() == Some(&full) {
+                    "stopped: "
+                } else if traced.samples >= target {
+                    "done: "
+                } else {
+                    ""
+                };
+                Some(path_note(traced, state, view.path.target, false))
+            }
+            _ => match status {
+                JobStatus::Running { fraction, elapsed } => Some(format!(
+                    "{} {:.0} % · {:.1} s",
+                    method.name(),
+                    fraction.unwrap_or(0.0) * 100.0,
+                    elapsed.as_secs_f64()
+                )),
+                JobStatus::Idle => None,
+            },
+        };
+        if let Some(note) = note {
+            super::overlays::paint_note(ui, rect, 0, note);
         }
     }
 
@@ -188,20 +378,219 @@ impl EditorApp {
                  pixel and averaged",
             );
     }
+
+    /// The Path tracing settings of the side panel, and where the image
+    /// stands.
+    pub fn path_panel(&mut self, ui: &mut egui::Ui) {
+        let view = &mut self.traced;
+        let path = &mut view.path;
+        ui.horizontal(|ui| {
+            let mut limited = path.target.is_some();
+            let mut target = path.target.unwrap_or(256);
+            ui.checkbox(&mut limited, "stop at")
+                .on_hover_text("Off: the passes go on until stopped (Escape)");
+            ui.add_enabled(
+                limited,
+                egui::Slider::new(&mut target, 1..=pathtrace::MAX_SAMPLES)
+                    .logarithmic(true)
+                    .text("samples per pixel"),
+            )
+            .on_hover_text(
+                "Each pass adds one sample (a path through a random point of the pixel) to \
+                 every pixel; the standard error falls as 1/√samples. Raising the target goes \
+                 on from the samples so far",
+            );
+            path.target = limited.then_some(target);
+        });
+        ui.add(
+            egui::Slider::new(&mut path.depth, 0..=pathtrace::MAX_DEPTH)
+                .logarithmic(true)
+                .text("depth (bounces)"),
+        )
+        .on_hover_text(
+            "The most bounces after the camera ray's hit: 0 is emission and direct light \
+             only. Russian roulette ends nearly every path after a few bounces, so past \
+             about 10 this changes little",
+        );
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut view.path.seed))
+                .on_hover_text("Where the random numbers come from: another seed, other noise");
+            ui.label("seed");
+            if ui
+                .button("Restart")
+                .on_hover_text("Start the image again from its first sample")
+                .clicked()
+            {
+                view.restart();
+            }
+            if ui
+                .add_enabled(view.stopped.is_some(), egui::Button::new("Resume"))
+                .on_hover_text("Go on from the samples so far after Escape stopped the passes")
+                .clicked()
+            {
+                view.stopped = None;
+            }
+        });
+        let shown = view.latest().filter(|(key, _)| {
+            matches!(key.3, Tracer::Path { .. }) && Some(key) == self.traced_wanted().as_ref()
+        });
+        if let Some((_, traced)) = shown {
+            ui.label(path_note(&traced, "", self.traced.path.target, true))
+                .on_hover_text(
+                    "Samples a pixel so far; tracing time; the estimated standard error of a \
+                     pixel's mean (root mean square over the pixels) over the mean radiance; \
+                     rays (camera, bounce and shadow) a second",
+                );
+        }
+    }
 }
 
-/// The display's pixels (SPEC.md section 5) as an egui image.
-fn display_image(
-    image: &raytrace::Image,
-    encoding: crate::scene::OutputEncoding,
-) -> egui::ColorImage {
-    let pixels = image
-        .encoded(encoding)
+/// Where a path-traced image stands: in a short line over the viewport
+/// (a pane may be narrow), or in full in the panel.
+fn path_note(traced: &Traced, state: &str, target: Option<u32>, full: bool) -> String {
+    let target = target.map_or("no limit".to_owned(), |t| t.to_string());
+    let samples = format!("{state}{} / {target}", traced.samples);
+    let (error, seconds) = (traced.relative_error(), traced.seconds);
+    if !full {
+        let error = error.map_or(String::new(), |e| format!(" · ±{:.1} %", e * 100.0));
+        return format!("{samples} spp · {seconds:.1} s{error}");
+    }
+    let error = error.map_or("error: 2 samples needed".to_owned(), |e| {
+        format!("standard error {:.2} % of the mean", e * 100.0)
+    });
+    format!(
+        "{samples} samples per pixel · {seconds:.1} s · {error} · {:.2} Mrays/s",
+        traced.rays as f64 / seconds.max(1e-9) / 1e6
+    )
+}
+
+/// The samples a pixel of `key`'s first image: ray tracing's setting; path
+/// tracing's first pass.
+fn first(key: &TraceKey, target: u32) -> u32 {
+    match key.3 {
+        Tracer::Ray(settings) => settings.samples,
+        Tracer::Path { .. } => pass_samples(key.2, target),
+    }
+}
+
+/// The samples a pixel of one path-tracing pass at `size`: one, more where
+/// the image is small (see [`PASS_PATHS`]), at most `left`.
+fn pass_samples(size: [u32; 2], left: u32) -> u32 {
+    let pixels = (size[0] * size[1]).max(1);
+    (PASS_PATHS / pixels).clamp(1, left.max(1))
+}
+
+/// Traces what `key` asks for: ray tracing's image, or path tracing's
+/// `previous` passes (none for the first) and one more, merged. `None`
+/// once cancelled.
+fn trace(
+    (key, samples): &JobKey,
+    meshes: &SceneMeshes,
+    previous: Option<Arc<Traced>>,
+    progress: &Progress,
+) -> Option<TraceResult> {
+    let (scene, time, size, tracer, _) = key;
+    let size = (size[0], size[1]);
+    let started = Instant::now();
+    let traced = match *tracer {
+        Tracer::Ray(settings) => raytrace::render(scene, meshes, *time, settings, size, progress)
+            .map_err(|e| e.to_string())
+            .map(|image| {
+                image.map(|image| Traced {
+                    display: display_image(&image.encoded(scene.encoding), size),
+                    samples: settings.samples,
+                    rays: image.rays,
+                    seconds: started.elapsed().as_secs_f64(),
+                    accumulated: None,
+                })
+            }),
+        Tracer::Path { depth, seed, .. } => {
+            let previous = previous.as_deref();
+            path_pass(
+                scene,
+                meshes,
+                *time,
+                (depth, seed),
+                size,
+                *samples,
+                previous,
+                progress,
+            )
+        }
+    };
+    match traced {
+        Ok(Some(traced)) => Some(Ok(Arc::new(traced))),
+        Ok(None) => None,
+        Err(error) => Some(Err(error)),
+    }
+}
+
+/// One pass of path tracing: `previous` (or, for the first pass, nothing
+/// and the pixel centers' objects) and the samples up to `samples` a pixel.
+#[allow(clippy::too_many_arguments)]
+fn path_pass(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    (depth, seed): (u32, u64),
+    size: (u32, u32),
+    samples: u32,
+    previous: Option<&Traced>,
+    progress: &Progress,
+) -> Result<Option<Traced>, String> {
+    let started = Instant::now();
+    let previous = previous.and_then(|t| Some((t, t.accumulated.as_ref()?)));
+    let object_ids = match previous {
+        Some((_, accumulated)) => Arc::clone(&accumulated.object_ids),
+        None => match raytrace::coverage(scene, meshes, time, size, progress) {
+            Ok(Some(ids)) => Arc::new(ids),
+            Ok(None) => return Ok(None),
+            Err(error) => return Err(error.to_string()),
+        },
+    };
+    let first_sample = previous.map_or(0, |(_, a)| a.image.samples);
+    let settings = pathtrace::Settings {
+        samples: samples - first_sample,
+        depth,
+        seed,
+        first_sample,
+        ..Default::default()
+    };
+    let Some(pass) = pathtrace::render(scene, meshes, time, settings, size, progress)
+        .map_err(|e| e.to_string())?
+    else {
+        return Ok(None);
+    };
+    let image = match previous {
+        Some((_, accumulated)) => {
+            let mut image = accumulated.image.clone();
+            image.merge(&pass);
+            image
+        }
+        None => pass,
+    };
+    let display = display_image(
+        &raytrace::encoded(&image.pixels, &object_ids, scene.encoding),
+        size,
+    );
+    Ok(Some(Traced {
+        display,
+        samples: image.samples,
+        rays: image.rays,
+        seconds: previous.map_or(0.0, |(t, _)| t.seconds) + started.elapsed().as_secs_f64(),
+        accumulated: Some(Accumulated { image, object_ids }),
+    }))
+}
+
+/// The display's pixels (SPEC.md section 5, already encoded) as an egui
+/// image.
+fn display_image(encoded: &[glam::DVec3], (width, height): (u32, u32)) -> egui::ColorImage {
+    let pixels = encoded
         .iter()
         .map(|c| {
             let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
             egui::Color32::from_rgb(r, g, b)
         })
         .collect();
-    egui::ColorImage::new([image.width as usize, image.height as usize], pixels)
+    egui::ColorImage::new([width as usize, height as usize], pixels)
 }

@@ -170,8 +170,8 @@ impl EditorApp {
                     match self.slot_method(0) {
                         Method::Local => self.probe_pixel(pixel),
                         Method::Radiosity => self.teaching.probed = Some(pixel),
-                        // The traced image has no probe yet.
-                        Method::RayTracing => {}
+                        // The traced images have no probe yet.
+                        Method::RayTracing | Method::PathTracing => {}
                     }
                 }
                 self.update_probe(size);
@@ -180,8 +180,8 @@ impl EditorApp {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
             }
             let method = self.slot_method(slot);
-            if method == Method::RayTracing {
-                self.traced_view(ui, *half, size);
+            if matches!(method, Method::RayTracing | Method::PathTracing) {
+                self.traced_view(ui, *half, method, size);
             }
             if slot == 0 && method == Method::Local {
                 // Over the image: painted before it, they were covered.
@@ -197,7 +197,9 @@ impl EditorApp {
                         scene.shading,
                         specular_name(scene.specular_model)
                     ),
-                    Method::Radiosity | Method::RayTracing => method.name().to_owned(),
+                    Method::Radiosity | Method::RayTracing | Method::PathTracing => {
+                        method.name().to_owned()
+                    }
                 };
                 ui.painter().text(
                     half.left_top() + egui::vec2(8.0, 6.0),

@@ -112,6 +112,25 @@ pub fn encoded(pixels: &[DVec3], object_ids: &[u32], encoding: OutputEncoding) -
         .collect()
 }
 
+/// The object each pixel center's camera ray hits ([`BACKGROUND`] where it
+/// hits nothing): the mask [`encoded`] needs for an image made by another
+/// tracer (path tracing's samples spread over the pixel). One ray a pixel
+/// and a shadow ray a delta light: a small share of one path-traced pass.
+pub fn coverage(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    size: (u32, u32),
+    progress: &Progress,
+) -> Result<Option<Vec<u32>>, RaytraceError> {
+    let settings = Settings {
+        depth: 0,
+        samples: 1,
+        seed: 0,
+    };
+    Ok(render(scene, meshes, time, settings, size, progress)?.map(|image| image.object_ids))
+}
+
 /// One row of pixels (radiance and object) and the rays it cast.
 /// Ray traces `scene` at `time` seconds into a `width × height` image.
 /// `progress` counts rows; `Ok(None)` once it is cancelled.
