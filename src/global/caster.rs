@@ -10,7 +10,12 @@
 
 use glam::{Vec3, Vec4};
 
-/// Triangles per leaf at most, and the SAH's bins per axis.
+/// The nearest hit a ray may have (in units of its direction's length),
+/// and the smallest determinant a ray and a triangle it is not parallel
+/// to have.
+const T_EPSILON: f32 = 1e-6;
+const DET_EPSILON: f32 = 1e-12;
+/// Triangles per leaf at most (one packet), and the SAH's bins per axis.
 const LEAF_SIZE: usize = 4;
 const BINS: usize = 12;
 /// Deep enough for any tree a budgeted scene builds (the build stops
@@ -20,12 +25,31 @@ const MAX_DEPTH: usize = 60;
 /// children waiting, and the wide tree is no deeper than the binary one.
 const STACK: usize = 3 * MAX_DEPTH + 4;
 
-/// A triangle laid out for the intersection test.
+/// A triangle laid out for the intersection test: a corner and the edges
+/// from it.
 #[derive(Clone, Copy, Debug)]
-struct Triangle {
+pub struct Triangle {
     v0: Vec3,
     e1: Vec3,
     e2: Vec3,
+}
+
+impl Triangle {
+    pub fn new([a, b, c]: [Vec3; 3]) -> Self {
+        Self {
+            v0: a,
+            e1: b - a,
+            e2: c - a,
+        }
+    }
+
+    /// Möller–Trumbore: `(t, u, v)` for a hit with `t` in `(T_EPSILON,
+    /// t_max)` (the test the caster makes; public for tools that compare
+    /// other BVHs with the same test).
+    #[inline]
+    pub fn intersect(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
+        intersect(self, origin, dir, t_max)
+    }
 }
 
 /// A node of the binary tree the build makes: its bounds, and either its
@@ -39,11 +63,21 @@ struct Node {
     count: u32,
 }
 
+/// Four triangles of a leaf laid out by coordinate, so that one SIMD
+/// operation tests all four (lane `k` is the `k`-th); a leaf's last packet
+/// is padded with degenerate triangles, which no ray hits.
+#[derive(Clone, Copy, Debug)]
+struct Packet {
+    v0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+}
+
 /// A node of the traversed tree: up to four children, their boxes laid out
 /// by axis so that one SIMD operation handles all four (lane `k` is child
 /// `k`). A child is a wide node (`count[k] == 0`, `child[k]` its index), a
-/// leaf (`triangles[child[k]..child[k] + count[k]]`), or absent (its bit
-/// clear in `lanes`).
+/// leaf (`count[k]` triangles in packets from `packets[child[k]]` on), or
+/// absent (its bit clear in `lanes`).
 #[derive(Clone, Copy, Debug)]
 struct Wide {
     min: [Vec4; 3],
@@ -76,9 +110,10 @@ pub struct Hit {
 
 pub struct Caster {
     nodes: Vec<Wide>,
-    /// In leaf order; `order` maps back to the caller's indices.
-    triangles: Vec<Triangle>,
-    order: Vec<u32>,
+    /// In leaf order; `indices` maps each lane back to the caller's index.
+    packets: Vec<Packet>,
+    indices: Vec<u32>,
+    len: usize,
 }
 
 #[derive(Clone, Copy)]
@@ -133,51 +168,81 @@ impl Caster {
             build(&mut binary, &mut order, 0, &bounds, &centroids, 0);
             collapse(&binary, 0, &mut nodes);
         }
-        // Triangles stored in leaf order: a leaf reads one contiguous run.
-        let laid_out = order
-            .iter()
-            .map(|&i| {
-                let [a, b, c] = triangles[i as usize];
-                Triangle {
-                    v0: a,
-                    e1: b - a,
-                    e2: c - a,
+        // Each leaf's triangles in packets of four, one contiguous run.
+        let (mut packets, mut indices) = (Vec::new(), Vec::new());
+        for node in &mut nodes {
+            for lane in 0..4 {
+                if node.count[lane] == 0 {
+                    continue;
                 }
-            })
-            .collect();
+                let first = node.child[lane] as usize;
+                node.child[lane] = packets.len() as u32;
+                for chunk in order[first..first + node.count[lane] as usize].chunks(4) {
+                    let mut packet = Packet {
+                        v0: [Vec4::ZERO; 3],
+                        e1: [Vec4::ZERO; 3],
+                        e2: [Vec4::ZERO; 3],
+                    };
+                    for k in 0..4 {
+                        let index = chunk.get(k).copied();
+                        indices.push(index.unwrap_or(u32::MAX));
+                        let Some(i) = index else { continue };
+                        let t = Triangle::new(triangles[i as usize]);
+                        for axis in 0..3 {
+                            packet.v0[axis][k] = t.v0[axis];
+                            packet.e1[axis][k] = t.e1[axis];
+                            packet.e2[axis][k] = t.e2[axis];
+                        }
+                    }
+                    packets.push(packet);
+                }
+            }
+        }
         Self {
             nodes,
-            triangles: laid_out,
-            order,
+            packets,
+            indices,
+            len: triangles.len(),
         }
     }
 
     /// The nearest hit with `t` in `(0, t_max)` along `origin + t · dir`.
     pub fn nearest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
+        let ray = PacketRay::new(origin, dir);
         let mut best: Option<Hit> = None;
-        self.traverse(origin, dir, t_max, |index, triangle, t_limit| {
-            let Some(hit) = intersect(triangle, origin, dir, t_limit) else {
-                return Visit::Miss;
-            };
-            best = Some(Hit {
-                t: hit.0,
-                triangle: index,
-                u: hit.1,
-                v: hit.2,
-            });
-            Visit::Nearer(hit.0)
+        self.traverse(origin, dir, t_max, |index, t_limit| {
+            let (mut lanes, t, u, v) = self.packets[index].intersect(&ray, t_limit);
+            let mut limit = t_limit;
+            // Lane by lane, each kept only if nearer than the last: what a
+            // test of one triangle after another keeps.
+            while lanes != 0 {
+                let k = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                if t[k] < limit {
+                    limit = t[k];
+                    best = Some(Hit {
+                        t: t[k],
+                        triangle: self.indices[index * 4 + k],
+                        u: u[k],
+                        v: v[k],
+                    });
+                }
+            }
+            if limit < t_limit {
+                Visit::Nearer(limit)
+            } else {
+                Visit::Miss
+            }
         });
-        best.map(|mut hit| {
-            hit.triangle = self.order_of(hit.triangle);
-            hit
-        })
+        best
     }
 
     /// Whether anything lies along `origin + t · dir` for `t` in `(0, t_max)`.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        let ray = PacketRay::new(origin, dir);
         let mut found = false;
-        self.traverse(origin, dir, t_max, |_, triangle, limit| {
-            if intersect(triangle, origin, dir, limit).is_some() {
+        self.traverse(origin, dir, t_max, |index, limit| {
+            if self.packets[index].intersect(&ray, limit).0 != 0 {
                 found = true;
                 return Visit::Stop;
             }
@@ -188,18 +253,14 @@ impl Caster {
 
     /// The triangle count.
     pub fn len(&self) -> usize {
-        self.triangles.len()
+        self.len
     }
 
     pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
+        self.len == 0
     }
 
-    fn order_of(&self, laid_out: u32) -> u32 {
-        self.order[laid_out as usize]
-    }
-
-    /// Visits the triangles of every leaf the ray reaches before the limit
+    /// Visits the packets of every leaf the ray reaches before the limit
     /// (`t_max`, then each nearer hit's), nearer boxes first. Each box is
     /// tested once, with its siblings, and its entry distance kept on the
     /// stack: one entered beyond a limit that shrank since is skipped.
@@ -208,7 +269,7 @@ impl Caster {
         origin: Vec3,
         dir: Vec3,
         t_max: f32,
-        mut visit: impl FnMut(u32, &Triangle, f32) -> Visit,
+        mut visit: impl FnMut(usize, f32) -> Visit,
     ) {
         if self.nodes.is_empty() {
             return;
@@ -226,8 +287,8 @@ impl Caster {
             }
             if count > 0 {
                 let first = child as usize;
-                for index in first..first + count as usize {
-                    match visit(index as u32, &self.triangles[index], t_limit) {
+                for index in first..first + (count as usize).div_ceil(4) {
+                    match visit(index, t_limit) {
                         Visit::Miss => {}
                         Visit::Nearer(t) => t_limit = t,
                         Visit::Stop => return,
@@ -257,6 +318,56 @@ impl Caster {
                 top += 1;
             }
         }
+    }
+}
+
+/// A ray splatted across four lanes for [`Packet::intersect`].
+struct PacketRay {
+    origin: [Vec4; 3],
+    dir: [Vec4; 3],
+}
+
+impl PacketRay {
+    fn new(origin: Vec3, dir: Vec3) -> Self {
+        Self {
+            origin: [0, 1, 2].map(|a| Vec4::splat(origin[a])),
+            dir: [0, 1, 2].map(|a| Vec4::splat(dir[a])),
+        }
+    }
+}
+
+/// `a × b` by lanes, in the order of glam's `Vec3::cross`.
+fn cross4(a: &[Vec4; 3], b: &[Vec4; 3]) -> [Vec4; 3] {
+    [
+        a[1] * b[2] - b[1] * a[2],
+        a[2] * b[0] - b[2] * a[0],
+        a[0] * b[1] - b[0] * a[1],
+    ]
+}
+
+/// `a · b` by lanes, in the order of glam's `Vec3::dot`.
+fn dot4(a: &[Vec4; 3], b: &[Vec4; 3]) -> Vec4 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl Packet {
+    /// [`intersect`] on the four lanes at once, operation for operation
+    /// (so each lane's result is the scalar test's to the bit): a bit for
+    /// each lane hit, and the lanes' `t`, `u` and `v`.
+    fn intersect(&self, ray: &PacketRay, t_max: f32) -> (u32, [f32; 4], [f32; 4], [f32; 4]) {
+        let p = cross4(&ray.dir, &self.e2);
+        let det = dot4(&self.e1, &p);
+        let mut lanes = !det.abs().cmplt(Vec4::splat(DET_EPSILON)).bitmask();
+        let inv_det = Vec4::ONE / det;
+        let s = [0, 1, 2].map(|a| ray.origin[a] - self.v0[a]);
+        let u = dot4(&s, &p) * inv_det;
+        lanes &= u.cmpge(Vec4::ZERO).bitmask() & u.cmple(Vec4::ONE).bitmask();
+        let q = cross4(&s, &self.e1);
+        let v = dot4(&ray.dir, &q) * inv_det;
+        lanes &= !(v.cmplt(Vec4::ZERO).bitmask() | (u + v).cmpgt(Vec4::ONE).bitmask());
+        let t = dot4(&self.e2, &q) * inv_det;
+        lanes &= t.cmpgt(Vec4::splat(T_EPSILON)).bitmask() & t.cmplt(Vec4::splat(t_max)).bitmask();
+        (lanes & 0xf, t.to_array(), u.to_array(), v.to_array())
     }
 }
 
@@ -291,11 +402,11 @@ impl SlabRay {
 }
 
 /// Möller–Trumbore: `(t, u, v)` for a hit with `t` in `(T_EPSILON, t_max)`.
+#[inline]
 fn intersect(tri: &Triangle, origin: Vec3, dir: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
-    const T_EPSILON: f32 = 1e-6;
     let p = dir.cross(tri.e2);
     let det = tri.e1.dot(p);
-    if det.abs() < 1e-12 {
+    if det.abs() < DET_EPSILON {
         return None;
     }
     let inv_det = 1.0 / det;
@@ -514,13 +625,10 @@ mod tests {
         triangles
             .iter()
             .enumerate()
-            .filter_map(|(i, &[a, b, c])| {
-                let t = Triangle {
-                    v0: a,
-                    e1: b - a,
-                    e2: c - a,
-                };
-                intersect(&t, origin, dir, f32::INFINITY).map(|h| (h.0, i as u32))
+            .filter_map(|(i, &t)| {
+                Triangle::new(t)
+                    .intersect(origin, dir, f32::INFINITY)
+                    .map(|h| (h.0, i as u32))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
     }
