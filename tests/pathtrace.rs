@@ -615,3 +615,125 @@ fn a_mirror_sphere_and_a_glass_cube_in_the_furnace_change_nothing() {
     assert!((mean - 2.0).abs() <= 0.02, "mean {mean}");
     assert!(worst <= 0.25, "a pixel is {worst} from 2");
 }
+
+/// The Cornell box by path tracing with `nee` and `mis` as given: per
+/// object, the mean radiance (channels summed) over the pixels whose
+/// center shows it, and the standard error of that mean.
+fn wall_means(scene: &Scene, nee: bool, mis: bool, spp: u32) -> (Image, Vec<(f64, f64)>) {
+    use shadelab::global::raytrace;
+    let size = (32, 32);
+    let settings = Settings {
+        samples: spp,
+        nee,
+        mis,
+        ..Settings::default()
+    };
+    let image = trace(scene, settings, size);
+    let ids = raytrace::render(
+        scene,
+        &common::meshes(scene),
+        0.0,
+        raytrace::Settings {
+            depth: 0,
+            samples: 1,
+            seed: 0,
+        },
+        size,
+        &Progress::default(),
+    )
+    .expect("ray trace")
+    .expect("not cancelled")
+    .object_ids;
+    let means = (0..scene.objects.len() as u32)
+        .map(|object| {
+            let (mut sum, mut variance, mut n) = (0.0, 0.0, 0.0);
+            for (i, _) in ids.iter().enumerate().filter(|(_, id)| **id == object) {
+                sum += image.pixels[i].element_sum();
+                variance += image.variances[i].element_sum();
+                n += 1.0;
+            }
+            // Pixels are independent: the variance of their mean.
+            (sum / f64::max(n, 1.0), variance.sqrt() / f64::max(n, 1.0))
+        })
+        .collect();
+    (image, means)
+}
+
+#[test]
+fn next_event_estimation_and_mis_on_or_off_agree_on_the_area_lit_box() {
+    use shadelab::scene::preset::{Preset, builtin_presets};
+    let Some((_, Preset::Scene(scene))) = builtin_presets()
+        .into_iter()
+        .find(|(n, _)| *n == "Cornell box")
+    else {
+        panic!("no built-in Cornell box");
+    };
+    let (_, both) = wall_means(&scene, true, true, 128);
+    let (_, nee_only) = wall_means(&scene, true, false, 128);
+    // Light found by bounces alone is far noisier: more samples. (MIS off
+    // but the bounces' emission kept would double the direct light: the
+    // walls then come out 9 to 31 standard errors off.)
+    let (_, no_nee) = wall_means(&scene, false, true, 4096);
+    let (bounces, _) = wall_means(&scene, false, true, 16);
+    let (bounces_no_mis, _) = wall_means(&scene, false, false, 16);
+    assert!(
+        bounces == bounces_no_mis,
+        "without NEE, MIS changes nothing"
+    );
+    let mut worst: f64 = 0.0;
+    for (k, object) in scene.objects.iter().enumerate() {
+        let (m, s) = both[k];
+        if m <= 0.0 {
+            continue;
+        }
+        for (name, (v, e)) in [("NEE only", nee_only[k]), ("no NEE", no_nee[k])] {
+            let z = (v - m).abs() / (s * s + e * e).sqrt();
+            eprintln!(
+                "  {}: NEE + MIS {m:.4} ± {s:.4}, {name} {v:.4} ± {e:.4}, {z:.1} σ",
+                object.name
+            );
+            worst = worst.max(z);
+        }
+    }
+    assert!(worst < 5.0, "a variant is {worst:.1} standard errors off");
+}
+
+#[test]
+fn without_next_event_estimation_a_point_light_gives_nothing() {
+    // A point light cannot be hit by a bounce: without shadow rays to it
+    // the lit plane is black; with them it is lit.
+    let scene = Scene {
+        objects: vec![Object {
+            name: "plane".into(),
+            mesh: MeshSource::Plane {
+                size: 4.0,
+                tessellation: 1,
+            },
+            transform: Transform::default(),
+            material: Material {
+                diffuse: Vec3::splat(0.5),
+                specular: Vec3::ZERO,
+                ..Material::default()
+            },
+        }],
+        lights: vec![Light::point(Vec3::new(0.0, 1.0, 0.0), Vec3::ONE)],
+        camera: Camera {
+            target: Vec3::ZERO,
+            pitch_deg: 60.0,
+            distance: 2.0,
+            ..Camera::default()
+        },
+        background: Vec3::ZERO,
+        ..Scene::default()
+    };
+    let lit = |nee| {
+        let settings = Settings {
+            samples: 4,
+            nee,
+            ..Settings::default()
+        };
+        mean(&trace(&scene, settings, (8, 8)))
+    };
+    assert!(lit(true) > 0.01, "{}", lit(true));
+    assert_eq!(lit(false), 0.0);
+}

@@ -60,6 +60,18 @@ pub struct Settings {
     /// one sample a pixel takes sample `k`, and [`Image::merge`] of the
     /// passes is the image of all their samples at once.
     pub first_sample: u32,
+    /// Next-event estimation: shadow rays to the delta lights and to a
+    /// point on an emitter at every diffuse or glossy hit. Off, light is
+    /// only found by BRDF-sampled bounces that happen to hit an emitter:
+    /// still unbiased for area lights (only noisier), but delta lights,
+    /// which no bounce can hit, then contribute nothing.
+    pub nee: bool,
+    /// Multiple importance sampling of the area lights (with `nee`): the
+    /// light sample and the BRDF sample weighted by the power heuristic.
+    /// Off, the area lights are counted by next-event estimation alone and
+    /// emission a BRDF-sampled bounce hits is ignored: unbiased too, each
+    /// light path counted once. Without `nee` it changes nothing.
+    pub mis: bool,
 }
 
 impl Default for Settings {
@@ -69,6 +81,8 @@ impl Default for Settings {
             depth: DEFAULT_DEPTH,
             seed: 0,
             first_sample: 0,
+            nee: true,
+            mis: true,
         }
     }
 }
@@ -150,7 +164,11 @@ pub fn render(
     if !(1..=MAX_SAMPLES).contains(&settings.samples) {
         return Err(PathtraceError::Samples(settings.samples));
     }
-    let tracer = Tracer::new(scene, meshes, time);
+    let tracer = Tracer {
+        nee: settings.nee,
+        mis: settings.mis,
+        ..Tracer::new(scene, meshes, time)
+    };
     let rays = PixelRays::new(&scene.camera, width, height);
     let n = f64::from(settings.samples);
     let traced = trace_rows((width, height), progress, |x, y, count| {
@@ -329,6 +347,9 @@ pub(crate) struct Tracer<'a> {
     /// Per triangle: the chance that next-event estimation picks it over
     /// its area (0 for one that does not emit).
     pick_per_area: Vec<f64>,
+    /// [`Settings::nee`] and [`Settings::mis`]; both on from `new`.
+    nee: bool,
+    mis: bool,
 }
 
 /// Where a path is, past its last bounce.
@@ -377,6 +398,8 @@ impl<'a> Tracer<'a> {
             emitters,
             cumulative,
             pick_per_area,
+            nee: true,
+            mis: true,
         }
     }
 
@@ -429,8 +452,11 @@ impl<'a> Tracer<'a> {
             let shading = ShadingMaterial::at(material, vertex_color);
 
             if front && shading.ke != DVec3::ZERO {
+                // What next-event estimation did not already count.
                 let weight = match last.pdf {
                     None => 1.0,
+                    Some(_) if !self.nee => 1.0,
+                    Some(_) if !self.mis => 0.0,
                     Some(pdf) => {
                         power_heuristic(pdf, self.light_pdf(hit.triangle as usize, last.from, p))
                     }
@@ -469,7 +495,7 @@ impl<'a> Tracer<'a> {
                 break;
             }
             let brdf_share = weights[0] / sum;
-            if let Some(brdf) = &brdf {
+            if let (Some(brdf), true) = (&brdf, self.nee) {
                 total += throughput * self.direct(brdf, p, above, brdf_share, rng, count);
             }
 
@@ -538,7 +564,7 @@ impl<'a> Tracer<'a> {
     /// every delta light (SPEC.md 8.1's `f_r · π · C · att · spot · N·L ·
     /// vis`) and one point on an emissive triangle, weighted against the
     /// BRDF's sampling, chosen with chance `brdf_share`, by the power
-    /// heuristic.
+    /// heuristic (with `mis`; else in full).
     pub(crate) fn direct(
         &self,
         brdf: &Brdf,
@@ -608,7 +634,11 @@ impl<'a> Tracer<'a> {
         }
         let light_pdf = self.pick_per_area[index] * d2 / cos_light;
         let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
-        let weight = power_heuristic(light_pdf, brdf_share * brdf.pdf(wi));
+        let weight = if self.mis {
+            power_heuristic(light_pdf, brdf_share * brdf.pdf(wi))
+        } else {
+            1.0
+        };
         sum + brdf.eval(wi) * cos * ke * weight / light_pdf
     }
 
