@@ -731,3 +731,47 @@ fn path_tracing_is_finite_on_every_extreme() {
     println!("path tracing: {cases} extreme scenes");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Photon mapping on every extreme of the grid, and on each with every
+/// material a mirror and glass at once (24×24, 5,000 photons, the deepest
+/// depth), reading the maps directly and through a final gather: every
+/// pixel finite and not negative.
+#[test]
+fn photon_mapping_is_finite_on_every_extreme() {
+    use shadelab::global::photon::{self, MAX_DEPTH, Settings};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let obj = dir.path().join("stress.obj");
+    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
+    let (mut cases, mut failures) = (0, Vec::new());
+    for (name, scene) in extremes(&obj) {
+        let mut glass = scene.clone();
+        for o in &mut glass.objects {
+            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
+        }
+        for (variant, scene) in [("", scene), (" in glass", glass)] {
+            for final_gather in [0, 2] {
+                cases += 1;
+                let settings = Settings {
+                    photons: 5_000,
+                    depth: MAX_DEPTH,
+                    final_gather,
+                    ..Settings::default()
+                };
+                let progress = shadelab::jobs::Progress::default();
+                let meshes = common::meshes(&scene);
+                let what = format!("{name}{variant}, final gather {final_gather}");
+                match photon::render(&scene, &meshes, 0.0, &settings, (24, 24), &progress) {
+                    Ok(Some(image)) => {
+                        if !(image.pixels.iter()).all(|c| c.is_finite() && c.min_element() >= 0.0) {
+                            failures.push(format!("{what}: a NaN, an infinity or a negative"));
+                        }
+                    }
+                    Ok(None) => failures.push(format!("{what}: cancelled")),
+                    Err(e) => failures.push(format!("{what}: {e}")),
+                }
+            }
+        }
+    }
+    println!("photon mapping: {cases} extreme scenes");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
