@@ -83,8 +83,8 @@ impl EditorApp {
         painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
         let global = self.slot_method(1);
         let traced = match global {
-            super::Method::RayTracing | super::Method::PathTracing => self.traced_current(),
-            _ => None,
+            super::Method::Local | super::Method::Radiosity => None,
+            _ => self.traced_current(),
         };
         if let (Some(local), Some(right)) = (
             self.views[0].last_rendered.clone(),

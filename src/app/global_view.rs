@@ -28,14 +28,17 @@ pub enum Method {
     RayTracing,
     /// Monte Carlo path tracing, progressive (SPEC.md 8.4).
     PathTracing,
+    /// Jensen's photon mapping (SPEC.md 8.5).
+    PhotonMapping,
 }
 
 impl Method {
-    pub const ALL: [Self; 4] = [
+    pub const ALL: [Self; 5] = [
         Self::Local,
         Self::Radiosity,
         Self::RayTracing,
         Self::PathTracing,
+        Self::PhotonMapping,
     ];
 
     /// The next in [`Method::ALL`], round (the M key).
@@ -50,6 +53,7 @@ impl Method {
             Self::Radiosity => "Radiosity",
             Self::RayTracing => "Ray tracing",
             Self::PathTracing => "Path tracing",
+            Self::PhotonMapping => "Photon mapping",
         }
     }
 
@@ -74,6 +78,12 @@ impl Method {
                  eye, bouncing off every surface (soft shadows, color bleeding, caustics); the \
                  image refines pass by pass, with its sample count and standard error"
             }
+            Self::PhotonMapping => {
+                "Photon mapping: photons shot from the lights and stored where they land \
+                 (View › Show photons), then read back at each camera hit for the light from \
+                 other surfaces; direct light by light sampling. The maps are built once for \
+                 the lit scene, not for each camera"
+            }
         }
     }
 }
@@ -83,8 +93,8 @@ impl Method {
 /// view, the encoding), the animation time, the settings, and the meshes.
 type SolveKey = (Scene, f32, Settings, u64);
 
-/// The scene as the solve sees it.
-fn lit_scene(scene: &Scene) -> Scene {
+/// The scene as the solve sees it (and the photon maps).
+pub(super) fn lit_scene(scene: &Scene) -> Scene {
     let defaults = Scene::default();
     Scene {
         camera: defaults.camera,
@@ -350,6 +360,7 @@ impl EditorApp {
             ),
             (Method::RayTracing, Self::traced_panel),
             (Method::PathTracing, Self::path_panel),
+            (Method::PhotonMapping, Self::photon_panel),
         ] {
             egui::CollapsingHeader::new(method.name())
                 .id_salt(("global settings", method))

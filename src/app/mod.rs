@@ -9,6 +9,7 @@ mod global_view;
 pub mod history;
 mod overlays;
 mod panels;
+mod photon_view;
 mod probe_panel;
 mod recovery;
 mod teaching;
@@ -31,6 +32,7 @@ use files::FileDialog;
 pub use global_view::{Method, RadiosityView};
 use history::History;
 pub use overlays::HEATMAP_SCALE;
+pub use photon_view::Maps;
 pub use traced_view::{PathSettings, Traced, TracedView, Tracer};
 use viewport::Viewport;
 

@@ -15,7 +15,7 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
     ("P", "play / pause the orbiting lights"),
     (
         "M",
-        "next method: Local, Radiosity, Ray tracing, Path tracing (View › Method)",
+        "next method: Local, Radiosity, Ray tracing, Path tracing, Photon mapping (View › Method)",
     ),
     ("Ctrl+Z", "undo: one step per gesture (a whole slider drag)"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
@@ -133,6 +133,8 @@ impl EditorApp {
                 .on_hover_text("Radiosity's F as an image, log scale, patches by object");
             ui.checkbox(&mut self.teaching.show_residuals, "Solver residuals")
                 .on_hover_text("Residual against sweep of the four solvers on the last solution");
+            ui.checkbox(&mut self.traced.show_photons, "Show photons")
+                .on_hover_text(super::photon_view::SHOW_PHOTONS_TOOLTIP);
             ui.separator();
             ui.checkbox(&mut self.show_heatmap, "Error heatmap");
             ui.checkbox(&mut self.show_diagnostics, "Diagnostics overlay");

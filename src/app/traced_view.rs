@@ -1,8 +1,12 @@
-//! The traced methods in the editor, ray tracing and path tracing: the
+//! The traced methods in the editor, ray tracing, path tracing and photon
+//! mapping: the
 //! image is made on the CPU on a background [`LatestJob`] for the scene and
 //! camera as they are, and painted over the viewport. While the camera or
 //! the scene changes, a quarter-resolution preview comes first, then the
 //! full image: moving the camera shows a coarse frame, never a frozen one.
+//!
+//! Photon mapping (photon_view.rs) is made the same way, its photon maps
+//! kept between images of the same lit scene.
 //!
 //! Path tracing is progressive (SPEC.md 8.4): each request of the job is
 //! one pass, a sample a pixel (a few at small sizes) numbered on from the
@@ -13,8 +17,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::photon_view::{self, MapsCache};
 use super::{EditorApp, Method};
-use crate::global::{pathtrace, raytrace};
+use crate::global::{pathtrace, photon, raytrace};
 use crate::jobs::{JobStatus, LatestJob, Progress};
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -61,6 +66,7 @@ pub enum Tracer {
         seed: u64,
         restarts: u64,
     },
+    Photon(photon::Settings),
 }
 
 /// What an image was traced for: the scene (camera included), the time,
@@ -82,6 +88,19 @@ pub struct Traced {
     pub seconds: f64,
     /// Path tracing: the mean and variance so far, to go on from.
     accumulated: Option<Accumulated>,
+}
+
+impl Traced {
+    /// An image made in one go, of `samples` a pixel.
+    pub(super) fn new(display: egui::ColorImage, samples: u32, rays: u64, seconds: f64) -> Self {
+        Self {
+            display,
+            samples,
+            rays,
+            seconds,
+            accumulated: None,
+        }
+    }
 }
 
 struct Accumulated {
@@ -116,6 +135,11 @@ pub struct TracedView {
     /// Ray tracing's.
     pub settings: raytrace::Settings,
     pub path: PathSettings,
+    pub photon: photon::Settings,
+    /// Draw the stored photons over the photon-mapped view.
+    pub show_photons: bool,
+    /// The last photon maps built.
+    pub(super) maps: MapsCache,
     restarts: u64,
     job: Option<LatestJob<JobKey, TraceResult>>,
     /// Whether the last request was for a full image.
@@ -157,7 +181,10 @@ impl TracedView {
 
 /// Whether `method` is drawn by this view.
 fn is_traced(method: Method) -> bool {
-    matches!(method, Method::RayTracing | Method::PathTracing)
+    matches!(
+        method,
+        Method::RayTracing | Method::PathTracing | Method::PhotonMapping
+    )
 }
 
 impl EditorApp {
@@ -176,6 +203,7 @@ impl EditorApp {
                 seed: view.path.seed,
                 restarts: view.restarts,
             },
+            Method::PhotonMapping => Tracer::Photon(view.photon),
             _ => Tracer::Ray(view.settings),
         };
         (
@@ -188,7 +216,7 @@ impl EditorApp {
     }
 
     /// The full-size key of the traced view, if one is shown.
-    fn traced_wanted(&self) -> Option<TraceKey> {
+    pub(super) fn traced_wanted(&self) -> Option<TraceKey> {
         let (slot, method) = self.traced_slot()?;
         let viewport = self.views[slot].viewport.as_ref()?;
         Some(self.trace_key(method, [viewport.target.width, viewport.target.height]))
@@ -255,7 +283,7 @@ impl EditorApp {
         let view = &mut self.traced;
         let target = match full.3 {
             Tracer::Path { .. } => view.target(),
-            Tracer::Ray(settings) => settings.samples,
+            Tracer::Ray(_) | Tracer::Photon(_) => first(&full, 1),
         };
         let stopped = view.stopped.as_ref() == Some(&full);
         let job = view.job.get_or_insert_with(|| {
@@ -289,8 +317,11 @@ impl EditorApp {
                 job.cancel();
             }
             view.full_in_flight = is_full;
+            let maps = view.maps.clone();
             job.request(key.clone(), move |progress| {
-                super::global_view::in_background(|| trace(&key, &meshes, previous, progress))
+                super::global_view::in_background(|| {
+                    trace(&key, &meshes, previous, &maps, progress)
+                })
             });
         }
         if keys_free
@@ -334,6 +365,11 @@ impl EditorApp {
         }
         if let Some((_, texture)) = &view.texture {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
+        }
+        if let Tracer::Photon(settings) = full.3
+            && view.show_photons
+        {
+            photon_view::paint_photons(ui, rect, &full, settings, &view.maps);
         }
         let status = job.status();
         let note = match (&full.3, &shown) {
@@ -469,6 +505,7 @@ fn path_note(traced: &Traced, state: &str, target: Option<u32>, full: bool) -> S
 fn first(key: &TraceKey, target: u32) -> u32 {
     match key.3 {
         Tracer::Ray(settings) => settings.samples,
+        Tracer::Photon(settings) => settings.samples,
         Tracer::Path { .. } => pass_samples(key.2, target),
     }
 }
@@ -480,13 +517,14 @@ fn pass_samples(size: [u32; 2], left: u32) -> u32 {
     (PASS_PATHS / pixels).clamp(1, left.max(1))
 }
 
-/// Traces what `key` asks for: ray tracing's image, or path tracing's
-/// `previous` passes (none for the first) and one more, merged. `None`
-/// once cancelled.
+/// Traces what `key` asks for: ray tracing's image, path tracing's
+/// `previous` passes (none for the first) and one more, merged, or photon
+/// mapping's image with the `maps` of its lit scene. `None` once cancelled.
 fn trace(
     (key, samples): &JobKey,
     meshes: &SceneMeshes,
     previous: Option<Arc<Traced>>,
+    maps: &MapsCache,
     progress: &Progress,
 ) -> Option<TraceResult> {
     let (scene, time, size, tracer, _) = key;
@@ -496,14 +534,18 @@ fn trace(
         Tracer::Ray(settings) => raytrace::render(scene, meshes, *time, settings, size, progress)
             .map_err(|e| e.to_string())
             .map(|image| {
-                image.map(|image| Traced {
-                    display: display_image(&image.encoded(scene.encoding), size),
-                    samples: settings.samples,
-                    rays: image.rays,
-                    seconds: started.elapsed().as_secs_f64(),
-                    accumulated: None,
+                image.map(|image| {
+                    Traced::new(
+                        display_image(&image.encoded(scene.encoding), size),
+                        settings.samples,
+                        image.rays,
+                        started.elapsed().as_secs_f64(),
+                    )
                 })
             }),
+        Tracer::Photon(settings) => {
+            photon_view::photon_image(key, settings, meshes, maps, progress)
+        }
         Tracer::Path { depth, seed, .. } => {
             let previous = previous.as_deref();
             path_pass(
@@ -584,7 +626,10 @@ fn path_pass(
 
 /// The display's pixels (SPEC.md section 5, already encoded) as an egui
 /// image.
-fn display_image(encoded: &[glam::DVec3], (width, height): (u32, u32)) -> egui::ColorImage {
+pub(super) fn display_image(
+    encoded: &[glam::DVec3],
+    (width, height): (u32, u32),
+) -> egui::ColorImage {
     let pixels = encoded
         .iter()
         .map(|c| {

@@ -171,7 +171,7 @@ impl EditorApp {
                         Method::Local => self.probe_pixel(pixel),
                         Method::Radiosity => self.teaching.probed = Some(pixel),
                         // The traced images have no probe yet.
-                        Method::RayTracing | Method::PathTracing => {}
+                        Method::RayTracing | Method::PathTracing | Method::PhotonMapping => {}
                     }
                 }
                 self.update_probe(size);
@@ -180,7 +180,10 @@ impl EditorApp {
                 egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
             }
             let method = self.slot_method(slot);
-            if matches!(method, Method::RayTracing | Method::PathTracing) {
+            if matches!(
+                method,
+                Method::RayTracing | Method::PathTracing | Method::PhotonMapping
+            ) {
                 self.traced_view(ui, *half, method, size);
             }
             if slot == 0 && method == Method::Local {
@@ -197,9 +200,7 @@ impl EditorApp {
                         scene.shading,
                         specular_name(scene.specular_model)
                     ),
-                    Method::Radiosity | Method::RayTracing | Method::PathTracing => {
-                        method.name().to_owned()
-                    }
+                    _ => method.name().to_owned(),
                 };
                 ui.painter().text(
                     half.left_top() + egui::vec2(8.0, 6.0),

@@ -1,0 +1,238 @@
+//! Photon mapping in the editor (SPEC.md 8.5). The image is made by the
+//! traced view (a preview while the view changes, then the full image);
+//! the photon maps do not depend on the camera, so the worker keeps the
+//! last ones built and every image of the same lit scene (the scene but
+//! its camera and display, the time, the photon count, depth and seed)
+//! reuses them: orbiting traces only the camera rays. View › Show photons
+//! draws the stored photons over the view, where the light went.
+
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::Instant;
+
+use super::EditorApp;
+use super::traced_view::{TraceKey, Traced, display_image};
+use crate::global::photon::{self, PhotonMaps};
+use crate::jobs::Progress;
+use crate::mesh::SceneMeshes;
+use crate::scene::Scene;
+
+/// The most photons drawn over the view: more would hide the image and
+/// cost the frame; past it every n-th photon of each map is drawn.
+const MAX_DOTS: usize = 30_000;
+/// Each dot's side, in points.
+const DOT: f32 = 2.0;
+const GLOBAL_COLOR: egui::Color32 = egui::Color32::from_rgb(255, 170, 60);
+const CAUSTIC_COLOR: egui::Color32 = egui::Color32::from_rgb(80, 220, 255);
+
+/// What photon maps were built for: the lit scene, the time,
+/// [`photon::Settings::maps_key`] and the meshes.
+type MapsKey = (Scene, f32, (u32, u32, u64), u64);
+
+/// Photon maps, what they were built for and how long they took.
+pub struct Maps {
+    key: MapsKey,
+    pub maps: PhotonMaps,
+    pub seconds: f64,
+}
+
+/// The last maps built, shared by the window and the worker.
+#[derive(Clone, Default)]
+pub struct MapsCache(Arc<Mutex<Option<Arc<Maps>>>>);
+
+impl MapsCache {
+    /// The maps built for `key`, if they are the last built.
+    fn get(&self, key: &MapsKey) -> Option<Arc<Maps>> {
+        let last = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        last.as_ref().filter(|m| m.key == *key).cloned()
+    }
+
+    fn set(&self, maps: Arc<Maps>) {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(maps);
+    }
+}
+
+impl super::TracedView {
+    /// The last photon maps built (for any scene).
+    pub fn photon_maps(&self) -> Option<Arc<Maps>> {
+        self.maps
+            .0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+}
+
+fn maps_key(key: &TraceKey, settings: &photon::Settings) -> MapsKey {
+    (
+        super::global_view::lit_scene(&key.0),
+        key.1,
+        settings.maps_key(),
+        key.4,
+    )
+}
+
+/// The photon-mapped image `key` asks for, with the maps of its lit scene:
+/// the cached ones, or new ones, then cached. `None` once cancelled.
+pub(super) fn photon_image(
+    key: &TraceKey,
+    settings: photon::Settings,
+    meshes: &SceneMeshes,
+    cache: &MapsCache,
+    progress: &Progress,
+) -> Result<Option<Traced>, String> {
+    let (scene, time, size, _, _) = key;
+    let wanted = maps_key(key, &settings);
+    let maps = match cache.get(&wanted) {
+        Some(maps) => maps,
+        None => {
+            let started = Instant::now();
+            let built = PhotonMaps::build(scene, meshes, *time, &settings, progress)
+                .map_err(|e| e.to_string())?;
+            let Some(maps) = built else {
+                return Ok(None);
+            };
+            let maps = Arc::new(Maps {
+                key: wanted,
+                maps,
+                seconds: started.elapsed().as_secs_f64(),
+            });
+            cache.set(Arc::clone(&maps));
+            maps
+        }
+    };
+    let started = Instant::now();
+    let size = (size[0], size[1]);
+    let image = photon::render_with(&maps.maps, scene, meshes, *time, &settings, size, progress)
+        .map_err(|e| e.to_string())?;
+    Ok(image.map(|image| {
+        let display = display_image(&image.encoded(scene.encoding), size);
+        Traced::new(
+            display,
+            settings.samples,
+            image.rays,
+            started.elapsed().as_secs_f64(),
+        )
+    }))
+}
+
+/// The stored photons of `key`'s lit scene as dots over `rect`, projected
+/// with its camera (drawn over everything: a photon behind an object shows
+/// through it), global and caustic in their colors, with a note saying how
+/// many are drawn.
+pub(super) fn paint_photons(
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    key: &TraceKey,
+    settings: photon::Settings,
+    cache: &MapsCache,
+) {
+    let Some(maps) = cache.get(&maps_key(key, &settings)) else {
+        return;
+    };
+    let (global, caustic) = (maps.maps.len_global(), maps.maps.len_caustic());
+    let every = (global + caustic).div_ceil(MAX_DOTS).max(1);
+    let camera = &key.0.camera;
+    let mut mesh = egui::Mesh::default();
+    let global_dots = (maps.maps.global_positions().step_by(every)).map(|(p, _)| (p, GLOBAL_COLOR));
+    let caustic_dots =
+        (maps.maps.caustic_positions().step_by(every)).map(|(p, _)| (p, CAUSTIC_COLOR));
+    for (p, color) in global_dots.chain(caustic_dots) {
+        if let Some(at) = super::viewport::project(camera, rect, p.as_dvec3())
+            && rect.contains(at)
+        {
+            mesh.add_colored_rect(
+                egui::Rect::from_center_size(at, egui::vec2(DOT, DOT)),
+                color,
+            );
+        }
+    }
+    ui.painter_at(rect).add(mesh);
+    let drawn = if every == 1 {
+        "all drawn".to_owned()
+    } else {
+        format!("1 in {every} drawn")
+    };
+    super::overlays::paint_note(
+        ui,
+        rect,
+        1,
+        format!("Photons: {global} global (orange), {caustic} caustic (cyan), {drawn}"),
+    );
+}
+
+impl EditorApp {
+    /// The Photon mapping settings of the side panel, and the last maps.
+    pub fn photon_panel(&mut self, ui: &mut egui::Ui) {
+        let view = &mut self.traced;
+        let settings = &mut view.photon;
+        ui.add(
+            egui::Slider::new(&mut settings.photons, 1_000..=5_000_000)
+                .logarithmic(true)
+                .text("photons"),
+        )
+        .on_hover_text(
+            "Photons shot from the lights, each light's share in proportion to its power; \
+             more photons: less blotchy indirect light, longer to build (the maps are built \
+             once for the lit scene, not for each camera)",
+        );
+        ui.add(
+            egui::Slider::new(&mut settings.k, 2..=500)
+                .logarithmic(true)
+                .text("k nearest"),
+        )
+        .on_hover_text(
+            "Photons each radiance estimate takes: the k nearest within the maximum \
+                 radius. More: smoother but blurrier light",
+        );
+        ui.horizontal(|ui| {
+            let mut auto = settings.max_radius == 0.0;
+            ui.checkbox(&mut auto, "auto")
+                .on_hover_text("5 % of the diagonal of the scene's bounding box");
+            let mut radius = if auto { 0.1 } else { settings.max_radius };
+            ui.add_enabled(
+                !auto,
+                egui::Slider::new(&mut radius, 0.001..=2.0)
+                    .logarithmic(true)
+                    .text("max radius (m)"),
+            )
+            .on_hover_text(
+                "The farthest an estimate looks for its k photons: smaller is sharper and \
+                 less biased, but noisier where photons are few",
+            );
+            settings.max_radius = if auto { 0.0 } else { radius };
+        });
+        ui.add(egui::Slider::new(&mut settings.final_gather, 0..=256).text("final gather rays"))
+            .on_hover_text(
+                "0 reads the global map at each camera hit (fast, blotchy); more casts that \
+                 many rays from the hit and reads the maps where they land (smooth, slower)",
+            );
+        ui.add(egui::Slider::new(&mut settings.samples, 1..=16).text("samples per pixel"))
+            .on_hover_text("Camera rays a pixel: 1 is the pixel center; more are jittered");
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut settings.seed))
+                .on_hover_text("Where the photons' random numbers come from");
+            ui.label("seed");
+        });
+        ui.checkbox(&mut view.show_photons, "Show photons")
+            .on_hover_text(SHOW_PHOTONS_TOOLTIP);
+        let wanted = self.traced_wanted();
+        let maps = wanted.and_then(|key| match key.3 {
+            super::Tracer::Photon(settings) => self.traced.maps.get(&maps_key(&key, &settings)),
+            _ => None,
+        });
+        if let Some(maps) = maps {
+            ui.label(format!(
+                "Maps: {} photons emitted, {} stored in the global map, {} in the caustic \
+                 map, built in {:.2} s",
+                maps.maps.emitted(),
+                maps.maps.len_global(),
+                maps.maps.len_caustic(),
+                maps.seconds
+            ));
+        }
+    }
+}
+
+pub const SHOW_PHOTONS_TOOLTIP: &str = "Photon mapping: draw the stored photons as dots where \
+    they landed, the global map orange and the caustic map (light through mirrors or glass) \
+    cyan";

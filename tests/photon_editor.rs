@@ -1,0 +1,158 @@
+//! Photon mapping as the user meets it in the editor (SPEC.md 8.5, issue 13
+//! §2): the window shows the photon mapper's image; the photon maps are
+//! built once for the lit scene, so a camera move or a change of k renders
+//! again with the same maps and a change of a material builds new ones;
+//! View › Show photons draws them over the view.
+//!
+//! On the Cornell box in a small window, with 20,000 photons.
+
+mod common;
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use common::{editor_sized, meshes};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use shadelab::app::{EditorApp, Method};
+use shadelab::global::photon;
+use shadelab::jobs::Progress;
+
+fn cornell_box() -> Harness<'static, EditorApp> {
+    let scene = shadelab::cli::scene_from_preset(std::path::Path::new("presets/cornell-box.toml"))
+        .expect("the Cornell box preset loads");
+    let mut harness = editor_sized(scene, egui::vec2(900.0, 560.0));
+    let app = harness.state_mut();
+    app.method = Method::PhotonMapping;
+    app.traced.photon.photons = 20_000;
+    harness
+}
+
+fn wait_until(harness: &mut Harness<'_, EditorApp>, what: &str, done: fn(&mut EditorApp) -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(240);
+    while !done(harness.state_mut()) {
+        assert!(Instant::now() < deadline, "{what} never happened");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    for _ in 0..3 {
+        harness.step();
+    }
+}
+
+fn maps(app: &EditorApp) -> Arc<shadelab::app::Maps> {
+    app.traced.photon_maps().expect("photon maps")
+}
+
+#[test]
+fn the_window_shows_the_photon_mappers_image() {
+    let mut harness = cornell_box();
+    wait_until(&mut harness, "the image", EditorApp::traced_ready);
+    let viewport = harness.get_by_label("Viewport").rect();
+    let frame = harness.render().expect("the window renders");
+    let app = harness.state();
+    let (w, h) = (viewport.width() as u32, viewport.height() as u32);
+    let expected = photon::render(
+        &app.scene,
+        &meshes(&app.scene),
+        app.time,
+        &app.traced.photon,
+        (w, h),
+        &Progress::default(),
+    )
+    .expect("renders")
+    .expect("not cancelled");
+    let encoded = expected.encoded(app.scene.encoding);
+    let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
+    let (mut off, mut total) = (0, 0);
+    for y in 0..h - 30 {
+        for x in 0..w {
+            let shown = frame.get_pixel(x0 + x, y0 + y).0;
+            let c = encoded[(y * w + x) as usize];
+            let want = [c.x, c.y, c.z].map(|v| (v * 255.0).round() as i32);
+            total += 1;
+            if (0..3).any(|k| (i32::from(shown[k]) - want[k]).abs() > 1) {
+                off += 1;
+            }
+        }
+    }
+    println!("{off} of {total} pixels differ from the photon mapper's image");
+    assert!(off * 100 < total, "{off} of {total} pixels differ");
+}
+
+#[test]
+fn the_maps_are_built_for_the_lit_scene_not_for_the_camera_or_k() {
+    let mut harness = cornell_box();
+    wait_until(&mut harness, "the image", EditorApp::traced_ready);
+    let first = maps(harness.state());
+    // Orbit: a preview and the full image, from the same maps.
+    let center = harness.get_by_label("Viewport").rect().center();
+    common::drag(&mut harness, center, center + egui::vec2(60.0, 0.0));
+    wait_until(
+        &mut harness,
+        "the image after a move",
+        EditorApp::traced_ready,
+    );
+    assert!(
+        Arc::ptr_eq(&first, &maps(harness.state())),
+        "a camera move built the maps again"
+    );
+    // k is read at the estimate, not in the maps.
+    harness.state_mut().traced.photon.k = 20;
+    wait_until(
+        &mut harness,
+        "the image with k = 20",
+        EditorApp::traced_ready,
+    );
+    assert!(
+        Arc::ptr_eq(&first, &maps(harness.state())),
+        "k built new maps"
+    );
+    // A wall's color changes where the photons go: new maps.
+    harness.state_mut().scene.objects[0].material.diffuse.x *= 0.5;
+    wait_until(
+        &mut harness,
+        "the image of the new wall",
+        EditorApp::traced_ready,
+    );
+    assert!(
+        !Arc::ptr_eq(&first, &maps(harness.state())),
+        "a material change kept the old maps"
+    );
+}
+
+#[test]
+fn show_photons_draws_the_stored_photons_over_the_view() {
+    let mut harness = cornell_box();
+    wait_until(&mut harness, "the image", EditorApp::traced_ready);
+    let viewport = harness.get_by_label("Viewport").rect();
+    let orange = |harness: &mut Harness<'_, EditorApp>| {
+        let frame = harness.render().expect("the window renders");
+        let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
+        (y0..viewport.max.y as u32 - 50)
+            .flat_map(|y| (x0..viewport.max.x as u32).map(move |x| (x, y)))
+            .filter(|&(x, y)| frame.get_pixel(x, y).0[..3] == [255, 170, 60])
+            .count()
+    };
+    let before = orange(&mut harness);
+    // The menu bar's View comes before the side panel's.
+    harness
+        .get_all_by_label("View")
+        .next()
+        .expect("the View menu")
+        .click();
+    harness.run();
+    harness.get_by_label("Show photons").click();
+    harness.run();
+    assert!(
+        harness.state().traced.show_photons,
+        "the View menu's toggle"
+    );
+    let after = orange(&mut harness);
+    let stored = maps(harness.state()).maps.len_global();
+    println!("{stored} global photons stored; orange pixels {before} -> {after}");
+    assert_eq!(before, 0, "no dots before");
+    // 2 × 2 dots, some on top of others, fewer than the cap.
+    assert!(after > 4 * 1000, "the global photons are drawn: {after}");
+    assert!(after <= 4 * 30_000, "at most the cap is drawn: {after}");
+}
