@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
-use crate::global::{radiosity, raytrace};
+use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
@@ -47,7 +47,7 @@ pub struct Cli {
     #[arg(
         long,
         value_enum,
-        value_name = "local|radiosity",
+        value_name = "local|radiosity|raytrace|path|photon",
         default_value = "local"
     )]
     pub method: MethodArg,
@@ -110,13 +110,17 @@ pub enum Command {
     /// Render one frame headlessly to a PNG.
     Render(RenderArgs),
     /// Measure frame times and the error against the exact image per shading
-    /// mode, tessellation, shininess and light count, and radiosity's cost
-    /// and error per patch count on the Cornell box.
+    /// mode, tessellation, shininess and light count, radiosity's cost and
+    /// error per patch count on the Cornell box, the ray caster's rays per
+    /// second, and every global method's error against time.
     Bench {
-        /// Fewer frames, a smaller sweep image, at most 400 patches: about a
-        /// minute.
+        /// Fewer frames, a smaller sweep image, at most 400 patches, a
+        /// smaller global comparison.
         #[arg(long)]
         quick: bool,
+        /// Only the global methods' error against time (no GPU needed).
+        #[arg(long)]
+        global: bool,
         /// Where the sweeps' CSVs, Markdown table and plots go.
         #[arg(long, value_name = "DIR", default_value = "target/bench")]
         out: PathBuf,
@@ -149,8 +153,9 @@ pub struct RenderArgs {
     /// Render on the CPU reference instead of the GPU (local method).
     #[arg(long)]
     pub cpu: bool,
-    /// How the image is lit: the local model, or a global one, radiosity
-    /// or Whitted ray tracing (SPEC.md 8.2, 8.3; on the CPU, no GPU needed).
+    /// How the image is lit: the local model, or a global one, radiosity,
+    /// Whitted ray tracing, path tracing or photon mapping (SPEC.md 8.2 to
+    /// 8.5; on the CPU, no GPU needed).
     #[arg(long, value_enum, default_value = "local")]
     pub method: MethodArg,
     /// Radiosity: the largest patch in square world units (default: a
@@ -160,21 +165,41 @@ pub struct RenderArgs {
     /// Radiosity: how the full matrix is solved.
     #[arg(long, value_enum, default_value = "lu")]
     pub solver: SolverArg,
-    /// Ray tracing: mirror and refraction bounces after the first hit.
-    #[arg(long, default_value_t = raytrace::DEFAULT_DEPTH)]
-    pub depth: u32,
-    /// Ray tracing: samples per pixel (1: the pixel center; more: jittered).
-    #[arg(long, default_value_t = 1)]
-    pub spp: u32,
-    /// Ray tracing: where the jittered samples come from (the same seed
-    /// gives the same image on any number of threads).
+    /// Ray tracing: mirror and refraction bounces after the first hit
+    /// (default 5); path tracing: the most bounces of a path (default 16);
+    /// photon mapping: of a photon, and of a camera ray through mirrors and
+    /// glass (default 16).
+    #[arg(long)]
+    pub depth: Option<u32>,
+    /// Ray tracing and photon mapping: samples per pixel (default 1, the
+    /// pixel center; more: jittered); path tracing: paths per pixel
+    /// (default 64).
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Photon mapping: photons emitted from the lights.
+    #[arg(long, default_value_t = photon::DEFAULT_PHOTONS)]
+    pub photons: u32,
+    /// Photon mapping: the nearest photons each radiance estimate takes.
+    #[arg(long, default_value_t = photon::DEFAULT_K)]
+    pub k: u32,
+    /// Photon mapping: the largest radius an estimate searches, in metres
+    /// (0: 5 % of the scene's bounding-box diagonal).
+    #[arg(long, value_name = "METRES", default_value_t = 0.0)]
+    pub radius: f32,
+    /// Photon mapping: gather rays per camera hit (0: read the global map
+    /// at the hit).
+    #[arg(long, value_name = "RAYS", default_value_t = 0)]
+    pub final_gather: u32,
+    /// Ray tracing, path tracing, photon mapping: where the random numbers
+    /// come from (the same seed gives the same image on any number of
+    /// threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Radiosity, ray tracing: also write the linear radiance, before
-    /// clamping, as OpenEXR (for comparing with other renderers).
+    /// A global method: also write the linear radiance, before clamping, as
+    /// OpenEXR (for comparing with other renderers).
     #[arg(long, value_name = "FILE.exr")]
     pub out_exr: Option<PathBuf>,
 }
@@ -184,6 +209,8 @@ pub enum MethodArg {
     Local,
     Radiosity,
     Raytrace,
+    Path,
+    Photon,
 }
 
 impl From<MethodArg> for Method {
@@ -192,6 +219,8 @@ impl From<MethodArg> for Method {
             MethodArg::Local => Self::Local,
             MethodArg::Radiosity => Self::Radiosity,
             MethodArg::Raytrace => Self::RayTracing,
+            MethodArg::Path => Self::PathTracing,
+            MethodArg::Photon => Self::PhotonMapping,
         }
     }
 }
@@ -261,11 +290,15 @@ pub enum CliError {
     Radiosity(#[from] radiosity::RadiosityError),
     #[error(transparent)]
     Raytrace(#[from] raytrace::RaytraceError),
+    #[error(transparent)]
+    Pathtrace(#[from] pathtrace::PathtraceError),
+    #[error(transparent)]
+    Photon(#[from] photon::PhotonError),
     #[error("the render was cancelled before it finished")]
     Cancelled,
     #[error(
-        "--out-exr writes linear radiance, which only --method radiosity and raytrace compute \
-         so far"
+        "--out-exr writes linear radiance, which only the global methods compute: --method \
+         radiosity, raytrace, path or photon"
     )]
     ExrNeedsGlobal,
     #[error("cannot write {path}: {source}")]
@@ -442,8 +475,8 @@ fn render_raytrace(
     meshes: &SceneMeshes,
 ) -> Result<String, CliError> {
     let settings = raytrace::Settings {
-        depth: args.depth,
-        samples: args.spp,
+        depth: args.depth.unwrap_or(raytrace::DEFAULT_DEPTH),
+        samples: args.spp.unwrap_or(1),
         seed: args.seed,
     };
     let started = Instant::now();
@@ -470,6 +503,102 @@ fn render_raytrace(
         image.rays,
         image.rays as f64 / seconds / 1e6,
         rayon::current_num_threads(),
+        args.out.display()
+    ))
+}
+
+/// Path tracing's paths per pixel when `--spp` is not given.
+const PATH_SPP: u32 = 64;
+
+/// `shadelab render --method path`: path tracing (SPEC.md 8.4), the PNG
+/// (encoded where each pixel center sees an object, as ray tracing's) and
+/// the EXR as for radiosity; says the time, rays per second and the
+/// estimated standard error.
+fn render_path(args: &RenderArgs, scene: &Scene, meshes: &SceneMeshes) -> Result<String, CliError> {
+    let settings = pathtrace::Settings {
+        samples: args.spp.unwrap_or(PATH_SPP),
+        depth: args.depth.unwrap_or(pathtrace::DEFAULT_DEPTH),
+        seed: args.seed,
+        ..Default::default()
+    };
+    let size = (args.width, args.height);
+    let started = Instant::now();
+    let image = with_progress("path tracing", |progress| {
+        pathtrace::render(scene, meshes, args.time, settings, size, progress)
+    })?
+    .ok_or(CliError::Cancelled)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let object_ids = raytrace::coverage(scene, meshes, args.time, size, &Progress::default())?
+        .ok_or(CliError::Cancelled)?;
+    let shown = raytrace::encoded(&image.pixels, &object_ids, scene.encoding);
+    write_images(args, &shown, &image.pixels)?;
+    let mean =
+        image.pixels.iter().map(|p| p.element_sum()).sum::<f64>() / (3 * image.pixels.len()) as f64;
+    let error = if image.samples < 2 {
+        "no standard error from one path a pixel".to_owned()
+    } else {
+        format!(
+            "standard error {:.2} % of the mean radiance",
+            image.standard_error() / mean * 100.0
+        )
+    };
+    Ok(format!(
+        "rendered {}×{} by path tracing: {} paths a pixel, depth {}, {} rays in {seconds:.2} s \
+         ({:.2} Mrays/s on {} threads), {error} -> {}",
+        args.width,
+        args.height,
+        settings.samples,
+        settings.depth,
+        image.rays,
+        image.rays as f64 / seconds / 1e6,
+        rayon::current_num_threads(),
+        args.out.display()
+    ))
+}
+
+/// `shadelab render --method photon`: photon mapping (SPEC.md 8.5), the
+/// maps, then the image with them; the PNG and the EXR as for ray tracing;
+/// says the photons stored and each pass's time.
+fn render_photon(
+    args: &RenderArgs,
+    scene: &Scene,
+    meshes: &SceneMeshes,
+) -> Result<String, CliError> {
+    let settings = photon::Settings {
+        photons: args.photons,
+        k: args.k,
+        max_radius: args.radius,
+        final_gather: args.final_gather,
+        depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
+        seed: args.seed,
+        samples: args.spp.unwrap_or(1),
+    };
+    let started = Instant::now();
+    let maps = with_progress("photon maps", |progress| {
+        photon::PhotonMaps::build(scene, meshes, args.time, &settings, progress)
+    })?
+    .ok_or(CliError::Cancelled)?;
+    let maps_seconds = started.elapsed().as_secs_f64();
+    let size = (args.width, args.height);
+    let image = with_progress("photon mapping", |progress| {
+        photon::render_with(&maps, scene, meshes, args.time, &settings, size, progress)
+    })?
+    .ok_or(CliError::Cancelled)?;
+    let seconds = started.elapsed().as_secs_f64() - maps_seconds;
+    write_images(args, &image.encoded(scene.encoding), &image.pixels)?;
+    Ok(format!(
+        "rendered {}×{} by photon mapping: {} photons emitted, {} stored in the global map and \
+         {} in the caustic map in {maps_seconds:.2} s; k = {}, final gather {}, {} samples a \
+         pixel, {} rays in {seconds:.2} s -> {}",
+        args.width,
+        args.height,
+        maps.emitted(),
+        maps.len_global(),
+        maps.len_caustic(),
+        settings.k,
+        settings.final_gather,
+        settings.samples,
+        image.rays,
         args.out.display()
     ))
 }
@@ -603,6 +732,8 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
     match args.method {
         MethodArg::Radiosity => return render_radiosity(args, &scene, &meshes),
         MethodArg::Raytrace => return render_raytrace(args, &scene, &meshes),
+        MethodArg::Path => return render_path(args, &scene, &meshes),
+        MethodArg::Photon => return render_photon(args, &scene, &meshes),
         MethodArg::Local => {}
     }
     if args.out_exr.is_some() {

@@ -313,6 +313,141 @@ fn render_by_ray_tracing_writes_the_traced_image_and_follows_its_seed() {
     );
 }
 
+/// Runs `shadelab render` with `args` on the Cornell box at 48×40 with
+/// the PNG and the EXR in `dir` under `name`; the output and the EXR.
+fn render_cornell(dir: &Path, name: &str, args: &[&str]) -> (Output, Option<image::Rgb32FImage>) {
+    let (png, exr) = (
+        dir.join(format!("{name}.png")),
+        dir.join(format!("{name}.exr")),
+    );
+    let mut all = vec![
+        "render",
+        "--preset",
+        "presets/cornell-box.toml",
+        "--width",
+        "48",
+        "--height",
+        "40",
+    ];
+    all.extend_from_slice(args);
+    let (png_arg, exr_arg) = (
+        png.to_str().expect("utf-8").to_owned(),
+        exr.to_str().expect("utf-8").to_owned(),
+    );
+    all.extend_from_slice(&["--out", &png_arg, "--out-exr", &exr_arg]);
+    let output = shadelab(&all, NO_ADAPTER);
+    let linear = output.status.success().then(|| {
+        assert!(png.exists(), "the PNG is written");
+        image::open(&exr).expect("an EXR").to_rgb32f()
+    });
+    (output, linear)
+}
+
+/// Path tracing from the command line: the EXR is the path tracer's own
+/// image of that many paths, finite; the seed fixes it; a bad --spp is
+/// refused in words.
+#[test]
+fn render_by_path_tracing_writes_the_path_tracers_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (output, linear) = render_cornell(
+        dir.path(),
+        "path",
+        &[
+            "--method", "path", "--spp", "4", "--depth", "8", "--seed", "3",
+        ],
+    );
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    let stdout = text(&output.stdout);
+    assert!(
+        stdout.contains("by path tracing: 4 paths a pixel, depth 8"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("standard error"), "{stdout}");
+    let linear = linear.expect("an EXR");
+    let scene = shadelab::cli::scene_from_preset(Path::new("presets/cornell-box.toml"))
+        .expect("the preset");
+    let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
+    let settings = shadelab::global::pathtrace::Settings {
+        samples: 4,
+        depth: 8,
+        seed: 3,
+        ..Default::default()
+    };
+    let expected = shadelab::global::pathtrace::render(
+        &scene,
+        &meshes,
+        0.0,
+        settings,
+        (48, 40),
+        &shadelab::jobs::Progress::default(),
+    )
+    .expect("traces")
+    .expect("not cancelled");
+    for (shown, want) in linear.pixels().zip(&expected.pixels) {
+        assert!(shown.0.iter().all(|c| c.is_finite()));
+        let want = [want.x, want.y, want.z].map(|c| c as f32);
+        assert_eq!(shown.0, want, "the EXR is the path tracer's linear image");
+    }
+    let (_, other) = render_cornell(dir.path(), "other", &["--method", "path", "--spp", "4"]);
+    assert_ne!(Some(linear), other, "another seed, other noise");
+
+    for bad in ["0", "70000"] {
+        let (output, _) = render_cornell(dir.path(), "bad", &["--method", "path", "--spp", bad]);
+        assert!(!output.status.success());
+        let stderr = text(&output.stderr);
+        assert!(
+            stderr.contains(&format!("samples per pixel must be 1 to 65536, not {bad}")),
+            "{stderr}"
+        );
+    }
+}
+
+/// Photon mapping from the command line: the EXR is the photon mapper's
+/// image for those photons and k, finite; a bad k is refused in words.
+#[test]
+fn render_by_photon_mapping_writes_the_photon_mappers_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (output, linear) = render_cornell(
+        dir.path(),
+        "photon",
+        &["--method", "photon", "--photons", "5000", "--k", "20"],
+    );
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    let stdout = text(&output.stdout);
+    assert!(
+        stdout.contains("by photon mapping: 5000 photons emitted"),
+        "{stdout}"
+    );
+    let linear = linear.expect("an EXR");
+    let scene = shadelab::cli::scene_from_preset(Path::new("presets/cornell-box.toml"))
+        .expect("the preset");
+    let meshes = shadelab::mesh::SceneMeshes::build(&scene).expect("meshes");
+    let settings = shadelab::global::photon::Settings {
+        photons: 5000,
+        k: 20,
+        ..Default::default()
+    };
+    let expected = shadelab::global::photon::render(
+        &scene,
+        &meshes,
+        0.0,
+        &settings,
+        (48, 40),
+        &shadelab::jobs::Progress::default(),
+    )
+    .expect("renders")
+    .expect("not cancelled");
+    for (shown, want) in linear.pixels().zip(&expected.pixels) {
+        assert!(shown.0.iter().all(|c| c.is_finite()));
+        let want = [want.x, want.y, want.z].map(|c| c as f32);
+        assert_eq!(shown.0, want, "the EXR is the photon mapper's linear image");
+    }
+    let (output, _) = render_cornell(dir.path(), "bad", &["--method", "photon", "--k", "1"]);
+    assert!(!output.status.success());
+    let stderr = text(&output.stderr);
+    assert!(stderr.contains("(k) must be 2 to"), "{stderr}");
+}
+
 #[test]
 fn out_exr_without_radiosity_is_refused_in_words() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -329,9 +464,9 @@ fn out_exr_without_radiosity_is_refused_in_words() {
         &[],
     );
     assert!(!output.status.success());
+    let stderr = text(&output.stderr);
     assert!(
-        text(&output.stderr).contains("--method radiosity"),
-        "{}",
-        text(&output.stderr)
+        stderr.contains("--method radiosity, raytrace, path or photon"),
+        "{stderr}"
     );
 }
