@@ -11,13 +11,19 @@
 //!   geometry with no lights), frames interleaved, so that the ratio
 //!   survives a noisy machine.
 //! - radiosity on the Cornell box from about 100 to 4,000 patches
-//!   ([`radiosity`]), on the CPU.
+//!   ([`radiosity`]), on the CPU;
+//! - the ray caster's primary, incoherent and shadow rays per second on the
+//!   Cornell box and the bunny ([`rays`]);
+//! - every global method's error against time ([`global`], also alone as
+//!   `shadelab bench --global`, which needs no GPU).
 //!
 //! GPU times come from timestamp queries written before and after each
 //! frame's commands where the adapter has them (lavapipe does), otherwise
 //! from submit-and-wait wall time; the report says which.
 
+pub mod global;
 pub mod radiosity;
+pub mod rays;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -782,6 +788,20 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     );
     report.push_str(&radiosity::table(&box_cases));
 
+    let (ray_size, ray_seconds) = if quick { (256, 0.2) } else { (512, 1.0) };
+    let ray_rows = rays::measure(&rays::workloads(ray_size)?, ray_seconds)?;
+    w(
+        &mut report,
+        format_args!(
+            "\nThe ray caster (f32 BVH, 4 wide), rays made beforehand at {ray_size}×{ray_size} \
+             (one camera ray a pixel center; from each primary hit a cosine-distributed bounce \
+             and a shadow ray to a point on a light), each set cast for at least {ray_seconds} s \
+             on {} threads and on 1:\n\n",
+            rayon::current_num_threads()
+        ),
+    );
+    report.push_str(&rays::table(&ray_rows));
+
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let write = |name: &str, bytes: &[u8]| {
         let path = out.join(name);
@@ -792,11 +812,13 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     plot(&cases, &out.join("sweep.png"))?;
     write("radiosity.csv", radiosity::csv(&box_cases).as_bytes())?;
     radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
+    write("rays.csv", rays::csv(&ray_rows).as_bytes())?;
+    report.push_str(&global::run(quick, out)?);
     w(
         &mut report,
         format_args!(
-            "\nWrote {0}/sweep.csv, {0}/sweep.md, {0}/sweep.png, {0}/radiosity.csv and \
-             {0}/radiosity.png.\n",
+            "\nWrote {0}/sweep.csv, {0}/sweep.md, {0}/sweep.png, {0}/radiosity.csv, \
+             {0}/radiosity.png and {0}/rays.csv.\n",
             out.display()
         ),
     );

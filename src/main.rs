@@ -15,9 +15,12 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render(args)
             .map(|line| println!("{line}"))
             .map_err(|e| e.to_string()),
-        Some(Command::Bench { quick, out }) => {
-            shadelab::bench::run(*quick, out).map(|report| print!("{report}"))
+        Some(Command::Bench { quick, global, out }) => if *global {
+            shadelab::bench::global::run(*quick, out)
+        } else {
+            shadelab::bench::run(*quick, out)
         }
+        .map(|report| print!("{report}")),
         None => {
             let screenshot = cli.screenshot.clone().map(|path| ScreenshotRequest {
                 path,

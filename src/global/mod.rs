@@ -5,7 +5,7 @@
 
 pub mod caster;
 mod kdtree;
-mod random;
+pub(crate) mod random;
 
 /// How far a secondary ray of the ray and path tracers starts off its
 /// surface, as a share of the largest coordinate of the triangle it leaves:
