@@ -168,6 +168,8 @@ impl EditorApp {
         ui.add(
             egui::Slider::new(&mut settings.photons, 1_000..=5_000_000)
                 .logarithmic(true)
+                // A count, not 2.0e5.
+                .custom_formatter(|v, _| format!("{v:.0}"))
                 .text("photons"),
         )
         .on_hover_text(
