@@ -175,10 +175,29 @@ impl Kind {
     }
 }
 
+/// What [`time_cast`] measured.
+#[derive(Clone, Copy, Debug)]
+pub struct Timed {
+    /// Of one pass.
+    pub hits: u64,
+    /// Over all passes, by the wall clock.
+    pub rays_per_second: f64,
+    /// Over all passes, by the calling thread's own CPU time: on a pool of
+    /// one thread, what a core does whatever else the machine runs (Linux's
+    /// schedstat; `None` elsewhere).
+    pub rays_per_cpu_second: Option<f64>,
+}
+
+/// The CPU time the calling thread has run, in seconds.
+fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanos: u64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(nanos as f64 * 1e-9)
+}
+
 /// Casts `rays` with `cast` (true: a hit) in parallel chunks over and over
-/// until at least `min_seconds` have passed; the hits of one pass and the
-/// rays per second over all passes.
-pub fn time_cast(rays: &[Ray], min_seconds: f64, cast: impl Fn(&Ray) -> bool + Sync) -> (u64, f64) {
+/// until at least `min_seconds` have passed.
+pub fn time_cast(rays: &[Ray], min_seconds: f64, cast: impl Fn(&Ray) -> bool + Sync) -> Timed {
     let pass = || -> u64 {
         rays.par_chunks(1024)
             .map(|chunk| chunk.iter().filter(|r| cast(r)).count() as u64)
@@ -186,6 +205,7 @@ pub fn time_cast(rays: &[Ray], min_seconds: f64, cast: impl Fn(&Ray) -> bool + S
     };
     // One pass unmeasured: caches and the thread pool warm.
     let hits = pass();
+    let cpu = thread_cpu_seconds();
     let started = Instant::now();
     let mut passes = 0u64;
     while passes == 0 || started.elapsed().as_secs_f64() < min_seconds {
@@ -193,7 +213,15 @@ pub fn time_cast(rays: &[Ray], min_seconds: f64, cast: impl Fn(&Ray) -> bool + S
         passes += 1;
     }
     let seconds = started.elapsed().as_secs_f64();
-    (hits, (passes * rays.len() as u64) as f64 / seconds)
+    let cast = (passes * rays.len() as u64) as f64;
+    let cpu = thread_cpu_seconds()
+        .zip(cpu)
+        .map(|(end, start)| end - start);
+    Timed {
+        hits,
+        rays_per_second: cast / seconds,
+        rays_per_cpu_second: cpu.filter(|&c| c > 0.0).map(|c| cast / c),
+    }
 }
 
 /// `work` on a pool of `threads` threads.
@@ -217,6 +245,8 @@ pub struct Row {
     /// On every thread of the global pool.
     pub rays_per_second: f64,
     pub one_thread_rays_per_second: f64,
+    /// On one thread, by its CPU time.
+    pub one_thread_rays_per_cpu_second: Option<f64>,
 }
 
 /// Casts every set of every workload through [`Caster`].
@@ -234,17 +264,18 @@ pub fn measure(workloads: &[Workload], min_seconds: f64) -> Result<Vec<Row>, Str
                     caster.nearest(r.origin, r.dir, r.t_max).is_some()
                 }
             };
-            let (hits, rays_per_second) = time_cast(rays, min_seconds, cast);
-            let (_, one) = on_threads(1, || time_cast(rays, min_seconds, cast))?;
+            let all = time_cast(rays, min_seconds, cast);
+            let one = on_threads(1, || time_cast(rays, min_seconds, cast))?;
             rows.push(Row {
                 scene: w.name.clone(),
                 triangles: w.triangles.len(),
                 build_seconds,
                 kind,
                 rays: rays.len(),
-                hits,
-                rays_per_second,
-                one_thread_rays_per_second: one,
+                hits: all.hits,
+                rays_per_second: all.rays_per_second,
+                one_thread_rays_per_second: one.rays_per_second,
+                one_thread_rays_per_cpu_second: one.rays_per_cpu_second,
             });
         }
     }
@@ -266,12 +297,13 @@ pub fn table(rows: &[Row]) -> String {
     let threads = rayon::current_num_threads();
     let mut out = format!(
         "| scene | triangles | BVH build ms | rays | kind | hit % | Mrays/s on {threads} threads | \
-         Mrays/s per core ({threads} threads / {threads}) | Mrays/s on 1 thread |\n\
-         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
+         Mrays/s per core ({threads} threads / {threads}) | Mrays/s on 1 thread | \
+         Mrays per CPU second on 1 thread |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
     );
     for r in rows {
         out.push_str(&format!(
-            "| {} | {} | {:.1} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} |\n",
+            "| {} | {} | {:.1} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {} |\n",
             r.scene,
             r.triangles,
             r.build_seconds * 1e3,
@@ -281,19 +313,21 @@ pub fn table(rows: &[Row]) -> String {
             r.rays_per_second / 1e6,
             r.rays_per_second / 1e6 / threads as f64,
             r.one_thread_rays_per_second / 1e6,
+            r.one_thread_rays_per_cpu_second
+                .map_or("—".into(), |c| format!("{:.2}", c / 1e6)),
         ));
     }
     out
 }
 
-const CSV_HEADER: &str = "scene,triangles,build_s,kind,rays,hits,threads,rays_per_s,rays_per_s_per_core,one_thread_rays_per_s";
+const CSV_HEADER: &str = "scene,triangles,build_s,kind,rays,hits,threads,rays_per_s,rays_per_s_per_core,one_thread_rays_per_s,one_thread_rays_per_cpu_s";
 
 pub fn csv(rows: &[Row]) -> String {
     let threads = rayon::current_num_threads();
     let mut out = format!("{CSV_HEADER}\n");
     for r in rows {
         out.push_str(&format!(
-            "{},{},{:.6},{:?},{},{},{threads},{:.0},{:.0},{:.0}\n",
+            "{},{},{:.6},{:?},{},{},{threads},{:.0},{:.0},{:.0},{}\n",
             r.scene,
             r.triangles,
             r.build_seconds,
@@ -303,6 +337,8 @@ pub fn csv(rows: &[Row]) -> String {
             r.rays_per_second,
             r.rays_per_second / threads as f64,
             r.one_thread_rays_per_second,
+            r.one_thread_rays_per_cpu_second
+                .map_or(String::new(), |c| format!("{c:.0}")),
         ));
     }
     out
@@ -352,10 +388,12 @@ mod tests {
             };
             10
         ];
-        let (hits, rate) = time_cast(&rays, 0.01, |r| r.t_max > 0.5);
-        assert_eq!(hits, 10);
-        assert!(rate > 0.0);
-        let (hits, _) = time_cast(&rays, 0.0, |_| false);
-        assert_eq!(hits, 0);
+        let timed = time_cast(&rays, 0.01, |r| r.t_max > 0.5);
+        assert_eq!(timed.hits, 10);
+        assert!(timed.rays_per_second > 0.0);
+        // Linux counts the thread's CPU time; the cast is all it did.
+        let cpu = timed.rays_per_cpu_second.expect("schedstat");
+        assert!(cpu >= timed.rays_per_second * 0.5, "{cpu} {timed:?}");
+        assert_eq!(time_cast(&rays, 0.0, |_| false).hits, 0);
     }
 }

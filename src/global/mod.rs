@@ -1,17 +1,11 @@
 //! The global models of the lecture (SPEC.md section 8), beside the local
-//! ones: the fast f32 ray caster they share at the bottom, then one file
-//! per method: radiosity, Whitted ray tracing, path tracing and photon
-//! mapping (with its kd-tree).
+//! ones: the fast f32 ray caster they share at the bottom and the tracers'
+//! view of a hit (`surface`), then one file per method: radiosity, Whitted
+//! ray tracing, path tracing and photon mapping (with its kd-tree).
 
 pub mod caster;
 mod kdtree;
 pub(crate) mod random;
-
-/// How far a secondary ray of the ray and path tracers starts off its
-/// surface, as a share of the largest coordinate of the triangle it leaves:
-/// some hundred f32 roundings, so that the f32 caster does not find that
-/// surface again.
-const RAY_OFFSET: f64 = 1e-5;
 
 /// Calls `pixel(x, y, rays)` for every pixel of a `width × height` image,
 /// rows in parallel, `rays` counting what each casts; each row done
@@ -45,3 +39,4 @@ pub mod pathtrace;
 pub mod photon;
 pub mod radiosity;
 pub mod raytrace;
+mod surface;

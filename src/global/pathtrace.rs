@@ -23,15 +23,14 @@ use glam::DVec3;
 
 use super::caster::Caster;
 use super::random::Rng;
-use super::raytrace::{reflect, refract};
-use super::{RAY_OFFSET, trace_rows};
+use super::raytrace::reflect;
+use super::surface::Surface;
+use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles};
 use crate::scene::{Scene, SpecularModel};
-use crate::shading::{
-    LightGeometry, ShadingLight, ShadingMaterial, light_direction, light_falloff, specular,
-};
+use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff, specular};
 
 /// Bounces a path may take by default; Russian roulette ends nearly every
 /// path well before.
@@ -330,6 +329,14 @@ pub(crate) fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
     (x * t + y * bt + z * axis).normalize()
 }
 
+/// The entry of a running sum of weights that the uniform `u` picks, each
+/// with chance its weight over the total (the last where rounding reaches
+/// past it); `None` when there is none.
+pub(crate) fn pick_from(cumulative: &[f64], u: f64) -> Option<usize> {
+    let total = *cumulative.last()?;
+    Some((cumulative.partition_point(|&c| c <= u * total)).min(cumulative.len() - 1))
+}
+
 /// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
 pub(crate) fn power_heuristic(a: f64, b: f64) -> f64 {
     let (a, b) = (a * a, b * b);
@@ -343,7 +350,7 @@ pub(crate) struct Tracer<'a> {
     pub(crate) lights: Vec<ShadingLight>,
     /// Emissive triangles (front side), and the running sum of their power.
     pub(crate) emitters: Vec<usize>,
-    pub(crate) cumulative: Vec<f64>,
+    cumulative: Vec<f64>,
     /// Per triangle: the chance that next-event estimation picks it over
     /// its area (0 for one that does not emit).
     pick_per_area: Vec<f64>,
@@ -431,122 +438,65 @@ impl<'a> Tracer<'a> {
                 break;
             };
             let triangle = &self.triangles[hit.triangle as usize];
-            let b = DVec3::new(
-                1.0 - f64::from(hit.u) - f64::from(hit.v),
-                hit.u.into(),
-                hit.v.into(),
-            );
-            let (p, n, vertex_color) = triangle.phong_inputs(b);
-            let dir_unit = dir.normalize();
-            let face = triangle.face_normal.unwrap_or(-dir_unit);
-            let front = face.dot(dir_unit) < 0.0;
-            let side = if front { 1.0 } else { -1.0 };
-            let face = face * side;
-            // The interpolated normal shades where it faces the ray; past a
-            // silhouette, where it does not, the facet's does.
-            let n = n
-                .map(|n| n * side)
-                .filter(|n| n.dot(dir_unit) < 0.0)
-                .unwrap_or(face);
-            let material = &self.scene.objects[triangle.object].material;
-            let shading = ShadingMaterial::at(material, vertex_color);
+            let s = Surface::at(self.scene, triangle, &hit, dir.normalize());
 
-            if front && shading.ke != DVec3::ZERO {
+            if s.side.front && s.shading.ke != DVec3::ZERO {
                 // What next-event estimation did not already count.
                 let weight = match last.pdf {
                     None => 1.0,
                     Some(_) if !self.nee => 1.0,
                     Some(_) if !self.mis => 0.0,
                     Some(pdf) => {
-                        power_heuristic(pdf, self.light_pdf(hit.triangle as usize, last.from, p))
+                        power_heuristic(pdf, self.light_pdf(hit.triangle as usize, last.from, s.p))
                     }
                 };
-                total += throughput * shading.ke * weight;
+                total += throughput * s.shading.ke * weight;
             }
             if bounce > depth {
                 break;
             }
-            let offset = RAY_OFFSET
-                * (triangle.positions.iter())
-                    .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
-                    .max(f64::MIN_POSITIVE);
-            let above = p + face * offset;
-            let wo = -dir_unit;
 
             // Lobes: the BRDF's (diffuse and glossy together), mirror, glass.
-            let (km, kt) = (material.mirror.as_dvec3(), material.transmission.as_dvec3());
-            let brdf = Brdf::new(
-                shading.kd,
-                shading.ks,
-                shading.s,
-                self.scene.specular_model,
-                n,
-                wo,
-            );
-            let weights = [
-                brdf.map_or(0.0, |_| {
-                    (shading.kd.max(DVec3::ZERO) + shading.ks.max(DVec3::ZERO)).element_sum()
-                }),
-                km.max(DVec3::ZERO).element_sum(),
-                kt.max(DVec3::ZERO).element_sum(),
-            ];
+            let (km, kt, _) = s.delta_weights();
+            let weights = [s.brdf_weight(), km.element_sum(), kt.element_sum()];
             let sum: f64 = weights.iter().sum();
             if sum <= 0.0 {
                 break;
             }
             let brdf_share = weights[0] / sum;
-            if let (Some(brdf), true) = (&brdf, self.nee) {
-                total += throughput * self.direct(brdf, p, above, brdf_share, rng, count);
+            if let (Some(brdf), true) = (&s.brdf, self.nee) {
+                total += throughput * self.direct(brdf, s.p, s.above(), brdf_share, rng, count);
             }
 
             let pick = rng.next() * sum;
             let u = [rng.next(), rng.next(), rng.next()];
             if pick < weights[0] {
-                let Some(brdf) = &brdf else { break };
+                let Some(brdf) = &s.brdf else { break };
                 let Some((wi, pdf, weight)) = brdf.sample(u) else {
                     break;
                 };
-                if wi.dot(face) <= 0.0 {
+                if wi.dot(s.side.face) <= 0.0 {
                     break;
                 }
                 throughput *= weight / brdf_share;
-                (origin, dir) = (above, wi);
+                (origin, dir) = (s.above(), wi);
                 last = Bounce {
                     pdf: Some(pdf * brdf_share),
-                    from: p,
+                    from: s.p,
                 };
             } else {
-                let mut mirrored = pick < weights[0] + weights[1];
-                let share = if mirrored { weights[1] } else { weights[2] } / sum;
-                throughput *= if mirrored { km } else { kt } / share;
-                if !mirrored {
-                    let ior = f64::from(material.ior);
-                    let eta = if front { ior.recip() } else { ior };
-                    // As the ray tracer bends it: by the interpolated normal,
-                    // or the facet's where that would leave by the wrong side.
-                    let bent = refract(dir_unit, n, eta).and_then(|t| {
-                        if t.dot(face) < 0.0 {
-                            Some(t)
-                        } else {
-                            refract(dir_unit, face, eta)
-                        }
-                    });
-                    match bent {
-                        Some(t) => (origin, dir) = (p - face * offset, t),
-                        // Total internal reflection: the transmitted share is mirrored.
-                        None => mirrored = true,
-                    }
-                }
-                if mirrored {
-                    let r = reflect(dir_unit, n);
-                    let r = if r.dot(face) > 0.0 {
-                        r
-                    } else {
-                        reflect(dir_unit, face)
-                    };
-                    (origin, dir) = (above, r);
-                }
-                last = Bounce { pdf: None, from: p };
+                let glass = pick >= weights[0] + weights[1];
+                let (k, weight) = if glass {
+                    (kt, weights[2])
+                } else {
+                    (km, weights[1])
+                };
+                throughput *= k / (weight / sum);
+                (origin, dir) = s.delta(glass);
+                last = Bounce {
+                    pdf: None,
+                    from: s.p,
+                };
             }
             t_max = f32::INFINITY;
             if bounce >= ROULETTE_AFTER {
@@ -601,18 +551,10 @@ impl<'a> Tracer<'a> {
                 sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
             }
         }
-        let (u, su, sv) = (rng.next(), rng.next().sqrt(), rng.next());
-        let Some(&total) = self.cumulative.last() else {
+        let Some((index, q)) = self.emitter_point([rng.next(), rng.next(), rng.next()]) else {
             return sum;
         };
-        let k = self
-            .cumulative
-            .partition_point(|&c| c <= u * total)
-            .min(self.emitters.len() - 1);
-        let index = self.emitters[k];
         let t = &self.triangles[index];
-        let [a, b, c] = t.positions;
-        let q = a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv);
         let to = q - p;
         let d2 = to.length_squared();
         if d2 == 0.0 {
@@ -640,6 +582,19 @@ impl<'a> Tracer<'a> {
             1.0
         };
         sum + brdf.eval(wi) * cos * ke * weight / light_pdf
+    }
+
+    /// A point on an emissive triangle from three uniform numbers: the
+    /// triangle picked by power, the point uniform over it; the triangle's
+    /// index and the point, `None` in a scene without emitters.
+    pub(crate) fn emitter_point(&self, [u, su, sv]: [f64; 3]) -> Option<(usize, DVec3)> {
+        let index = self.emitters[pick_from(&self.cumulative, u)?];
+        let [a, b, c] = self.triangles[index].positions;
+        let su = su.sqrt();
+        Some((
+            index,
+            a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv),
+        ))
     }
 
     /// The density per solid angle, seen from `from`, with which next-event

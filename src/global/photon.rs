@@ -48,15 +48,15 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::kdtree::{KdTree, Nearest};
-use super::pathtrace::{Brdf, Tracer, around, power_heuristic};
+use super::pathtrace::{Brdf, Tracer, around, pick_from, power_heuristic};
 use super::random::Rng;
-use super::raytrace::{reflect, refract};
-use super::{RAY_OFFSET, trace_rows};
+use super::surface::{Surface, ray_offset};
+use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{BACKGROUND, PixelRays, ReferenceError, check_inputs};
-use crate::scene::{Material, OutputEncoding, Scene};
-use crate::shading::{LightGeometry, ShadingLight, ShadingMaterial, light_falloff};
+use crate::scene::{OutputEncoding, Scene};
+use crate::shading::{LightGeometry, ShadingLight, light_falloff};
 
 /// Photons emitted by default.
 pub const DEFAULT_PHOTONS: u32 = 200_000;
@@ -414,64 +414,6 @@ struct Hit {
     t: f64,
 }
 
-/// A ray's hit, ready to be lit or bounced.
-struct Surface<'a> {
-    p: DVec3,
-    /// The shading normal and the facet's, both on the side the ray came from.
-    n: DVec3,
-    face: DVec3,
-    front: bool,
-    /// The unit direction the ray travelled.
-    dir: DVec3,
-    offset: f64,
-    material: &'a Material,
-    shading: ShadingMaterial,
-    brdf: Option<Brdf>,
-}
-
-impl Surface<'_> {
-    /// Where rays leaving by the side the ray came from start.
-    fn above(&self) -> DVec3 {
-        self.p + self.face * self.offset
-    }
-
-    /// The mirrored (`glass` false) or refracted ray's start and unit
-    /// direction, as the path tracer bends them; total internal
-    /// reflection mirrors.
-    fn delta(&self, glass: bool) -> (DVec3, DVec3) {
-        if glass {
-            let ior = f64::from(self.material.ior);
-            let eta = if self.front { ior.recip() } else { ior };
-            let bent = refract(self.dir, self.n, eta).and_then(|t| {
-                if t.dot(self.face) < 0.0 {
-                    Some(t)
-                } else {
-                    refract(self.dir, self.face, eta)
-                }
-            });
-            if let Some(t) = bent {
-                return (self.p - self.face * self.offset, t);
-            }
-        }
-        let r = reflect(self.dir, self.n);
-        let r = if r.dot(self.face) > 0.0 {
-            r
-        } else {
-            reflect(self.dir, self.face)
-        };
-        (self.above(), r)
-    }
-
-    /// `Km` and `Kt`, and the sum of their channels (0: no delta lobe).
-    fn delta_weights(&self) -> (DVec3, DVec3, f64) {
-        let (km, kt) = (
-            self.material.mirror.as_dvec3().max(DVec3::ZERO),
-            self.material.transmission.as_dvec3().max(DVec3::ZERO),
-        );
-        (km, kt, km.element_sum() + kt.element_sum())
-    }
-}
-
 impl<'a> Scenery<'a> {
     fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
         let tracer = Tracer::new(scene, meshes, time);
@@ -499,47 +441,7 @@ impl<'a> Scenery<'a> {
     fn hit(&self, origin: DVec3, dir: DVec3, t_max: f32) -> Option<(Surface<'_>, Hit)> {
         let hit = (self.tracer.caster).nearest(origin.as_vec3(), dir.as_vec3(), t_max)?;
         let triangle = &self.tracer.triangles[hit.triangle as usize];
-        let b = DVec3::new(
-            1.0 - f64::from(hit.u) - f64::from(hit.v),
-            hit.u.into(),
-            hit.v.into(),
-        );
-        let (p, n, vertex_color) = triangle.phong_inputs(b);
-        let face = triangle.face_normal.unwrap_or(-dir);
-        let front = face.dot(dir) < 0.0;
-        let side = if front { 1.0 } else { -1.0 };
-        let face = face * side;
-        // As in the path tracer: the interpolated normal where it faces the
-        // ray, the facet's past a silhouette.
-        let n = n
-            .map(|n| n * side)
-            .filter(|n| n.dot(dir) < 0.0)
-            .unwrap_or(face);
-        let material = &self.scene.objects[triangle.object].material;
-        let shading = ShadingMaterial::at(material, vertex_color);
-        let offset = RAY_OFFSET
-            * (triangle.positions.iter())
-                .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
-                .max(f64::MIN_POSITIVE);
-        let brdf = Brdf::new(
-            shading.kd,
-            shading.ks,
-            shading.s,
-            self.scene.specular_model,
-            n,
-            -dir,
-        );
-        let surface = Surface {
-            p,
-            n,
-            face,
-            front,
-            dir,
-            offset,
-            material,
-            shading,
-            brdf,
-        };
+        let surface = Surface::at(self.scene, triangle, &hit, dir);
         let hit = Hit {
             object: triangle.object as u32,
             triangle: hit.triangle as usize,
@@ -629,15 +531,16 @@ impl<'a> Shooter<'a> {
 
     /// Traces photon `index`, storing it where it lands on surfaces.
     fn trace(&self, index: u32, stores: &mut Stores) {
-        let Some(&total) = self.cumulative.last() else {
+        let mut rng = Rng::new([self.settings.seed, index.into(), PHOTON_STREAM, 0]);
+        let (Some(&total), Some(k)) = (
+            self.cumulative.last(),
+            pick_from(&self.cumulative, rng.next()),
+        ) else {
             return;
         };
         if total <= 0.0 {
             return;
         }
-        let mut rng = Rng::new([self.settings.seed, index.into(), PHOTON_STREAM, 0]);
-        let pick = rng.next() * total;
-        let k = (self.cumulative.partition_point(|&c| c <= pick)).min(self.sources.len() - 1);
         let (source, power) = self.sources[k];
         let chance = power.element_sum() / total;
         let Some((mut origin, mut dir, mut power, light)) = self.emit(source, power, &mut rng)
@@ -672,14 +575,7 @@ impl<'a> Shooter<'a> {
             // Russian roulette: a lobe with chance its mean albedo, scaled
             // so that the chances sum to at most 1.
             let (km, kt, _) = s.delta_weights();
-            let albedo = [
-                s.brdf.map_or(0.0, |_| {
-                    (s.shading.kd.max(DVec3::ZERO) + s.shading.ks.max(DVec3::ZERO)).element_sum()
-                }),
-                km.element_sum(),
-                kt.element_sum(),
-            ]
-            .map(|a| a / 3.0);
+            let albedo = [s.brdf_weight(), km.element_sum(), kt.element_sum()].map(|a| a / 3.0);
             let scale = albedo.iter().sum::<f64>().max(1.0);
             let u = rng.next() * scale;
             if u < albedo[0] {
@@ -688,7 +584,7 @@ impl<'a> Shooter<'a> {
                 else {
                     return;
                 };
-                if wi.dot(s.face) <= 0.0 {
+                if wi.dot(s.side.face) <= 0.0 {
                     return;
                 }
                 power *= weight * scale / albedo[0];
@@ -723,17 +619,12 @@ impl<'a> Shooter<'a> {
     ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
         let Source::Delta(i) = source else {
             let tracer = &self.scenery.tracer;
-            let total = *tracer.cumulative.last()?;
-            let u = rng.next() * total;
-            let k = (tracer.cumulative.partition_point(|&c| c <= u)).min(tracer.emitters.len() - 1);
-            let t = &tracer.triangles[tracer.emitters[k]];
-            let (su, sv) = (rng.next().sqrt(), rng.next());
-            let [a, b, c] = t.positions;
-            let q = a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv);
+            let (index, q) = tracer.emitter_point([rng.next(), rng.next(), rng.next()])?;
+            let t = &tracer.triangles[index];
             let face = t.face_normal?;
             let (r, phi) = (rng.next().sqrt(), 2.0 * PI * rng.next());
             let dir = around(face, r * phi.cos(), r * phi.sin(), (1.0 - r * r).sqrt());
-            let offset = RAY_OFFSET * a.abs().max(b.abs()).max(c.abs()).max_element();
+            let offset = ray_offset(&t.positions);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
             let ke = self.scenery.scene.objects[t.object]
@@ -821,7 +712,11 @@ impl Camera<'_> {
             rng,
             count,
             &mut |s, throughput, rng, count| {
-                let mut c = if s.front { s.shading.ke } else { DVec3::ZERO };
+                let mut c = if s.side.front {
+                    s.shading.ke
+                } else {
+                    DVec3::ZERO
+                };
                 if let Some(brdf) = &s.brdf {
                     c += self.direct(s, brdf, rng, count);
                     c += self.estimate(&self.maps.caustic, s, brdf, Photons::All);
@@ -850,12 +745,12 @@ impl Camera<'_> {
         let Some((wi, pdf, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
             return c;
         };
-        if wi.dot(s.face) <= 0.0 {
+        if wi.dot(s.side.face) <= 0.0 {
             return c;
         }
         *count += 1;
         if let Some((y, hit)) = self.scenery.hit(s.above(), wi, f32::INFINITY)
-            && y.front
+            && y.side.front
             && y.shading.ke != DVec3::ZERO
         {
             let light_pdf = tracer.light_pdf(hit.triangle, s.p, y.p);
@@ -874,7 +769,7 @@ impl Camera<'_> {
             let Some((wi, _, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
                 continue;
             };
-            if wi.dot(s.face) <= 0.0 {
+            if wi.dot(s.side.face) <= 0.0 {
                 continue;
             }
             let mut found = DVec3::ZERO;
@@ -939,7 +834,7 @@ impl Camera<'_> {
     /// The radiance the photons of `map` near `s` reflect towards `-s.dir`.
     fn estimate(&self, map: &KdTree<Photon>, s: &Surface, brdf: &Brdf, which: Photons) -> DVec3 {
         let k = self.settings.k as usize;
-        let (x, n) = (s.p.as_vec3(), s.face.as_vec3());
+        let (x, n) = (s.p.as_vec3(), s.side.face.as_vec3());
         // A disc, not a ball: photons off the surface's plane (on another
         // surface that meets it, as at a block's foot) are not its light.
         let thickness = DISC_THICKNESS * self.r2_max.sqrt();

@@ -14,7 +14,8 @@ use glam::DVec3;
 
 use super::caster::Caster;
 use super::random::{split_mix, unit_interval};
-use super::{RAY_OFFSET, trace_rows};
+use super::surface::{Side, ray_offset};
+use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{
@@ -275,11 +276,9 @@ impl<'a> Tracer<'a> {
         let b = barycentric(&triangle.positions, ray.origin, ray.dir);
         let (p, n, vertex_color) = triangle.phong_inputs(b);
         let dir = ray.dir.normalize();
-        let face = triangle.face_normal.unwrap_or(-dir);
-        // Both sides of a surface are surfaces: the side the ray meets is lit.
-        let front = face.dot(dir) < 0.0;
-        let side = if front { 1.0 } else { -1.0 };
-        let (face, n) = (face * side, n.map(|n| n * side));
+        // The side the ray meets is lit.
+        let side = Side::of(triangle.face_normal, n, dir);
+        let (front, face, n) = (side.front, side.face, side.interpolated);
 
         let material = &self.scene.objects[triangle.object].material;
         let shading = ShadingMaterial::at(material, vertex_color);
@@ -289,11 +288,8 @@ impl<'a> Tracer<'a> {
             emissive: if front { shading.ke } else { DVec3::ZERO },
             ..Terms::default()
         };
-        let offset = RAY_OFFSET
-            * (triangle.positions.iter())
-                .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
-                .max(f64::MIN_POSITIVE);
-        let shadow_origin = self.shadow_origin(triangle, b, p, side) + face * offset;
+        let offset = ray_offset(&triangle.positions);
+        let shadow_origin = self.shadow_origin(triangle, b, p, side.sign) + face * offset;
         for light in &self.lights {
             if n.is_some_and(|n| !self.sees(light, p, n, shadow_origin, count)) {
                 terms.ambient += ambient(shading.ka, light.ambient);
@@ -315,23 +311,10 @@ impl<'a> Tracer<'a> {
         }
 
         let (km, kt) = (material.mirror.as_dvec3(), material.transmission.as_dvec3());
-        // The interpolated normal bends the rays where it faces the ray; past
-        // a silhouette, where it does not, the facet's normal does.
-        let bend = n.filter(|n| n.dot(dir) < 0.0).unwrap_or(face);
         let mut mirrored = km;
         if kt != DVec3::ZERO {
-            // Entering by the side the geometric normal faces, leaving by the other.
-            let ior = f64::from(material.ior);
-            let eta = if front { ior.recip() } else { ior };
-            let bent = refract(dir, bend, eta).map(|t| {
-                if t.dot(face) < 0.0 {
-                    Some(t)
-                } else {
-                    refract(dir, face, eta)
-                }
-            });
-            match bent {
-                Some(Some(t)) => {
+            match side.refract(dir, material.ior) {
+                Some(t) => {
                     let through = Ray {
                         origin: leave(p, t, -face, offset),
                         dir: t,
@@ -340,16 +323,11 @@ impl<'a> Tracer<'a> {
                     color += kt * self.secondary(through, p, depth - 1, count);
                 }
                 // Total internal reflection: the transmitted share is mirrored.
-                Some(None) | None => mirrored += kt,
+                None => mirrored += kt,
             }
         }
         if mirrored != DVec3::ZERO {
-            let r = reflect(dir, bend);
-            let r = if r.dot(face) > 0.0 {
-                r
-            } else {
-                reflect(dir, face)
-            };
+            let r = side.reflect(dir);
             let back = Ray {
                 origin: leave(p, r, face, offset),
                 dir: r,
