@@ -587,7 +587,7 @@ pub fn report(run: &SceneRun, plan: &Plan) -> String {
         run.compared_pixels
     );
     out.push_str(
-        "Time to reach a relative RMSE (whole image, emitters left out), interpolated on the \
+        "Time to reach a relative RMSE (over the pixels off edges and emitters), interpolated on the \
          log-log curve:\n\n| method | 5 % | 2 % | 1 % | best error (time) |\n\
          | --- | --- | --- | --- | --- |\n",
     );
