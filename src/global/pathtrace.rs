@@ -289,9 +289,7 @@ impl Brdf {
     /// below the surface (it carries nothing).
     pub fn sample(&self, u: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
         let wi = if u[0] < self.diffuse_share {
-            let r = u[1].sqrt();
-            let phi = 2.0 * PI * u[2];
-            around(self.n, r * phi.cos(), r * phi.sin(), (1.0 - u[1]).sqrt())
+            cosine_around(self.n, u[1], u[2])
         } else {
             let cos = u[1].powf(1.0 / (self.s + 1.0));
             let sin = (1.0 - cos * cos).max(0.0).sqrt();
@@ -327,6 +325,15 @@ pub(crate) fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
     let t = DVec3::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
     let bt = DVec3::new(b, sign + axis.y * axis.y * a, -axis.y);
     (x * t + y * bt + z * axis).normalize()
+}
+
+/// A direction about the unit `axis` of density `cos θ / π` from two
+/// uniform numbers: a uniform point on the unit disc, lifted onto the
+/// hemisphere (Malley's method).
+pub(crate) fn cosine_around(axis: DVec3, u: f64, v: f64) -> DVec3 {
+    let r = u.sqrt();
+    let phi = 2.0 * PI * v;
+    around(axis, r * phi.cos(), r * phi.sin(), (1.0 - u).sqrt())
 }
 
 /// The entry of a running sum of weights that the uniform `u` picks, each

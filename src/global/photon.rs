@@ -48,7 +48,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::kdtree::{KdTree, Nearest};
-use super::pathtrace::{Brdf, Tracer, around, pick_from, power_heuristic};
+use super::pathtrace::{Brdf, Tracer, around, cosine_around, pick_from, power_heuristic};
 use super::random::Rng;
 use super::surface::{Surface, ray_offset};
 use super::trace_rows;
@@ -622,8 +622,7 @@ impl<'a> Shooter<'a> {
             let (index, q) = tracer.emitter_point([rng.next(), rng.next(), rng.next()])?;
             let t = &tracer.triangles[index];
             let face = t.face_normal?;
-            let (r, phi) = (rng.next().sqrt(), 2.0 * PI * rng.next());
-            let dir = around(face, r * phi.cos(), r * phi.sin(), (1.0 - r * r).sqrt());
+            let dir = cosine_around(face, rng.next(), rng.next());
             let offset = ray_offset(&t.positions);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
