@@ -24,6 +24,12 @@ const MAX_DEPTH: usize = 60;
 /// A traversal's stack: each wide node visited leaves at most three
 /// children waiting, and the wide tree is no deeper than the binary one.
 const STACK: usize = 3 * MAX_DEPTH + 4;
+/// A tree no deeper than this (the bunny's wide tree is 10 deep, the
+/// Cornell box's 3) is traversed with a stack of `3 · depth + 1`, a third
+/// of [`STACK`]: the stack is zeroed for every ray, and that was about a
+/// tenth of the caster's time in a profile of `tools/bvh-compare`.
+const SHALLOW_DEPTH: usize = 20;
+const SHALLOW_STACK: usize = 3 * SHALLOW_DEPTH + 1;
 
 /// A triangle laid out for the intersection test: a corner and the edges
 /// from it.
@@ -114,6 +120,8 @@ pub struct Caster {
     packets: Vec<Packet>,
     indices: Vec<u32>,
     len: usize,
+    /// Whether the wide tree is at most [`SHALLOW_DEPTH`] deep.
+    shallow: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -198,7 +206,17 @@ impl Caster {
                 }
             }
         }
+        // Nodes come before their children: one pass gives every depth.
+        let mut depths = vec![1; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            for lane in 0..4 {
+                if node.lanes & (1 << lane) != 0 && node.count[lane] == 0 {
+                    depths[node.child[lane] as usize] = depths[i] + 1;
+                }
+            }
+        }
         Self {
+            shallow: depths.iter().all(|&d| d <= SHALLOW_DEPTH),
             nodes,
             packets,
             indices,
@@ -210,7 +228,7 @@ impl Caster {
     pub fn nearest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
         let ray = PacketRay::new(origin, dir);
         let mut best: Option<Hit> = None;
-        self.traverse(origin, dir, t_max, |index, t_limit| {
+        let visit = |index: usize, t_limit: f32| {
             let (mut lanes, t, u, v) = self.packets[index].intersect(&ray, t_limit);
             let mut limit = t_limit;
             // Lane by lane, each kept only if nearer than the last: what a
@@ -233,7 +251,12 @@ impl Caster {
             } else {
                 Visit::Miss
             }
-        });
+        };
+        if self.shallow {
+            self.traverse::<SHALLOW_STACK>(origin, dir, t_max, visit);
+        } else {
+            self.traverse::<STACK>(origin, dir, t_max, visit);
+        }
         best
     }
 
@@ -241,13 +264,18 @@ impl Caster {
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         let ray = PacketRay::new(origin, dir);
         let mut found = false;
-        self.traverse(origin, dir, t_max, |index, limit| {
+        let visit = |index: usize, limit: f32| {
             if self.packets[index].intersect(&ray, limit).0 != 0 {
                 found = true;
                 return Visit::Stop;
             }
             Visit::Miss
-        });
+        };
+        if self.shallow {
+            self.traverse::<SHALLOW_STACK>(origin, dir, t_max, visit);
+        } else {
+            self.traverse::<STACK>(origin, dir, t_max, visit);
+        }
         found
     }
 
@@ -264,7 +292,9 @@ impl Caster {
     /// (`t_max`, then each nearer hit's), nearer boxes first. Each box is
     /// tested once, with its siblings, and its entry distance kept on the
     /// stack: one entered beyond a limit that shrank since is skipped.
-    fn traverse(
+    /// `N`, the stack's length, is at least `3 · depth + 1` for the tree's
+    /// depth: each wide node on the way down leaves at most three siblings.
+    fn traverse<const N: usize>(
         &self,
         origin: Vec3,
         dir: Vec3,
@@ -277,7 +307,7 @@ impl Caster {
         let ray = SlabRay::new(origin, dir);
         let mut t_limit = t_max;
         // (child, count, entry): a wide node when count is 0, else a leaf.
-        let mut stack = [(0u32, 0u32, 0.0f32); STACK];
+        let mut stack = [(0u32, 0u32, 0.0f32); N];
         let mut top = 1;
         while top > 0 {
             top -= 1;
@@ -648,6 +678,12 @@ mod tests {
             .collect();
         triangles.extend(shifted);
         let caster = Caster::new(&triangles);
+        assert!(caster.shallow);
+        // The same tree through the long stack deep trees take.
+        let deep = Caster {
+            shallow: false,
+            ..Caster::new(&triangles)
+        };
         let mut rng = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
             rng ^= rng << 13;
@@ -662,6 +698,7 @@ mod tests {
             let dir = Vec3::new(next(), next(), next()) * 1.2 - origin;
             let expected = brute_nearest(&triangles, origin, dir);
             let found = caster.nearest(origin, dir, f32::INFINITY);
+            assert_eq!(found, deep.nearest(origin, dir, f32::INFINITY));
             assert_eq!(
                 found.map(|h| h.triangle),
                 expected.map(|e| e.1),
@@ -671,6 +708,7 @@ mod tests {
                 assert_eq!(h.t, e.0);
                 hits += 1;
                 assert!(caster.occluded(origin, dir, e.0 * 1.001));
+                assert!(deep.occluded(origin, dir, e.0 * 1.001));
                 assert!(!caster.occluded(origin, dir, e.0 * 0.999));
             } else {
                 assert!(!caster.occluded(origin, dir, f32::INFINITY));
