@@ -2,7 +2,7 @@
 //! §2): the window shows the photon mapper's image; the photon maps are
 //! built once for the lit scene, so a camera move or a change of k renders
 //! again with the same maps and a change of a material builds new ones;
-//! View › Show photons draws them over the view.
+//! View › Show photons draws them over the view, those the eye sees.
 //!
 //! On the Cornell box in a small window, with 20,000 photons.
 
@@ -15,7 +15,7 @@ use common::{editor_sized, meshes};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shadelab::app::{EditorApp, Method};
-use shadelab::global::photon;
+use shadelab::global::{photon, raytrace};
 use shadelab::jobs::Progress;
 
 fn cornell_box() -> Harness<'static, EditorApp> {
@@ -155,4 +155,69 @@ fn show_photons_draws_the_stored_photons_over_the_view() {
     // 2 × 2 dots, some on top of others, fewer than the cap.
     assert!(after > 4 * 1000, "the global photons are drawn: {after}");
     assert!(after <= 4 * 30_000, "at most the cap is drawn: {after}");
+}
+
+#[test]
+fn show_photons_hides_the_photons_behind_an_object() {
+    let mut harness = cornell_box();
+    let app = harness.state_mut();
+    // The tall block black: no photon lands on it, so a dot inside its
+    // silhouette is one on the floor or the back wall behind it.
+    let objects = &mut app.scene.objects;
+    let block = (objects.iter())
+        .position(|o| o.name == "tall block")
+        .expect("the tall block");
+    let floor = (objects.iter())
+        .position(|o| o.name == "floor")
+        .expect("the floor");
+    objects[block].material.diffuse = glam::Vec3::ZERO;
+    objects[block].material.specular = glam::Vec3::ZERO;
+    app.traced.show_photons = true;
+    wait_until(&mut harness, "the image", EditorApp::traced_ready);
+    let viewport = harness.get_by_label("Viewport").rect();
+    let frame = harness.render().expect("the window renders");
+    let app = harness.state_mut();
+    let (w, h) = (viewport.width() as u32, viewport.height() as u32);
+    let ids = raytrace::coverage(
+        &app.scene,
+        &meshes(&app.scene),
+        app.time,
+        (w, h),
+        &Progress::default(),
+    )
+    .expect("casts")
+    .expect("not cancelled");
+    // Pixels 2 px inside an object's silhouette: a visible photon at its
+    // edge draws a 2 × 2 dot that may cross the edge by a pixel.
+    let inside = |x: u32, y: u32, object: usize| {
+        (x >= 2 && y >= 2 && x + 2 < w && y + 2 < h)
+            && (y - 2..=y + 2)
+                .all(|v| (x - 2..=x + 2).all(|u| ids[(v * w + u) as usize] == object as u32))
+    };
+    let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
+    let is_dot = |x: u32, y: u32| {
+        let c = &frame.get_pixel(x0 + x, y0 + y).0[..3];
+        c == [255, 170, 60] || c == [80, 220, 255]
+    };
+    // Above the notes at the viewport's foot.
+    let pixels = || (0..h - 50).flat_map(|y| (0..w).map(move |x| (x, y)));
+    let count = |object: usize| {
+        let region: Vec<_> = pixels().filter(|&(x, y)| inside(x, y, object)).collect();
+        let dots = region.iter().filter(|&&(x, y)| is_dot(x, y)).count();
+        (region.len(), dots)
+    };
+    let (block_pixels, on_block) = count(block);
+    let (floor_pixels, on_floor) = count(floor);
+    let (_, traced) = app.traced.latest().expect("an image");
+    let dots = traced.dots.as_ref().expect("the photon image's dots");
+    println!(
+        "{} photons drawn, {} hidden; dot pixels: {on_block} of the block's {block_pixels}, \
+         {on_floor} of the visible floor's {floor_pixels}",
+        dots.len(),
+        dots.hidden()
+    );
+    assert!(block_pixels > 5_000, "the block is in view: {block_pixels}");
+    assert!(dots.hidden() > 0, "the block and the box hide photons");
+    assert_eq!(on_block, 0, "photons behind the block drawn over it");
+    assert!(on_floor > 1_000, "the visible floor's photons: {on_floor}");
 }

@@ -32,7 +32,7 @@ use files::FileDialog;
 pub use global_view::{Method, RadiosityView};
 use history::History;
 pub use overlays::HEATMAP_SCALE;
-pub use photon_view::Maps;
+pub use photon_view::{Dots, Maps};
 pub use traced_view::{PathSettings, Traced, TracedView, Tracer};
 use viewport::Viewport;
 

@@ -4,13 +4,19 @@
 //! last ones built and every image of the same lit scene (the scene but
 //! its camera and display, the time, the photon count, depth and seed)
 //! reuses them: orbiting traces only the camera rays. View › Show photons
-//! draws the stored photons over the view, where the light went.
+//! draws the stored photons the eye sees over the view, where the light
+//! went; which it sees is found on the worker with each image, so a camera
+//! move costs a shadow ray a dot once, not every frame.
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
+use glam::Vec3;
+use rayon::prelude::*;
+
 use super::EditorApp;
 use super::traced_view::{TraceKey, Traced, display_image};
+use crate::global::caster::Caster;
 use crate::global::photon::{self, PhotonMaps};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -23,16 +29,79 @@ const MAX_DOTS: usize = 30_000;
 const DOT: f32 = 2.0;
 const GLOBAL_COLOR: egui::Color32 = egui::Color32::from_rgb(255, 170, 60);
 const CAUSTIC_COLOR: egui::Color32 = egui::Color32::from_rgb(80, 220, 255);
+/// How far short of a photon its visibility ray stops, as a share of the
+/// photon's largest coordinate: the tracers' offset off a surface (see
+/// `ray_offset` in global/surface.rs), so that the f32 caster does not find
+/// the surface the photon lies on.
+const PHOTON_OFFSET: f32 = 1e-5;
 
 /// What photon maps were built for: the lit scene, the time,
 /// [`photon::Settings::maps_key`] and the meshes.
 type MapsKey = (Scene, f32, (u32, u32, u64), u64);
 
-/// Photon maps, what they were built for and how long they took.
+/// Photon maps, what they were built for and how long they took, with
+/// the caster of their scene that says which photons a camera sees.
 pub struct Maps {
     key: MapsKey,
     pub maps: PhotonMaps,
     pub seconds: f64,
+    caster: Caster,
+}
+
+/// The photons drawn over one image: of every n-th stored photon (at most
+/// [`MAX_DOTS`]), those the image's eye sees.
+pub struct Dots {
+    /// Where each lies, and its map's color.
+    points: Vec<(Vec3, egui::Color32)>,
+    global: usize,
+    caustic: usize,
+    every: usize,
+    /// Of the photons taken, those behind a surface.
+    hidden: usize,
+}
+
+impl Dots {
+    /// Every n-th photon of `maps`, kept where nothing lies between `eye`
+    /// and it: one any-hit ray each, stopped just short of its surface.
+    fn seen_from(maps: &Maps, eye: Vec3) -> Self {
+        let (global, caustic) = (maps.maps.len_global(), maps.maps.len_caustic());
+        let every = (global + caustic).div_ceil(MAX_DOTS).max(1);
+        let taken: Vec<_> = (maps.maps.global_positions().step_by(every))
+            .map(|(p, _)| (p, GLOBAL_COLOR))
+            .chain((maps.maps.caustic_positions().step_by(every)).map(|(p, _)| (p, CAUSTIC_COLOR)))
+            .collect();
+        let points: Vec<_> = taken
+            .par_iter()
+            .filter(|(p, _)| {
+                let to = *p - eye;
+                let offset = PHOTON_OFFSET * p.abs().max_element().max(f32::MIN_POSITIVE);
+                let distance = to.length();
+                distance <= offset || !maps.caster.occluded(eye, to / distance, distance - offset)
+            })
+            .copied()
+            .collect();
+        Self {
+            hidden: taken.len() - points.len(),
+            points,
+            global,
+            caustic,
+            every,
+        }
+    }
+
+    /// The photons drawn.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The photons taken that a surface hides from the eye.
+    pub fn hidden(&self) -> usize {
+        self.hidden
+    }
 }
 
 /// The last maps built, shared by the window and the worker.
@@ -91,10 +160,18 @@ pub(super) fn photon_image(
             let Some(maps) = built else {
                 return Ok(None);
             };
+            let seconds = started.elapsed().as_secs_f64();
+            let triangles = crate::reference::world_triangles(scene, meshes, |_| true);
+            let caster = Caster::new(
+                &(triangles.iter())
+                    .map(|t| t.positions.map(|p| p.as_vec3()))
+                    .collect::<Vec<_>>(),
+            );
             let maps = Arc::new(Maps {
                 key: wanted,
                 maps,
-                seconds: started.elapsed().as_secs_f64(),
+                seconds,
+                caster,
             });
             cache.set(Arc::clone(&maps));
             maps
@@ -106,37 +183,28 @@ pub(super) fn photon_image(
         .map_err(|e| e.to_string())?;
     Ok(image.map(|image| {
         let display = display_image(&image.encoded(scene.encoding), size);
-        Traced::new(
+        let mut traced = Traced::new(
             display,
             settings.samples,
             image.rays,
             started.elapsed().as_secs_f64(),
-        )
+        );
+        traced.dots = Some(Dots::seen_from(&maps, scene.camera.eye()));
+        traced
     }))
 }
 
-/// The stored photons of `key`'s lit scene as dots over `rect`, projected
-/// with its camera (drawn over everything: a photon behind an object shows
-/// through it), global and caustic in their colors, with a note saying how
-/// many are drawn.
+/// `dots` over `rect`, projected with the `camera` their image was traced
+/// for, global and caustic in their colors, with a note saying how many
+/// are drawn.
 pub(super) fn paint_photons(
     ui: &egui::Ui,
     rect: egui::Rect,
-    key: &TraceKey,
-    settings: photon::Settings,
-    cache: &MapsCache,
+    camera: &crate::scene::Camera,
+    dots: &Dots,
 ) {
-    let Some(maps) = cache.get(&maps_key(key, &settings)) else {
-        return;
-    };
-    let (global, caustic) = (maps.maps.len_global(), maps.maps.len_caustic());
-    let every = (global + caustic).div_ceil(MAX_DOTS).max(1);
-    let camera = &key.0.camera;
     let mut mesh = egui::Mesh::default();
-    let global_dots = (maps.maps.global_positions().step_by(every)).map(|(p, _)| (p, GLOBAL_COLOR));
-    let caustic_dots =
-        (maps.maps.caustic_positions().step_by(every)).map(|(p, _)| (p, CAUSTIC_COLOR));
-    for (p, color) in global_dots.chain(caustic_dots) {
+    for &(p, color) in &dots.points {
         if let Some(at) = super::viewport::project(camera, rect, p.as_dvec3())
             && rect.contains(at)
         {
@@ -147,16 +215,22 @@ pub(super) fn paint_photons(
         }
     }
     ui.painter_at(rect).add(mesh);
-    let drawn = if every == 1 {
-        "all drawn".to_owned()
+    let taken = if dots.every == 1 {
+        String::new()
     } else {
-        format!("1 in {every} drawn")
+        format!("1 in {}: ", dots.every)
     };
     super::overlays::paint_note(
         ui,
         rect,
         1,
-        format!("Photons: {global} global (orange), {caustic} caustic (cyan), {drawn}"),
+        format!(
+            "Photons: {} global (orange), {} caustic (cyan), {taken}{} drawn, {} hidden",
+            dots.global,
+            dots.caustic,
+            dots.len(),
+            dots.hidden
+        ),
     );
 }
 
@@ -235,6 +309,6 @@ impl EditorApp {
     }
 }
 
-pub const SHOW_PHOTONS_TOOLTIP: &str = "Photon mapping: draw the stored photons as dots where \
-    they landed, the global map orange and the caustic map (light through mirrors or glass) \
-    cyan";
+pub const SHOW_PHOTONS_TOOLTIP: &str = "Photon mapping: draw the stored photons the eye sees \
+    as dots where they landed, the global map orange and the caustic map (light through mirrors \
+    or glass) cyan";

@@ -88,6 +88,8 @@ pub struct Traced {
     pub seconds: f64,
     /// Path tracing: the mean and variance so far, to go on from.
     accumulated: Option<Accumulated>,
+    /// Photon mapping: the stored photons this image's eye sees.
+    pub dots: Option<photon_view::Dots>,
 }
 
 impl Traced {
@@ -99,6 +101,7 @@ impl Traced {
             rays,
             seconds,
             accumulated: None,
+            dots: None,
         }
     }
 }
@@ -366,10 +369,14 @@ impl EditorApp {
         if let Some((_, texture)) = &view.texture {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
         }
-        if let Tracer::Photon(settings) = full.3
-            && view.show_photons
+        // The dots of the image shown, seen from its camera: while a new
+        // view is traced, the last image and its dots stay together.
+        if view.show_photons
+            && let Some(finished) = job.latest()
+            && let Ok(traced) = &finished.value
+            && let Some(dots) = &traced.dots
         {
-            photon_view::paint_photons(ui, rect, &full, settings, &view.maps);
+            photon_view::paint_photons(ui, rect, &finished.key.0.0.camera, dots);
         }
         let status = job.status();
         let note = match (&full.3, &shown) {
@@ -621,6 +628,7 @@ fn path_pass(
         rays: image.rays,
         seconds: previous.map_or(0.0, |(t, _)| t.seconds) + started.elapsed().as_secs_f64(),
         accumulated: Some(Accumulated { image, object_ids }),
+        dots: None,
     }))
 }
 
