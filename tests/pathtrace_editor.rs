@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use common::{editor_sized, meshes};
 use egui_kittest::Harness;
-use egui_kittest::kittest::{Queryable, by};
+use egui_kittest::kittest::{NodeT, Queryable, by};
 use shadelab::app::{Compare, EditorApp, Method};
 use shadelab::global::{pathtrace, raytrace};
 use shadelab::jobs::Progress;
@@ -198,8 +198,66 @@ fn a_slider_change_restarts_the_count_and_a_higher_target_goes_on() {
     let latest = harness.state_mut().traced.latest().expect("an image").0;
     assert!(matches!(
         latest.3,
-        shadelab::app::Tracer::Path { depth: 4, .. }
+        shadelab::app::Tracer::Path {
+            settings: pathtrace::Settings { depth: 4, .. },
+            ..
+        }
     ));
+}
+
+#[test]
+fn next_event_estimation_off_restarts_and_is_noisier() {
+    let mut harness = cornell_box();
+    harness.state_mut().traced.path.target = Some(4);
+    wait_until(&mut harness, "4 samples", EditorApp::traced_finished);
+    let with_nee = latest(harness.state_mut());
+    harness
+        .get_by_label("Global illumination")
+        .click_accesskit();
+    harness.run();
+    let mis = |harness: &Harness<'_, EditorApp>| {
+        harness
+            .get_by_label("Multiple importance sampling")
+            .accesskit_node()
+            .is_disabled()
+    };
+    assert!(!mis(&harness), "MIS is offered with NEE");
+    harness
+        .get_by_label("Next-event estimation")
+        .click_accesskit();
+    harness.step();
+    assert!(!harness.state().traced.path.nee, "the checkbox is bound");
+    assert!(mis(&harness), "MIS is greyed out without NEE");
+    assert!(
+        !harness.state_mut().traced_ready(),
+        "the image with NEE is not current"
+    );
+    let mut counts = Vec::new();
+    wait_until(&mut harness, "4 samples without NEE", |app| {
+        counts.extend(samples(app));
+        app.traced_finished()
+    });
+    counts.dedup();
+    assert_eq!(counts, [1, 2, 3, 4], "the count starts again");
+    let without = latest(harness.state_mut());
+    let [e_on, e_off] = [&with_nee, &without].map(|t| t.relative_error().expect("an error"));
+    let changed = (with_nee.display.pixels.iter())
+        .zip(&without.display.pixels)
+        .filter(|(a, b)| a != b)
+        .count();
+    println!(
+        "4 samples: standard error {:.1} % with NEE, {:.1} % without; {changed} of {} \
+         pixels changed",
+        e_on * 100.0,
+        e_off * 100.0,
+        without.display.pixels.len()
+    );
+    // The light is a small quad: bounces alone seldom find it.
+    assert!(e_off > 2.0 * e_on, "{e_off} is not noisier than {e_on}");
+    assert!(
+        changed * 2 > without.display.pixels.len(),
+        "{changed} pixels changed"
+    );
 }
 
 #[test]

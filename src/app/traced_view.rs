@@ -41,14 +41,21 @@ pub struct PathSettings {
     pub depth: u32,
     /// Where the random numbers come from.
     pub seed: u64,
+    /// [`pathtrace::Settings::nee`].
+    pub nee: bool,
+    /// [`pathtrace::Settings::mis`].
+    pub mis: bool,
 }
 
 impl Default for PathSettings {
     fn default() -> Self {
+        let defaults = pathtrace::Settings::default();
         Self {
             target: Some(256),
-            depth: pathtrace::DEFAULT_DEPTH,
-            seed: 0,
+            depth: defaults.depth,
+            seed: defaults.seed,
+            nee: defaults.nee,
+            mis: defaults.mis,
         }
     }
 }
@@ -58,12 +65,11 @@ impl Default for PathSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tracer {
     Ray(raytrace::Settings),
-    /// Path tracing's depth and seed, and how many times Restart was
-    /// pressed. The target is left out: raising it goes on from the
+    /// Path tracing's settings but the target, and how many times Restart
+    /// was pressed. The target is left out: raising it goes on from the
     /// samples so far.
     Path {
-        depth: u32,
-        seed: u64,
+        settings: pathtrace::Settings,
         restarts: u64,
     },
     Photon(photon::Settings),
@@ -202,8 +208,13 @@ impl EditorApp {
         let view = &self.traced;
         let tracer = match method {
             Method::PathTracing => Tracer::Path {
-                depth: view.path.depth,
-                seed: view.path.seed,
+                settings: pathtrace::Settings {
+                    depth: view.path.depth,
+                    seed: view.path.seed,
+                    nee: view.path.nee,
+                    mis: view.path.mis,
+                    ..Default::default()
+                },
                 restarts: view.restarts,
             },
             Method::PhotonMapping => Tracer::Photon(view.photon),
@@ -455,6 +466,23 @@ impl EditorApp {
              only. Russian roulette ends nearly every path after a few bounces, so past \
              about 10 this changes little",
         );
+        ui.checkbox(&mut path.nee, "Next-event estimation")
+            .on_hover_text(
+                "At every diffuse or glossy hit, a shadow ray to each point light and to a \
+                 point on an emitter: much less noise at the same samples. Unbiased on or off; \
+                 off, light is only found by bounces that happen to hit an emitter, so point, \
+                 spot and directional lights (which no bounce can hit) give nothing",
+            );
+        let mis = "Area lights (emitters) reached both by the shadow ray and by the bounce, \
+                   each weighted by the power heuristic: the shadow ray is good for small \
+                   emitters, the bounce for glossy surfaces facing large ones, and MIS keeps \
+                   whichever is better. Unbiased on or off; it only matters for area lights";
+        ui.add_enabled(
+            path.nee,
+            egui::Checkbox::new(&mut path.mis, "Multiple importance sampling"),
+        )
+        .on_hover_text(mis)
+        .on_disabled_hover_text(format!("{mis}. Greyed out: it needs next-event estimation"));
         ui.horizontal(|ui| {
             ui.add(egui::DragValue::new(&mut view.path.seed))
                 .on_hover_text("Where the random numbers come from: another seed, other noise");
@@ -553,17 +581,10 @@ fn trace(
         Tracer::Photon(settings) => {
             photon_view::photon_image(key, settings, meshes, maps, progress)
         }
-        Tracer::Path { depth, seed, .. } => {
+        Tracer::Path { settings, .. } => {
             let previous = previous.as_deref();
             path_pass(
-                scene,
-                meshes,
-                *time,
-                (depth, seed),
-                size,
-                *samples,
-                previous,
-                progress,
+                scene, meshes, *time, settings, size, *samples, previous, progress,
             )
         }
     };
@@ -574,14 +595,15 @@ fn trace(
     }
 }
 
-/// One pass of path tracing: `previous` (or, for the first pass, nothing
-/// and the pixel centers' objects) and the samples up to `samples` a pixel.
+/// One pass of path tracing with `settings` (their samples and first
+/// sample set here): `previous` (or, for the first pass, nothing and the
+/// pixel centers' objects) and the samples up to `samples` a pixel.
 #[allow(clippy::too_many_arguments)]
 fn path_pass(
     scene: &Scene,
     meshes: &SceneMeshes,
     time: f32,
-    (depth, seed): (u32, u64),
+    settings: pathtrace::Settings,
     size: (u32, u32),
     samples: u32,
     previous: Option<&Traced>,
@@ -600,10 +622,8 @@ fn path_pass(
     let first_sample = previous.map_or(0, |(_, a)| a.image.samples);
     let settings = pathtrace::Settings {
         samples: samples - first_sample,
-        depth,
-        seed,
         first_sample,
-        ..Default::default()
+        ..settings
     };
     let Some(pass) = pathtrace::render(scene, meshes, time, settings, size, progress)
         .map_err(|e| e.to_string())?
