@@ -63,6 +63,10 @@ pub struct Cli {
     /// Editor: start with the diagnostics overlay over the viewport.
     #[arg(long)]
     pub diagnostics: bool,
+    /// Editor: start with View › Show photons on: photon mapping draws the
+    /// stored photons the eye sees as dots over its image.
+    #[arg(long)]
+    pub show_photons: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -103,6 +107,7 @@ pub struct EditorStart {
     pub play: bool,
     pub heatmap: bool,
     pub diagnostics: bool,
+    pub show_photons: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -681,6 +686,7 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             app.playing = start.play;
             app.show_heatmap = start.heatmap;
             app.show_diagnostics = start.diagnostics;
+            app.traced.show_photons = start.show_photons;
             Ok(Box::new(match start.screenshot {
                 Some(request) => app.with_screenshot(request),
                 None => app,

@@ -35,6 +35,7 @@ fn main() -> ExitCode {
                 play: cli.play,
                 heatmap: cli.heatmap,
                 diagnostics: cli.diagnostics,
+                show_photons: cli.show_photons,
             })
         }
     };
