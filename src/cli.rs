@@ -195,6 +195,10 @@ pub struct RenderArgs {
     /// at the hit).
     #[arg(long, value_name = "RAYS", default_value_t = 0)]
     pub final_gather: u32,
+    /// Photon mapping: light samples averaged for the direct light at each
+    /// camera hit.
+    #[arg(long, value_name = "N", default_value_t = photon::DEFAULT_LIGHT_SAMPLES)]
+    pub light_samples: u32,
     /// Ray tracing, path tracing, photon mapping: where the random numbers
     /// come from (the same seed gives the same image on any number of
     /// threads).
@@ -574,6 +578,7 @@ fn render_photon(
         k: args.k,
         max_radius: args.radius,
         final_gather: args.final_gather,
+        light_samples: args.light_samples,
         depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
         seed: args.seed,
         samples: args.spp.unwrap_or(1),

@@ -73,6 +73,10 @@ pub const MAX_DEPTH: u32 = 256;
 /// The most camera samples per pixel and gather rays per camera hit.
 pub const MAX_SAMPLES: u32 = 4096;
 pub const MAX_FINAL_GATHER: u32 = 4096;
+/// Light samples per camera hit by default: on the Cornell box eight take
+/// the direct light's noise below the maps' at the default photon count.
+pub const DEFAULT_LIGHT_SAMPLES: u32 = 8;
+pub const MAX_LIGHT_SAMPLES: u32 = 4096;
 /// The automatic maximum radius, as a share of the diagonal of the scene's
 /// bounding box.
 pub const AUTO_RADIUS_SHARE: f64 = 0.05;
@@ -104,6 +108,11 @@ pub struct Settings {
     /// Camera samples per pixel: 1 is the pixel center; more are uniform
     /// over the pixel and averaged.
     pub samples: u32,
+    /// Light samples (each one to a light and one by the BRDF, weighed by
+    /// MIS) averaged for the direct light at each camera hit: the direct
+    /// light's noise is what remains once the maps are fine, and a shadow
+    /// ray costs far less than another camera sample with its estimates.
+    pub light_samples: u32,
 }
 
 impl Default for Settings {
@@ -116,6 +125,7 @@ impl Default for Settings {
             depth: DEFAULT_DEPTH,
             seed: 0,
             samples: 1,
+            light_samples: DEFAULT_LIGHT_SAMPLES,
         }
     }
 }
@@ -128,7 +138,7 @@ impl Settings {
         (self.photons, self.depth, self.seed)
     }
 
-    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32) {
+    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32, u32) {
         (
             self.photons,
             self.k,
@@ -137,6 +147,7 @@ impl Settings {
             self.depth,
             self.seed,
             self.samples,
+            self.light_samples,
         )
     }
 
@@ -158,6 +169,9 @@ impl Settings {
         }
         if !(1..=MAX_SAMPLES).contains(&self.samples) {
             return Err(PhotonError::Samples(self.samples));
+        }
+        if !(1..=MAX_LIGHT_SAMPLES).contains(&self.light_samples) {
+            return Err(PhotonError::LightSamples(self.light_samples));
         }
         Ok(())
     }
@@ -198,6 +212,8 @@ pub enum PhotonError {
     Depth(u32),
     #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]
     Samples(u32),
+    #[error("the light samples per hit must be 1 to {MAX_LIGHT_SAMPLES}, not {0}")]
+    LightSamples(u32),
 }
 
 /// A stored photon: its power (RGB), the unit direction it came from, and
@@ -717,7 +733,9 @@ impl Camera<'_> {
                     DVec3::ZERO
                 };
                 if let Some(brdf) = &s.brdf {
-                    c += self.direct(s, brdf, rng, count);
+                    let n = self.settings.light_samples;
+                    let direct: DVec3 = (0..n).map(|_| self.direct(s, brdf, rng, count)).sum();
+                    c += direct / f64::from(n);
                     c += self.estimate(&self.maps.caustic, s, brdf, Photons::All);
                     c += if self.settings.final_gather == 0 {
                         self.estimate(&self.maps.global, s, brdf, Photons::Indirect)
