@@ -4,10 +4,10 @@
 
 mod common;
 
+use common::global::{face_interior_means, inward_box, lambertian};
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
 use shadelab::jobs::Progress;
-use common::global::{face_interior_means, inward_box, lambertian};
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
 };
