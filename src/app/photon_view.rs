@@ -282,6 +282,15 @@ impl EditorApp {
                 "0 reads the global map at each camera hit (fast, blotchy); more casts that \
                  many rays from the hit and reads the maps where they land (smooth, slower)",
             );
+        ui.add(
+            egui::Slider::new(&mut settings.light_samples, 1..=64)
+                .logarithmic(true)
+                .text("light samples"),
+        )
+        .on_hover_text(
+            "Shadow rays (each with one BRDF ray, weighed by MIS) averaged for the direct \
+             light at each camera hit: more gives smoother soft shadows for little time",
+        );
         ui.add(egui::Slider::new(&mut settings.samples, 1..=16).text("samples per pixel"))
             .on_hover_text("Camera rays a pixel: 1 is the pixel center; more are jittered");
         ui.horizontal(|ui| {
