@@ -18,6 +18,7 @@ use super::EditorApp;
 use super::traced_view::{TraceKey, Traced, display_image};
 use crate::global::caster::Caster;
 use crate::global::photon::{self, PhotonMaps};
+use crate::global::surface::RAY_OFFSET;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -29,11 +30,6 @@ const MAX_DOTS: usize = 30_000;
 const DOT: f32 = 2.0;
 const GLOBAL_COLOR: egui::Color32 = egui::Color32::from_rgb(255, 170, 60);
 const CAUSTIC_COLOR: egui::Color32 = egui::Color32::from_rgb(80, 220, 255);
-/// How far short of a photon its visibility ray stops, as a share of the
-/// photon's largest coordinate: the tracers' offset off a surface (see
-/// `ray_offset` in global/surface.rs), so that the f32 caster does not find
-/// the surface the photon lies on.
-const PHOTON_OFFSET: f32 = 1e-5;
 
 /// What photon maps were built for: the lit scene, the time,
 /// [`photon::Settings::maps_key`] and the meshes.
@@ -74,7 +70,10 @@ impl Dots {
             .par_iter()
             .filter(|(p, _)| {
                 let to = *p - eye;
-                let offset = PHOTON_OFFSET * p.abs().max_element().max(f32::MIN_POSITIVE);
+                // Stopped short of the photon by the tracers' offset off a
+                // surface, so that the f32 caster does not find the
+                // surface the photon lies on.
+                let offset = RAY_OFFSET as f32 * p.abs().max_element().max(f32::MIN_POSITIVE);
                 let distance = to.length();
                 distance <= offset || !maps.caster.occluded(eye, to / distance, distance - offset)
             })

@@ -15,7 +15,7 @@ use crate::shading::ShadingMaterial;
 /// How far a secondary ray starts off its surface, as a share of the
 /// largest coordinate of the triangle it leaves: some hundred f32
 /// roundings, so that the f32 caster does not find that surface again.
-const RAY_OFFSET: f64 = 1e-5;
+pub(crate) const RAY_OFFSET: f64 = 1e-5;
 
 /// [`RAY_OFFSET`] of the triangle `positions`, in metres.
 pub(crate) fn ray_offset(positions: &[DVec3; 3]) -> f64 {
