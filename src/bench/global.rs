@@ -9,7 +9,9 @@
 //! times a wall's, would hide every other error). Per method a curve:
 //! path tracing at 1 to 4,096 samples a pixel, radiosity at the radiosity
 //! sweep's patch counts, photon mapping at 10⁴ to 10⁷ photons with and
-//! without final gather; ray tracing and the local model (the CPU
+//! without final gather (jittered camera samples over the pixel as the
+//! reference's, k growing with the photon count by [`growing_k`]) and
+//! without at the default k; ray tracing and the local model (the CPU
 //! reference's Phong image) as single points. Then the time each needs to
 //! reach 5 %, 2 % and 1 %, interpolated on the log-log curve, and the
 //! efficiency `1 / (variance × time)` of the path tracer with next-event
@@ -37,6 +39,10 @@ pub struct Plan {
     pub reference_spp: u32,
     pub patch_counts: Vec<usize>,
     pub photons: Vec<u32>,
+    /// Photon mapping's camera samples a pixel, jittered over it as the
+    /// reference's: at the pixel center alone a crease or a reflection
+    /// inside one object is off by the pixel's spread.
+    pub photon_samples: u32,
     /// Gather rays per camera hit of the final-gather curve.
     pub final_gather: u32,
     /// Samples a pixel of the NEE / MIS efficiency comparison.
@@ -52,7 +58,8 @@ impl Plan {
                 reference_spp: 4096,
                 patch_counts: super::radiosity::QUICK_PATCH_COUNTS.to_vec(),
                 photons: vec![10_000, 100_000],
-                final_gather: 16,
+                photon_samples: 4,
+                final_gather: 4,
                 efficiency_spp: 64,
             }
         } else {
@@ -62,7 +69,8 @@ impl Plan {
                 reference_spp: 16_384,
                 patch_counts: super::radiosity::PATCH_COUNTS.to_vec(),
                 photons: vec![10_000, 100_000, 1_000_000, 10_000_000],
-                final_gather: 32,
+                photon_samples: 16,
+                final_gather: 4,
                 efficiency_spp: 256,
             }
         }
@@ -196,7 +204,7 @@ struct Subject<'a> {
     /// Per pixel the object its center shows (reference::BACKGROUND none).
     ids: Vec<u32>,
     /// Per pixel: it and its eight neighbours show the same object, which
-    /// is not an emitter.
+    /// is not an emitter, and no crease ([`interior`]).
     interior: Vec<bool>,
 }
 
@@ -313,18 +321,11 @@ pub fn measure(
             (reference, Some(seconds))
         }
     };
-    // What each pixel center shows: one ray a pixel.
-    let centers = raytrace::Settings {
-        depth: 0,
-        samples: 1,
-        seed: 0,
-    };
-    let (ids, _) = timed(|| raytrace::render(scene, meshes, 0.0, centers, size, &progress))?;
-    let ids = ids.object_ids;
+    let (ids, normals) = first_hits(scene, meshes, size);
     let emitter: Vec<bool> = (scene.objects.iter())
         .map(|o| o.material.emissive.max_element() > 0.0)
         .collect();
-    let interior = self::interior(&ids, size, &emitter);
+    let interior = self::interior(&ids, &normals, size, &emitter);
     let subject = Subject {
         scene,
         meshes,
@@ -335,9 +336,7 @@ pub fn measure(
     };
     let mut curves = vec![path_curve(&subject, plan)?];
     curves.push(radiosity_curve(&subject, plan));
-    for gather in [0, plan.final_gather] {
-        curves.push(photon_curve(&subject, plan, gather));
-    }
+    curves.extend(photon_curves(&subject, plan));
     let (image, seconds) = timed(|| {
         raytrace::render(
             scene,
@@ -386,15 +385,46 @@ pub fn measure(
     })
 }
 
-/// Per pixel of a `size` image of object `ids`: whether it and its eight
-/// neighbours show one object, not an emitter. Path tracing averages over
-/// the pixel, the other methods see its center: at an edge the two differ
-/// by the jump across it (the light's, tens of times a wall's, most), which
-/// is anti-aliasing, not the light transport compared here.
-pub fn interior(ids: &[u32], (w, h): (u32, u32), emitter: &[bool]) -> Vec<bool> {
+/// What each pixel center's camera ray meets first: the object
+/// ([`crate::reference::BACKGROUND`] for none) and the normal that shades
+/// there, turned to the ray (zero for none). The tracers' own triangles
+/// and caster, one ray a pixel.
+fn first_hits(scene: &Scene, meshes: &SceneMeshes, (w, h): (u32, u32)) -> (Vec<u32>, Vec<DVec3>) {
+    let tracer = pathtrace::Tracer::new(scene, meshes, 0.0);
+    let rays = crate::reference::PixelRays::new(&scene.camera, w, h);
+    (0..w * h)
+        .map(|i| {
+            let (origin, dir) = rays.ray(i % w, i / w);
+            // t = 1 is the far plane.
+            let Some(hit) = tracer.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0) else {
+                return (crate::reference::BACKGROUND, DVec3::ZERO);
+            };
+            let triangle = &tracer.triangles[hit.triangle as usize];
+            let (u, v) = (f64::from(hit.u), f64::from(hit.v));
+            let (_, n, _) = triangle.phong_inputs(DVec3::new(1.0 - u - v, u, v));
+            let n = n.or(triangle.face_normal).unwrap_or(DVec3::ZERO);
+            let n = if n.dot(dir) > 0.0 { -n } else { n };
+            (triangle.object as u32, n)
+        })
+        .unzip()
+}
+
+/// The cosine of the largest angle between the shading normals of two
+/// neighbouring pixels of one surface that is not a crease: 45°, below the
+/// blocks' 90° edges, above what a smooth sphere turns between pixels.
+const CREASE_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Per pixel of a `size` image of object `ids` and unit shading `normals`:
+/// whether it and its eight neighbours show one object, not an emitter, and
+/// no crease (a neighbour's normal more than 45° off). Path tracing and
+/// photon mapping average over the pixel, ray tracing, radiosity and the
+/// local model see its center: at an edge or a crease the two differ by
+/// the jump across it (the light's, tens of times a wall's, most), which is
+/// anti-aliasing, not the light transport compared here.
+pub fn interior(ids: &[u32], normals: &[DVec3], (w, h): (u32, u32), emitter: &[bool]) -> Vec<bool> {
     let at = |x: i64, y: i64| {
         (x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h))
-            .then(|| ids[(y * i64::from(w) + x) as usize])
+            .then(|| (y * i64::from(w) + x) as usize)
     };
     (0..ids.len())
         .map(|i| {
@@ -402,7 +432,13 @@ pub fn interior(ids: &[u32], (w, h): (u32, u32), emitter: &[bool]) -> Vec<bool> 
             let id = ids[i];
             id != crate::reference::BACKGROUND
                 && !emitter[id as usize]
-                && (-1..=1).all(|dy| (-1..=1).all(|dx| at(x + dx, y + dy) == Some(id)))
+                && (-1..=1).all(|dy| {
+                    (-1..=1).all(|dx| {
+                        at(x + dx, y + dy).is_some_and(|j| {
+                            ids[j] == id && normals[j].dot(normals[i]) >= CREASE_COS
+                        })
+                    })
+                })
         })
         .collect()
 }
@@ -480,44 +516,91 @@ fn radiosity_curve(s: &Subject, plan: &Plan) -> Curve {
     }
 }
 
-fn photon_curve(s: &Subject, plan: &Plan, final_gather: u32) -> Curve {
-    let mut points = Vec::new();
-    let mut gap = None;
+/// The photon count's k in the bench: `2.3 · N^(1/3)` (50 at 10⁴, 496 at
+/// 10⁷), within 2 to [`photon::MAX_K`]. With k fixed the estimate keeps
+/// its `1/√k` noise whatever the count; k growing slower than N keeps the
+/// disc shrinking, so the estimate converges.
+pub fn growing_k(photons: u32) -> u32 {
+    ((2.3 * f64::from(photons).cbrt()).round() as u32).clamp(2, photon::MAX_K)
+}
+
+/// Photon mapping's curves: k by [`growing_k`] without and with final
+/// gather, and k fixed at [`photon::DEFAULT_K`] without. The maps of each
+/// photon count are built once; each point's time is the build's plus its
+/// image's.
+fn photon_curves(s: &Subject, plan: &Plan) -> Vec<Curve> {
+    let variants = [
+        (
+            true,
+            0,
+            "photon mapping, k growing, no final gather".to_string(),
+        ),
+        (
+            true,
+            plan.final_gather,
+            format!(
+                "photon mapping, k growing, final gather ({} rays)",
+                plan.final_gather
+            ),
+        ),
+        (
+            false,
+            0,
+            format!("photon mapping, k = {}, no final gather", photon::DEFAULT_K),
+        ),
+    ];
+    let mut curves: Vec<Curve> = (variants.iter())
+        .map(|(_, _, method)| Curve {
+            method: method.clone(),
+            points: Vec::new(),
+            gap: None,
+        })
+        .collect();
+    let progress = Progress::default();
     for &photons in &plan.photons {
-        let settings = photon::Settings {
-            photons,
-            final_gather,
-            ..photon::Settings::default()
-        };
-        let rendered = timed(|| {
-            photon::render(
-                s.scene,
-                s.meshes,
-                0.0,
-                &settings,
-                s.size,
-                &Progress::default(),
-            )
+        let built = timed(|| {
+            let settings = photon::Settings {
+                photons,
+                ..photon::Settings::default()
+            };
+            photon::PhotonMaps::build(s.scene, s.meshes, 0.0, &settings, &progress)
         });
-        match rendered {
-            Ok((image, seconds)) => {
-                points.push(s.point(format!("{photons} photons"), seconds, &image.pixels));
-            }
+        let (maps, build) = match built {
+            Ok(built) => built,
             Err(e) => {
-                gap = Some(e);
+                for curve in &mut curves {
+                    curve.gap = Some(e.clone());
+                }
                 break;
+            }
+        };
+        for ((growing, final_gather, _), curve) in variants.iter().zip(&mut curves) {
+            let k = if *growing {
+                growing_k(photons)
+            } else {
+                photon::DEFAULT_K
+            };
+            let settings = photon::Settings {
+                photons,
+                k,
+                final_gather: *final_gather,
+                samples: plan.photon_samples,
+                ..photon::Settings::default()
+            };
+            let rendered = timed(|| {
+                photon::render_with(&maps, s.scene, s.meshes, 0.0, &settings, s.size, &progress)
+            });
+            match rendered {
+                Ok((image, seconds)) => curve.points.push(s.point(
+                    format!("{photons} photons, k {k}"),
+                    build + seconds,
+                    &image.pixels,
+                )),
+                Err(e) => curve.gap = Some(e),
             }
         }
     }
-    Curve {
-        method: if final_gather > 0 {
-            format!("photon mapping, final gather ({final_gather} rays)")
-        } else {
-            "photon mapping, no final gather".into()
-        },
-        points,
-        gap,
-    }
+    curves
 }
 
 fn efficiency(s: &Subject, plan: &Plan) -> Result<Vec<Efficiency>, String> {
@@ -574,7 +657,7 @@ fn percent(e: f64) -> String {
 pub fn report(run: &SceneRun, plan: &Plan) -> String {
     let mut out = format!(
         "\n### {}\n\nReference: path tracing at {} spp, {}×{} ({}); its own relative standard \
-         error {} (taken off every error below). Compared: the {} pixels off edges and emitters.\n\n",
+         error {} (taken off every error below). Compared: the {} pixels off edges, creases and emitters.\n\n",
         run.name,
         plan.reference_spp,
         plan.size,
@@ -587,7 +670,7 @@ pub fn report(run: &SceneRun, plan: &Plan) -> String {
         run.compared_pixels
     );
     out.push_str(
-        "Time to reach a relative RMSE (over the pixels off edges and emitters), interpolated on the \
+        "Time to reach a relative RMSE (over the pixels off edges, creases and emitters), interpolated on the \
          log-log curve:\n\n| method | 5 % | 2 % | 1 % | best error (time) |\n\
          | --- | --- | --- | --- | --- |\n",
     );
@@ -702,6 +785,7 @@ pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
                 RGBColor(170, 40, 160),
                 RGBColor(200, 30, 30),
                 RGBColor(0, 0, 0),
+                RGBColor(0, 170, 170),
             ];
             let panels = root.split_evenly((1, runs.len().max(1)));
             for (panel, run) in panels.iter().zip(runs) {
@@ -785,8 +869,10 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     }
     let mut report = format!(
         "## Global methods: error against time\n\nmachine: {}; {} threads; {}×{}; path tracing \
-         at {:?} spp, radiosity at about {:?} patches, photon mapping at {:?} photons (k = {}, \
-         final gather {} rays); {:.0} s in all.\n",
+         at {:?} spp, radiosity at about {:?} patches, photon mapping at {:?} photons ({} \
+         jittered samples a pixel, {} light samples a hit, k = {:?} by 2.3·N^(1/3) or {}, final \
+         gather {} rays a hit); ray tracing, radiosity and the local model at pixel centers; \
+         {:.0} s in all.\n",
         super::machine(),
         rayon::current_num_threads(),
         plan.size,
@@ -794,6 +880,12 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         plan.spp,
         plan.patch_counts,
         plan.photons,
+        plan.photon_samples,
+        photon::DEFAULT_LIGHT_SAMPLES,
+        plan.photons
+            .iter()
+            .map(|&n| growing_k(n))
+            .collect::<Vec<_>>(),
         photon::DEFAULT_K,
         plan.final_gather,
         started.elapsed().as_secs_f64()
@@ -861,13 +953,46 @@ mod tests {
         // 4 × 3: object 0 left, 1 (an emitter) right, background at (3, 0):
         // every pixel of 0 touches the border or object 1.
         let ids = [0, 0, 1, B, 0, 0, 1, 1, 0, 0, 1, 1];
-        assert!(interior(&ids, (4, 3), &[false, true]).iter().all(|&k| !k));
+        let flat = [DVec3::Z; 25];
+        assert!((interior(&ids, &flat[..12], (4, 3), &[false, true]).iter()).all(|&k| !k));
         // 5 × 5 of one object: only the middle 3 × 3 is interior.
-        let inside = interior(&[0; 25], (5, 5), &[false]);
-        let expected: Vec<bool> = (0..25)
-            .map(|i| (1..4).contains(&(i % 5)) && (1..4).contains(&(i / 5)))
-            .collect();
+        let inside = interior(&[0; 25], &flat, (5, 5), &[false]);
+        let middle = |i: usize| (1..4).contains(&(i % 5)) && (1..4).contains(&(i / 5));
+        let expected: Vec<bool> = (0..25).map(middle).collect();
         assert_eq!(inside, expected);
+    }
+
+    #[test]
+    fn interior_pixels_leave_out_creases_but_not_curvature() {
+        // 5 × 5 of one object, a 90° crease between columns 1 and 2: the
+        // middle columns 1 and 2 touch it, only column 3 stays.
+        let creased: Vec<DVec3> = (0..25)
+            .map(|i| if i % 5 < 2 { DVec3::Z } else { DVec3::Y })
+            .collect();
+        let kept = interior(&[0; 25], &creased, (5, 5), &[false]);
+        let expected: Vec<bool> = (0..25)
+            .map(|i| i % 5 == 3 && (1..4).contains(&(i / 5)))
+            .collect();
+        assert_eq!(kept, expected);
+        // A surface turning 30° a pixel is no crease: the middle 3 × 3.
+        let curved: Vec<DVec3> = (0..25)
+            .map(|i| {
+                let a = (i % 5) as f64 * 30f64.to_radians();
+                DVec3::new(a.sin(), 0.0, a.cos())
+            })
+            .collect();
+        let kept = interior(&[0; 25], &curved, (5, 5), &[false]);
+        assert_eq!(kept.iter().filter(|&&k| k).count(), 9);
+    }
+
+    #[test]
+    fn growing_k_is_50_at_ten_thousand_photons_and_grows_as_the_cube_root() {
+        assert_eq!(growing_k(10_000), 50);
+        assert_eq!(growing_k(10_000_000), 496);
+        // Eight times the photons, twice the k: 2 × 49.6 rounded.
+        assert_eq!(growing_k(80_000), 99);
+        assert_eq!(growing_k(1), 2);
+        assert_eq!(growing_k(u32::MAX), photon::MAX_K);
     }
 
     #[test]
