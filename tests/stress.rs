@@ -11,9 +11,11 @@ use std::cell::{Cell, RefCell};
 use std::path::Path;
 
 use common::{cpu, gpu_rgb32f, vulkan_renderer};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use shadelab::jobs::Progress;
+use shadelab::mesh::SceneMeshes;
 use shadelab::render::Renderer;
 use shadelab::scene::{
     Camera, Light, LightKind, Material, MeshSource, Object, OutputEncoding, Scene, ShadingMode,
@@ -610,168 +612,119 @@ fn random_extremes_are_finite_bounded_and_agree() {
     }
 }
 
-/// Radiosity on every extreme of the grid (coarse patches, 32×32): every
-/// patch's radiance and every pixel finite and not negative.
-#[test]
-fn radiosity_is_finite_on_every_extreme() {
-    use shadelab::global::radiosity::{self, Settings};
+/// Runs a global method, `trace`, on every extreme of the grid (and, with
+/// `in_glass`, on each again with every material half mirror, half glass),
+/// and checks that every value it returns (its radiance, and whatever else
+/// it estimates) is finite and not negative.
+fn finite_on_every_extreme(
+    method: &str,
+    in_glass: bool,
+    trace: impl Fn(&Scene, &SceneMeshes) -> Result<Option<Vec<DVec3>>, String>,
+) {
     let dir = tempfile::tempdir().expect("temp dir");
     let obj = dir.path().join("stress.obj");
     std::fs::write(&obj, STRESS_OBJ).expect("write the model");
     let (mut cases, mut failures) = (0, Vec::new());
     for (name, scene) in extremes(&obj) {
-        let meshes = common::meshes(&scene);
-        let surface: f64 = radiosity::surfaces(&scene, &meshes)
-            .expect("surfaces")
-            .iter()
-            .map(|s| {
-                0.5 * (s.corners[1] - s.corners[0])
-                    .cross(s.corners[2] - s.corners[0])
-                    .length()
-            })
-            .sum();
+        let mut variants = vec![(String::new(), scene.clone())];
+        if in_glass {
+            let mut glass = scene;
+            for o in &mut glass.objects {
+                (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
+            }
+            variants.push((" in glass".into(), glass));
+        }
+        for (variant, scene) in variants {
+            cases += 1;
+            match trace(&scene, &common::meshes(&scene)) {
+                Ok(Some(values)) => {
+                    if !values
+                        .iter()
+                        .all(|c| c.is_finite() && c.min_element() >= 0.0)
+                    {
+                        failures.push(format!("{name}{variant}: a NaN, an infinity or a negative"));
+                    }
+                }
+                Ok(None) => failures.push(format!(
+                    "{name}{variant}: cancelled, though nothing cancels"
+                )),
+                Err(e) => failures.push(format!("{name}{variant}: {e}")),
+            }
+        }
+    }
+    println!("{method}: {cases} extreme scenes");
+    assert!(failures.is_empty(), "{method}:\n{}", failures.join("\n"));
+}
+
+/// Radiosity (Lambertian: mirror and glass change nothing) on every
+/// extreme, coarse patches, 32×32: every patch's radiance and every pixel.
+#[test]
+fn radiosity_is_finite_on_every_extreme() {
+    use shadelab::global::radiosity::{self, Settings};
+    finite_on_every_extreme("radiosity", false, |scene, meshes| {
+        let surfaces = radiosity::surfaces(scene, meshes).map_err(|e| e.to_string())?;
+        let surface: f64 = surfaces.iter().map(radiosity::Surface::area).sum();
         let settings = Settings {
             max_patch_area: Some(surface / 150.0),
             ..Settings::default()
         };
-        cases += 1;
-        let progress = shadelab::jobs::Progress::default();
-        match radiosity::render(&scene, &meshes, 0.0, settings, (32, 32), &progress) {
-            Ok(None) => failures.push(format!("{name}: cancelled, though nothing cancels")),
-            Ok(Some(done)) => {
-                let finite = |c: &glam::DVec3| c.is_finite() && c.min_element() >= 0.0;
-                if !done.solved.solution.radiance.iter().all(finite)
-                    || !done.image.iter().all(finite)
-                {
-                    failures.push(format!("{name}: a NaN, an infinity or a negative radiance"));
-                }
-            }
-            Err(e) => failures.push(format!("{name}: {e}")),
-        }
-    }
-    println!("radiosity: {cases} extreme scenes");
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+        let progress = Progress::default();
+        let done = radiosity::render(scene, meshes, 0.0, settings, (32, 32), &progress)
+            .map_err(|e| e.to_string())?;
+        Ok(done.map(|done| [done.solved.solution.radiance, done.image].concat()))
+    });
 }
 
-/// Ray tracing on every extreme of the grid, and on each with every
-/// material a mirror and glass at once (32×32, the deepest depth): every
-/// pixel finite and not negative.
+/// Ray tracing at the deepest depth, 32×32.
 #[test]
 fn ray_tracing_is_finite_on_every_extreme() {
     use shadelab::global::raytrace::{self, MAX_DEPTH, Settings};
-    let dir = tempfile::tempdir().expect("temp dir");
-    let obj = dir.path().join("stress.obj");
-    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
-    let (mut cases, mut failures) = (0, Vec::new());
-    for (name, scene) in extremes(&obj) {
-        let mut glass = scene.clone();
-        for o in &mut glass.objects {
-            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
-        }
-        for (variant, scene) in [("", scene), (" in glass", glass)] {
-            cases += 1;
-            let settings = Settings {
-                depth: MAX_DEPTH,
-                ..Settings::default()
-            };
-            let progress = shadelab::jobs::Progress::default();
-            let meshes = common::meshes(&scene);
-            match raytrace::render(&scene, &meshes, 0.0, settings, (32, 32), &progress) {
-                Ok(Some(image)) => {
-                    if !(image.pixels.iter()).all(|c| c.is_finite() && c.min_element() >= 0.0) {
-                        failures.push(format!("{name}{variant}: a NaN, an infinity or a negative"));
-                    }
-                }
-                Ok(None) => failures.push(format!("{name}{variant}: cancelled")),
-                Err(e) => failures.push(format!("{name}{variant}: {e}")),
-            }
-        }
-    }
-    println!("ray tracing: {cases} extreme scenes");
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    finite_on_every_extreme("ray tracing", true, |scene, meshes| {
+        let settings = Settings {
+            depth: MAX_DEPTH,
+            ..Settings::default()
+        };
+        let image = raytrace::render(scene, meshes, 0.0, settings, (32, 32), &Progress::default())
+            .map_err(|e| e.to_string())?;
+        Ok(image.map(|image| image.pixels))
+    });
 }
 
-/// Path tracing on every extreme of the grid, and on each with every
-/// material a mirror and glass at once (24×24, 4 samples, the deepest
-/// depth, so that Russian roulette alone ends paths): every pixel and its
-/// variance finite and not negative.
+/// Path tracing at the deepest depth, so that Russian roulette alone ends
+/// paths, 24×24, 4 samples: every pixel and its variance.
 #[test]
 fn path_tracing_is_finite_on_every_extreme() {
     use shadelab::global::pathtrace::{self, MAX_DEPTH, Settings};
-    let dir = tempfile::tempdir().expect("temp dir");
-    let obj = dir.path().join("stress.obj");
-    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
-    let (mut cases, mut failures) = (0, Vec::new());
-    for (name, scene) in extremes(&obj) {
-        let mut glass = scene.clone();
-        for o in &mut glass.objects {
-            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
-        }
-        for (variant, scene) in [("", scene), (" in glass", glass)] {
-            cases += 1;
-            let settings = Settings {
-                samples: 4,
-                depth: MAX_DEPTH,
-                ..Settings::default()
-            };
-            let progress = shadelab::jobs::Progress::default();
-            let meshes = common::meshes(&scene);
-            let finite = |c: &glam::DVec3| c.is_finite() && c.min_element() >= 0.0;
-            match pathtrace::render(&scene, &meshes, 0.0, settings, (24, 24), &progress) {
-                Ok(Some(image)) => {
-                    if !(image.pixels.iter().chain(&image.variances)).all(finite) {
-                        failures.push(format!("{name}{variant}: a NaN, an infinity or a negative"));
-                    }
-                }
-                Ok(None) => failures.push(format!("{name}{variant}: cancelled")),
-                Err(e) => failures.push(format!("{name}{variant}: {e}")),
-            }
-        }
-    }
-    println!("path tracing: {cases} extreme scenes");
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    finite_on_every_extreme("path tracing", true, |scene, meshes| {
+        let settings = Settings {
+            samples: 4,
+            depth: MAX_DEPTH,
+            ..Settings::default()
+        };
+        let image = pathtrace::render(scene, meshes, 0.0, settings, (24, 24), &Progress::default())
+            .map_err(|e| e.to_string())?;
+        Ok(image.map(|image| [image.pixels, image.variances].concat()))
+    });
 }
 
-/// Photon mapping on every extreme of the grid, and on each with every
-/// material a mirror and glass at once (24×24, 5,000 photons, the deepest
-/// depth), reading the maps directly and through a final gather: every
-/// pixel finite and not negative.
+/// Photon mapping at the deepest depth, 24×24, 5,000 photons, reading the
+/// maps directly and through a final gather.
 #[test]
 fn photon_mapping_is_finite_on_every_extreme() {
     use shadelab::global::photon::{self, MAX_DEPTH, Settings};
-    let dir = tempfile::tempdir().expect("temp dir");
-    let obj = dir.path().join("stress.obj");
-    std::fs::write(&obj, STRESS_OBJ).expect("write the model");
-    let (mut cases, mut failures) = (0, Vec::new());
-    for (name, scene) in extremes(&obj) {
-        let mut glass = scene.clone();
-        for o in &mut glass.objects {
-            (o.material.mirror, o.material.transmission) = (Vec3::splat(0.5), Vec3::splat(0.5));
-        }
-        for (variant, scene) in [("", scene), (" in glass", glass)] {
-            for final_gather in [0, 2] {
-                cases += 1;
-                let settings = Settings {
-                    photons: 5_000,
-                    depth: MAX_DEPTH,
-                    final_gather,
-                    ..Settings::default()
-                };
-                let progress = shadelab::jobs::Progress::default();
-                let meshes = common::meshes(&scene);
-                let what = format!("{name}{variant}, final gather {final_gather}");
-                match photon::render(&scene, &meshes, 0.0, &settings, (24, 24), &progress) {
-                    Ok(Some(image)) => {
-                        if !(image.pixels.iter()).all(|c| c.is_finite() && c.min_element() >= 0.0) {
-                            failures.push(format!("{what}: a NaN, an infinity or a negative"));
-                        }
-                    }
-                    Ok(None) => failures.push(format!("{what}: cancelled")),
-                    Err(e) => failures.push(format!("{what}: {e}")),
-                }
-            }
-        }
+    for final_gather in [0, 2] {
+        let method = format!("photon mapping, final gather {final_gather}");
+        finite_on_every_extreme(&method, true, |scene, meshes| {
+            let settings = Settings {
+                photons: 5_000,
+                depth: MAX_DEPTH,
+                final_gather,
+                ..Settings::default()
+            };
+            let progress = Progress::default();
+            let image = photon::render(scene, meshes, 0.0, &settings, (24, 24), &progress)
+                .map_err(|e| e.to_string())?;
+            Ok(image.map(|image| image.pixels))
+        });
     }
-    println!("photon mapping: {cases} extreme scenes");
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
