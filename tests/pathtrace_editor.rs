@@ -14,37 +14,17 @@ mod common;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use common::{editor_sized, meshes};
+use common::{cornell_box_editor, difference_pane_pixels, meshes, wait_until};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable, by};
 use shadelab::app::{Compare, EditorApp, Method};
 use shadelab::global::{pathtrace, raytrace};
 use shadelab::jobs::Progress;
 
-const WINDOW: egui::Vec2 = egui::vec2(900.0, 560.0);
-
 fn cornell_box() -> Harness<'static, EditorApp> {
-    let scene = shadelab::cli::scene_from_preset(std::path::Path::new("presets/cornell-box.toml"))
-        .expect("the Cornell box preset loads");
-    let mut harness = editor_sized(scene, WINDOW);
+    let mut harness = cornell_box_editor();
     harness.state_mut().method = Method::PathTracing;
     harness
-}
-
-fn wait_until(
-    harness: &mut Harness<'_, EditorApp>,
-    what: &str,
-    mut done: impl FnMut(&mut EditorApp) -> bool,
-) {
-    let deadline = Instant::now() + Duration::from_secs(240);
-    loop {
-        harness.step();
-        if done(harness.state_mut()) {
-            break;
-        }
-        assert!(Instant::now() < deadline, "{what} never happened");
-        std::thread::sleep(Duration::from_millis(10));
-    }
 }
 
 /// The samples a pixel of the full image of the current view, if one is shown.
@@ -340,16 +320,7 @@ fn compare_shows_the_light_the_local_model_misses() {
     for _ in 0..3 {
         harness.step();
     }
-    let image = harness.render().expect("the window renders");
-    let viewport = harness.get_by_label("Viewport").rect();
-    let x0 = (viewport.min.x + viewport.width() * 2.0 / 3.0 + 4.0) as u32;
-    let blue = (viewport.min.y as u32 + 30..viewport.max.y as u32 - 60)
-        .flat_map(|y| (x0..viewport.max.x as u32 - 2).map(move |x| (x, y)))
-        .filter(|&(x, y)| {
-            let [r, _, b, _] = image.get_pixel(x, y).0;
-            b > 40 && r < b / 2
-        })
-        .count();
+    let blue = difference_pane_pixels(&mut harness, 60, |[r, _, b, _]| b > 40 && r < b / 2);
     println!("difference pane: {blue} blue pixels (path tracing brighter)");
     assert!(
         blue > 5000,

@@ -6,38 +6,17 @@
 
 mod common;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::editor_sized;
+use common::{cornell_box_editor, resident_kib, wait_until};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shadelab::app::{EditorApp, Method};
 
 fn cornell_box() -> Harness<'static, EditorApp> {
-    let scene = shadelab::cli::scene_from_preset(std::path::Path::new("presets/cornell-box.toml"))
-        .expect("the Cornell box preset loads");
-    let mut harness = editor_sized(scene, egui::vec2(900.0, 560.0));
+    let mut harness = cornell_box_editor();
     harness.state_mut().method = Method::PathTracing;
     harness
-}
-
-fn wait_until(harness: &mut Harness<'_, EditorApp>, what: &str, done: fn(&mut EditorApp) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(240);
-    while !done(harness.state_mut()) {
-        assert!(Instant::now() < deadline, "{what} never happened");
-        harness.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-/// Resident memory of this process, in KiB.
-fn resident_kib() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-        .expect("VmRSS in /proc/self/status")
 }
 
 #[test]

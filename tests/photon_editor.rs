@@ -9,9 +9,8 @@
 mod common;
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
-use common::{editor_sized, meshes};
+use common::{cornell_box_editor, meshes, pixels_off};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shadelab::app::{EditorApp, Method};
@@ -19,22 +18,16 @@ use shadelab::global::{photon, raytrace};
 use shadelab::jobs::Progress;
 
 fn cornell_box() -> Harness<'static, EditorApp> {
-    let scene = shadelab::cli::scene_from_preset(std::path::Path::new("presets/cornell-box.toml"))
-        .expect("the Cornell box preset loads");
-    let mut harness = editor_sized(scene, egui::vec2(900.0, 560.0));
+    let mut harness = cornell_box_editor();
     let app = harness.state_mut();
     app.method = Method::PhotonMapping;
     app.traced.photon.photons = 20_000;
     harness
 }
 
+/// [`common::wait_until`], then three frames: the image is taken in and drawn.
 fn wait_until(harness: &mut Harness<'_, EditorApp>, what: &str, done: fn(&mut EditorApp) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(240);
-    while !done(harness.state_mut()) {
-        assert!(Instant::now() < deadline, "{what} never happened");
-        harness.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    common::wait_until(harness, what, done);
     for _ in 0..3 {
         harness.step();
     }
@@ -63,19 +56,7 @@ fn the_window_shows_the_photon_mappers_image() {
     .expect("renders")
     .expect("not cancelled");
     let encoded = expected.encoded(app.scene.encoding);
-    let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
-    let (mut off, mut total) = (0, 0);
-    for y in 0..h - 30 {
-        for x in 0..w {
-            let shown = frame.get_pixel(x0 + x, y0 + y).0;
-            let c = encoded[(y * w + x) as usize];
-            let want = [c.x, c.y, c.z].map(|v| (v * 255.0).round() as i32);
-            total += 1;
-            if (0..3).any(|k| (i32::from(shown[k]) - want[k]).abs() > 1) {
-                off += 1;
-            }
-        }
-    }
+    let (off, total) = pixels_off(&frame, viewport, &encoded, 0..h - 30);
     println!("{off} of {total} pixels differ from the photon mapper's image");
     assert!(off * 100 < total, "{off} of {total} pixels differ");
 }

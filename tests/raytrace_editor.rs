@@ -7,7 +7,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{editor, meshes};
+use common::{difference_pane_pixels, editor, meshes, pixels_off};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shadelab::app::{Compare, EditorApp, Method};
@@ -15,16 +15,9 @@ use shadelab::global::raytrace;
 use shadelab::jobs::Progress;
 use shadelab::scene::Scene;
 
+/// [`common::wait_until`], then until the editor settles.
 fn wait_until(harness: &mut Harness<'_, EditorApp>, what: &str, done: fn(&mut EditorApp) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(180);
-    loop {
-        harness.step();
-        if done(harness.state_mut()) {
-            break;
-        }
-        assert!(Instant::now() < deadline, "{what} never finished");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_until(harness, what, done);
     harness.run();
 }
 
@@ -48,21 +41,9 @@ fn the_window_shows_the_ray_traced_image() {
     .expect("traces")
     .expect("not cancelled");
     let encoded = expected.encoded(app.scene.encoding);
-    let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
-    let (mut off, mut total) = (0, 0);
     // Inside the viewport, away from the corner notes and the gizmos' rings
     // (drawn over it): the bottom half.
-    for y in h / 2..h - 30 {
-        for x in 0..w {
-            let shown = frame.get_pixel(x0 + x, y0 + y).0;
-            let c = encoded[(y * w + x) as usize];
-            let want = [c.x, c.y, c.z].map(|v| (v * 255.0).round() as i32);
-            total += 1;
-            if (0..3).any(|k| (i32::from(shown[k]) - want[k]).abs() > 1) {
-                off += 1;
-            }
-        }
-    }
+    let (off, total) = pixels_off(&frame, viewport, &encoded, h / 2..h - 30);
     println!("{off} of {total} pixels differ from the ray tracer's image");
     assert!(off * 100 < total, "{off} of {total} pixels differ");
 }
@@ -109,16 +90,7 @@ fn compare_shows_the_shadows_the_local_model_misses() {
     for _ in 0..3 {
         harness.step();
     }
-    let image = harness.render().expect("the window renders");
-    let viewport = harness.get_by_label("Viewport").rect();
-    let x0 = (viewport.min.x + viewport.width() * 2.0 / 3.0 + 4.0) as u32;
-    let red = (viewport.min.y as u32 + 30..viewport.max.y as u32 - 40)
-        .flat_map(|y| (x0..viewport.max.x as u32 - 2).map(move |x| (x, y)))
-        .filter(|&(x, y)| {
-            let [r, _, b, _] = image.get_pixel(x, y).0;
-            r > 25 && b < r / 2
-        })
-        .count();
+    let red = difference_pane_pixels(&mut harness, 40, |[r, _, b, _]| r > 25 && b < r / 2);
     println!("difference pane: {red} red pixels (local brighter: the shadows)");
     assert!(red > 500, "the cube's shadows are not shown: {red}");
 }

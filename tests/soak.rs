@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::resident_kib;
+
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
 use shadelab::app::EditorApp;
@@ -13,16 +15,6 @@ use shadelab::scene::{Scene, ShadingMode};
 
 const WARM_UP_FRAMES: usize = 300;
 const SOAK_FRAMES: usize = 2_100;
-
-/// Resident memory of this process, in KiB.
-fn resident_kib() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-        .expect("VmRSS in /proc/self/status")
-}
 
 /// The GPU objects alive on the editor's device, and the pipelines its
 /// renderer has built.

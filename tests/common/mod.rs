@@ -119,4 +119,86 @@ pub fn drag(
     harness.run();
 }
 
+/// The Cornell box preset in the editor, in a small window (a viewport of
+/// about 500 × 500) so that the traced methods' images come quickly.
+pub fn cornell_box_editor() -> egui_kittest::Harness<'static, shadelab::app::EditorApp> {
+    let scene = shadelab::cli::scene_from_preset(std::path::Path::new("presets/cornell-box.toml"))
+        .expect("the Cornell box preset loads");
+    editor_sized(scene, egui::vec2(900.0, 560.0))
+}
+
+/// Steps the editor until `done` holds, at least once (a change made just
+/// before is seen first); fails the test after four minutes.
+pub fn wait_until(
+    harness: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>,
+    what: &str,
+    mut done: impl FnMut(&mut shadelab::app::EditorApp) -> bool,
+) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(240);
+    loop {
+        harness.step();
+        if done(harness.state_mut()) {
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "{what} never happened"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Of the viewport's pixels in `rows` (from its top), how many the window
+/// shows more than one 8-bit step off `encoded` (the viewport's size,
+/// row-major), and how many were compared.
+pub fn pixels_off(
+    frame: &image::RgbaImage,
+    viewport: egui::Rect,
+    encoded: &[glam::DVec3],
+    rows: std::ops::Range<u32>,
+) -> (usize, usize) {
+    let w = viewport.width() as u32;
+    let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
+    let (mut off, mut total) = (0, 0);
+    for y in rows {
+        for x in 0..w {
+            let shown = frame.get_pixel(x0 + x, y0 + y).0;
+            let c = encoded[(y * w + x) as usize];
+            let want = [c.x, c.y, c.z].map(|v| (v * 255.0).round() as i32);
+            total += 1;
+            if (0..3).any(|k| (i32::from(shown[k]) - want[k]).abs() > 1) {
+                off += 1;
+            }
+        }
+    }
+    (off, total)
+}
+
+/// The pixels of Compare's difference pane (the viewport's right third,
+/// 30 pixels below its top and `foot` above its bottom) that `tint` picks.
+pub fn difference_pane_pixels(
+    harness: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>,
+    foot: u32,
+    tint: impl Fn([u8; 4]) -> bool,
+) -> usize {
+    use egui_kittest::kittest::Queryable;
+    let image = harness.render().expect("the window renders");
+    let viewport = harness.get_by_label("Viewport").rect();
+    let x0 = (viewport.min.x + viewport.width() * 2.0 / 3.0 + 4.0) as u32;
+    (viewport.min.y as u32 + 30..viewport.max.y as u32 - foot)
+        .flat_map(|y| (x0..viewport.max.x as u32 - 2).map(move |x| (x, y)))
+        .filter(|&(x, y)| tint(image.get_pixel(x, y).0))
+        .count()
+}
+
+/// Resident memory of this process, in KiB.
+pub fn resident_kib() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmRSS in /proc/self/status")
+}
+
 pub mod global;
