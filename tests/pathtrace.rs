@@ -4,32 +4,13 @@
 
 mod common;
 
-use common::global::{face_interior_means, inward_box, lambertian};
+use common::global::{face_interior_means, inward_box, lambertian, mean, path_trace};
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
 use shadelab::jobs::Progress;
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
 };
-
-fn trace(scene: &Scene, settings: Settings, size: (u32, u32)) -> Image {
-    pathtrace::render(
-        scene,
-        &common::meshes(scene),
-        0.0,
-        settings,
-        size,
-        &Progress::default(),
-    )
-    .expect("path trace")
-    .expect("not cancelled")
-}
-
-/// The mean radiance over the pixels and channels.
-fn mean(image: &Image) -> f64 {
-    let sum: f64 = image.pixels.iter().map(|c| c.element_sum()).sum();
-    sum / (3 * image.pixels.len()) as f64
-}
 
 #[test]
 fn the_furnace_gives_le_over_one_minus_rho() {
@@ -38,8 +19,8 @@ fn the_furnace_gives_le_over_one_minus_rho() {
         samples: 1024,
         ..Settings::default()
     };
-    let image = trace(&scene, settings, (16, 16));
-    let mean = mean(&image);
+    let image = path_trace(&scene, settings, (16, 16));
+    let mean = mean(&image.pixels);
     let worst = (image.pixels.iter())
         .map(|c| (*c - DVec3::splat(2.0)).abs().max_element())
         .fold(0.0, f64::max);
@@ -63,8 +44,8 @@ fn a_furnace_cut_at_depth_k_gives_the_first_k_plus_two_terms() {
             depth,
             ..Settings::default()
         };
-        let image = trace(&scene, settings, (8, 8));
-        let mean = mean(&image);
+        let image = path_trace(&scene, settings, (8, 8));
+        let mean = mean(&image.pixels);
         let expected = 2.0 - 0.5f64.powi(depth as i32 + 1);
         eprintln!("furnace at depth {depth}: {mean:.4}, expected {expected}");
         assert!(
@@ -207,7 +188,7 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .expect("a thread pool");
-        pool.install(|| trace(&scene, settings, (24, 18)))
+        pool.install(|| path_trace(&scene, settings, (24, 18)))
     };
     let bits = |image: &Image| -> Vec<[u64; 3]> {
         (image.pixels.iter())
@@ -220,7 +201,7 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
         one.pixels.iter().any(|c| c.max_element() > 0.0),
         "all black"
     );
-    let reseeded = trace(
+    let reseeded = path_trace(
         &scene,
         Settings {
             seed: 8,
@@ -273,7 +254,7 @@ fn extreme_scenes_give_finite_pixels() {
     };
     cases.push(("lights on surfaces", on_surface));
     for (name, scene) in cases {
-        let image = trace(
+        let image = path_trace(
             &scene,
             Settings {
                 samples: 2,
@@ -324,7 +305,7 @@ fn a_directional_light_on_a_lambertian_plane_gives_the_local_diffuse_term() {
         Vec3::new(3f32.sqrt(), -1.0, 0.0),
         Vec3::splat(0.8),
     )];
-    let image = trace(&scene, Settings::default(), (24, 18));
+    let image = path_trace(&scene, Settings::default(), (24, 18));
     let background = scene.background.as_dvec3();
     let lit = DVec3::splat(0.2);
     let mut seen = 0;
@@ -372,7 +353,7 @@ fn on_the_cornell_box_each_wall_agrees_with_radiosity() {
         ..Settings::default()
     };
     let started = std::time::Instant::now();
-    let traced = trace(&scene, settings, size);
+    let traced = path_trace(&scene, settings, size);
     let seconds = started.elapsed().as_secs_f64();
     // Each pixel center's face: its object and its plane's normal.
     let rays = shadelab::reference::PixelRays::new(&scene.camera, size.0, size.1);
@@ -438,7 +419,7 @@ fn a_point_light_behind_the_cube_leaves_its_shadow_dark() {
         samples: 4,
         ..Settings::default()
     };
-    let image = trace(&scene, settings, size);
+    let image = path_trace(&scene, settings, size);
     let local = shadelab::reference::render(&scene, &common::meshes(&scene), 0.0, size.0, size.1)
         .expect("reference");
     let on_plane: Vec<usize> = (0..image.pixels.len())
@@ -478,7 +459,7 @@ fn the_furnace_error_falls_as_one_over_the_root_of_the_samples() {
                 seed: 3,
                 ..Settings::default()
             };
-            let image = trace(&scene, settings, (16, 16));
+            let image = path_trace(&scene, settings, (16, 16));
             let squares: f64 = (image.pixels.iter())
                 .map(|c| (*c - DVec3::splat(2.0)).length_squared() / 3.0)
                 .sum();
@@ -506,14 +487,14 @@ fn passes_of_one_sample_merge_into_the_image_of_all_their_samples() {
         seed: 5,
         ..Settings::default()
     };
-    let whole = trace(&scene, settings, (16, 12));
+    let whole = path_trace(&scene, settings, (16, 12));
     let pass = |k| {
         let one = Settings {
             samples: 1,
             first_sample: k,
             ..settings
         };
-        trace(&scene, one, (16, 12))
+        path_trace(&scene, one, (16, 12))
     };
     let mut merged = pass(0);
     for k in 1..8 {
@@ -604,8 +585,8 @@ fn a_mirror_sphere_and_a_glass_cube_in_the_furnace_change_nothing() {
         let seen = ids.iter().filter(|&&id| id == object).count();
         assert!(seen >= 20, "the {name} fills {seen} pixels");
     }
-    let image = trace(&scene, settings, size);
-    let mean = mean(&image);
+    let image = path_trace(&scene, settings, size);
+    let mean = mean(&image.pixels);
     let worst = (image.pixels.iter())
         .map(|c| (*c - DVec3::splat(2.0)).abs().max_element())
         .fold(0.0, f64::max);
@@ -628,7 +609,7 @@ fn wall_means(scene: &Scene, nee: bool, mis: bool, spp: u32) -> (Image, Vec<(f64
         mis,
         ..Settings::default()
     };
-    let image = trace(scene, settings, size);
+    let image = path_trace(scene, settings, size);
     let ids = raytrace::render(
         scene,
         &common::meshes(scene),
@@ -732,7 +713,7 @@ fn without_next_event_estimation_a_point_light_gives_nothing() {
             nee,
             ..Settings::default()
         };
-        mean(&trace(&scene, settings, (8, 8)))
+        mean(&path_trace(&scene, settings, (8, 8)).pixels)
     };
     assert!(lit(true) > 0.01, "{}", lit(true));
     assert_eq!(lit(false), 0.0);

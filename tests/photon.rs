@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::global::{builtin, face_interior_means, inward_box, lambertian};
+use common::global::{builtin, face_interior_means, inward_box, lambertian, mean, path_trace};
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace;
 use shadelab::global::photon::{self, Image, PhotonMaps, Settings};
@@ -26,11 +26,6 @@ fn photon_map(scene: &Scene, settings: &Settings, size: (u32, u32)) -> Image {
     .expect("not cancelled")
 }
 
-fn mean(image: &Image) -> f64 {
-    let sum: f64 = image.pixels.iter().map(|c| c.element_sum()).sum();
-    sum / (3 * image.pixels.len()) as f64
-}
-
 #[test]
 fn the_furnace_gives_le_over_one_minus_rho() {
     // Le = 1, ρ = 0.5: 1 emitted + 0.5 by light sampling + 0.5 from the
@@ -45,7 +40,7 @@ fn the_furnace_gives_le_over_one_minus_rho() {
             ..Settings::default()
         };
         let image = photon_map(&scene, &settings, (16, 16));
-        let mean = mean(&image);
+        let mean = mean(&image.pixels);
         eprintln!(
             "furnace, final gather {final_gather}: mean {mean:.4} ({} global photons)",
             image.photons_global
@@ -63,19 +58,14 @@ fn on_the_cornell_box_the_walls_converge_to_path_tracing() {
     let scene = builtin("Cornell box");
     let size = (32, 32);
     let meshes = common::meshes(&scene);
-    let traced = pathtrace::render(
+    let traced = path_trace(
         &scene,
-        &meshes,
-        0.0,
         pathtrace::Settings {
             samples: 512,
             ..pathtrace::Settings::default()
         },
         size,
-        &Progress::default(),
-    )
-    .expect("path trace")
-    .expect("not cancelled");
+    );
     // The object each pixel center shows: both images jitter their samples
     // over the pixel, so a face's edge mixes alike in both.
     let ids = shadelab::reference::render(&scene, &meshes, 0.0, size.0, size.1)
@@ -442,27 +432,21 @@ fn delta_lights_send_photons_of_their_power() {
     ];
     for (name, scene) in cases {
         let size = (16, 16);
-        let traced = pathtrace::render(
+        let traced = path_trace(
             &scene,
-            &common::meshes(&scene),
-            0.0,
             pathtrace::Settings {
                 samples: 512,
                 ..pathtrace::Settings::default()
             },
             size,
-            &Progress::default(),
-        )
-        .expect("path trace")
-        .expect("not cancelled");
-        let path: f64 = traced.pixels.iter().map(|c| c.element_sum()).sum::<f64>()
-            / (3 * traced.pixels.len()) as f64;
+        );
+        let path = mean(&traced.pixels);
         let settings = Settings {
             photons: 200_000,
             samples: 4,
             ..Settings::default()
         };
-        let ours = mean(&photon_map(&scene, &settings, size));
+        let ours = mean(&photon_map(&scene, &settings, size).pixels);
         eprintln!("{name}: photon mapping {ours:.4}, path tracing {path:.4}");
         assert!(
             (ours - path).abs() <= 0.03 * path,

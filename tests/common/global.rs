@@ -1,6 +1,8 @@
 //! Scenes and measures shared by the global methods' tests.
 
 use glam::{DVec3, Vec3};
+use shadelab::global::pathtrace;
+use shadelab::jobs::Progress;
 use shadelab::scene::preset::{Preset, builtin_presets};
 use shadelab::scene::{Camera, Material, MeshSource, Object, Scene, Transform};
 
@@ -86,4 +88,28 @@ pub fn builtin(name: &str) -> Scene {
         Some((_, Preset::Scene(scene))) => scene,
         _ => panic!("no built-in scene {name:?}"),
     }
+}
+
+/// `scene` path traced at time 0.
+pub fn path_trace(
+    scene: &Scene,
+    settings: pathtrace::Settings,
+    size: (u32, u32),
+) -> pathtrace::Image {
+    pathtrace::render(
+        scene,
+        &super::meshes(scene),
+        0.0,
+        settings,
+        size,
+        &Progress::default(),
+    )
+    .expect("path trace")
+    .expect("not cancelled")
+}
+
+/// The mean radiance over the pixels and channels.
+pub fn mean(pixels: &[DVec3]) -> f64 {
+    let sum: f64 = pixels.iter().map(|c| c.element_sum()).sum();
+    sum / (3 * pixels.len()) as f64
 }
