@@ -321,11 +321,11 @@ pub struct Image {
 
 impl Image {
     pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
-        self.pixels[(y * self.width + x) as usize]
+        super::raytrace::at(&self.pixels, self.width, x, y)
     }
 
     pub fn object_id(&self, x: u32, y: u32) -> u32 {
-        self.object_ids[(y * self.width + x) as usize]
+        super::raytrace::at(&self.object_ids, self.width, x, y)
     }
 
     /// What the display shows (SPEC.md section 5), as a ray-traced image.

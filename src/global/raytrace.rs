@@ -88,17 +88,23 @@ pub struct Image {
 
 impl Image {
     pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
-        self.pixels[(y * self.width + x) as usize]
+        at(&self.pixels, self.width, x, y)
     }
 
     pub fn object_id(&self, x: u32, y: u32) -> u32 {
-        self.object_ids[(y * self.width + x) as usize]
+        at(&self.object_ids, self.width, x, y)
     }
 
     /// What the display shows (SPEC.md section 5), by [`encoded`].
     pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
         encoded(&self.pixels, &self.object_ids, encoding)
     }
+}
+
+/// The value at `(x, y)` of a row-major image `width` wide: the traced
+/// images' pixels and object ids.
+pub(crate) fn at<T: Copy>(values: &[T], width: u32, x: u32, y: u32) -> T {
+    values[(y * width + x) as usize]
 }
 
 /// What the display shows of a traced image (SPEC.md section 5): each
