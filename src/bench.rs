@@ -1005,6 +1005,28 @@ pub(crate) fn save_plot(
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The series' legend at `position` of `chart`, in a pale box: the bench's
+/// time-to-error plots draw it alike.
+pub(crate) fn draw_legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    position: plotters::chart::SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::*;
+
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Error (RMSE, log) against GPU frame time (log), one panel per scene, each
 /// mode's Pareto frontier drawn as a line through its frontier points.
 fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
@@ -1103,14 +1125,7 @@ fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
                         }))
                         .map_err(err)?;
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
-                    .draw()
-                    .map_err(err)?;
+                draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
             }
             Ok(())
         },

@@ -834,14 +834,7 @@ pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
                         .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
                         .map_err(err)?;
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerLeft)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
-                    .draw()
-                    .map_err(err)?;
+                super::draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
             }
             Ok(())
         },
