@@ -4,7 +4,9 @@
 
 mod common;
 
-use common::global::{face_interior_means, inward_box, lambertian, mean, path_trace};
+use common::global::{
+    bits, face_interior_means, inward_box, lambertian, mean, on_threads, path_trace,
+};
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
 use shadelab::jobs::Progress;
@@ -183,20 +185,9 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
         seed: 7,
         ..Settings::default()
     };
-    let on = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("a thread pool");
-        pool.install(|| path_trace(&scene, settings, (24, 18)))
-    };
-    let bits = |image: &Image| -> Vec<[u64; 3]> {
-        (image.pixels.iter())
-            .map(|c| c.to_array().map(f64::to_bits))
-            .collect()
-    };
+    let on = |threads| on_threads(threads, || path_trace(&scene, settings, (24, 18)));
     let (one, two) = (on(1), on(2));
-    assert_eq!(bits(&one), bits(&two));
+    assert_eq!(bits(&one.pixels), bits(&two.pixels));
     assert!(
         one.pixels.iter().any(|c| c.max_element() > 0.0),
         "all black"
@@ -209,7 +200,11 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
         },
         (24, 18),
     );
-    assert_ne!(bits(&one), bits(&reseeded), "the seed changes nothing");
+    assert_ne!(
+        bits(&one.pixels),
+        bits(&reseeded.pixels),
+        "the seed changes nothing"
+    );
 }
 
 #[test]

@@ -113,3 +113,19 @@ pub fn mean(pixels: &[DVec3]) -> f64 {
     let sum: f64 = pixels.iter().map(|c| c.element_sum()).sum();
     sum / (3 * pixels.len()) as f64
 }
+
+/// `render` run on a pool of `threads` threads.
+pub fn on_threads<T: Send>(threads: usize, render: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(render)
+}
+
+/// The pixels' bits, to compare images bit for bit.
+pub fn bits(pixels: &[DVec3]) -> Vec<[u64; 3]> {
+    (pixels.iter())
+        .map(|c| c.to_array().map(f64::to_bits))
+        .collect()
+}
