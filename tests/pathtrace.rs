@@ -5,7 +5,8 @@
 mod common;
 
 use common::global::{
-    bits, face_interior_means, inward_box, lambertian, mean, on_threads, path_trace,
+    bits, extreme_materials, face_interior_means, inward_box, lambertian, mean, on_threads,
+    path_trace,
 };
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
@@ -209,36 +210,7 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
 
 #[test]
 fn extreme_scenes_give_finite_pixels() {
-    let mut cases: Vec<(&str, Scene)> = Vec::new();
-    let with = |name, edit: &dyn Fn(&mut Material)| {
-        let mut scene = Scene::default();
-        for object in &mut scene.objects {
-            edit(&mut object.material);
-        }
-        (name, scene)
-    };
-    cases.push(with("glass", &|m| {
-        m.transmission = Vec3::ONE;
-        m.diffuse = Vec3::ZERO;
-        m.specular = Vec3::ZERO;
-    }));
-    cases.push(with("dense glass", &|m| {
-        m.transmission = Vec3::splat(0.9);
-        m.ior = 3.0;
-    }));
-    cases.push(with("mirror", &|m| m.mirror = Vec3::ONE));
-    cases.push(with("shininess 0", &|m| m.shininess = 0.0));
-    cases.push(with("shininess 1e4", &|m| m.shininess = 1e4));
-    cases.push(with("gain", &|m| m.diffuse = Vec3::splat(2.0)));
-    cases.push(with("bright emitters", &|m| m.emissive = Vec3::splat(1e6)));
-    cases.push(with("black", &|m| {
-        *m = Material {
-            ambient: Vec3::ZERO,
-            diffuse: Vec3::ZERO,
-            specular: Vec3::ZERO,
-            ..Material::default()
-        }
-    }));
+    let mut cases = extreme_materials();
     // On the plane, and on the cube's top face.
     let on_surface = Scene {
         lights: vec![

@@ -7,13 +7,14 @@
 mod common;
 
 use common::global::{
-    bits, builtin, face_interior_means, inward_box, lambertian, mean, on_threads, path_trace,
+    bits, builtin, extreme_materials, face_interior_means, inward_box, lambertian, mean,
+    on_threads, path_trace,
 };
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace;
 use shadelab::global::photon::{self, Image, PhotonMaps, Settings};
 use shadelab::jobs::Progress;
-use shadelab::scene::{Light, Material, MeshSource, Scene};
+use shadelab::scene::{Light, MeshSource, Scene};
 
 fn photon_map(scene: &Scene, settings: &Settings, size: (u32, u32)) -> Image {
     photon::render(
@@ -172,38 +173,11 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
 
 #[test]
 fn extreme_scenes_give_finite_pixels() {
-    let with = |name, edit: &dyn Fn(&mut Material)| {
-        let mut scene = Scene::default();
-        for object in &mut scene.objects {
-            edit(&mut object.material);
-        }
+    // Object 1 glows too, after each edit.
+    let mut cases = extreme_materials();
+    for (_, scene) in &mut cases {
         scene.objects[1].material.emissive = Vec3::splat(0.5);
-        (name, scene)
-    };
-    let mut cases = vec![
-        with("glass", &|m| {
-            m.transmission = Vec3::ONE;
-            m.diffuse = Vec3::ZERO;
-            m.specular = Vec3::ZERO;
-        }),
-        with("dense glass", &|m| {
-            m.transmission = Vec3::splat(0.9);
-            m.ior = 3.0;
-        }),
-        with("mirror", &|m| m.mirror = Vec3::ONE),
-        with("shininess 0", &|m| m.shininess = 0.0),
-        with("shininess 1e4", &|m| m.shininess = 1e4),
-        with("gain", &|m| m.diffuse = Vec3::splat(2.0)),
-        with("bright emitters", &|m| m.emissive = Vec3::splat(1e6)),
-        with("black", &|m| {
-            *m = Material {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::ZERO,
-                specular: Vec3::ZERO,
-                ..Material::default()
-            }
-        }),
-    ];
+    }
     cases.push((
         "lights on surfaces",
         Scene {

@@ -129,3 +129,40 @@ pub fn bits(pixels: &[DVec3]) -> Vec<[u64; 3]> {
         .map(|c| c.to_array().map(f64::to_bits))
         .collect()
 }
+
+/// The default scene with every material pushed to an extreme: glass,
+/// dense glass, a mirror, shininess 0 and 10⁴, a gain above 1, bright
+/// emitters, black.
+pub fn extreme_materials() -> Vec<(&'static str, Scene)> {
+    let with = |name, edit: &dyn Fn(&mut Material)| {
+        let mut scene = Scene::default();
+        for object in &mut scene.objects {
+            edit(&mut object.material);
+        }
+        (name, scene)
+    };
+    vec![
+        with("glass", &|m| {
+            m.transmission = Vec3::ONE;
+            m.diffuse = Vec3::ZERO;
+            m.specular = Vec3::ZERO;
+        }),
+        with("dense glass", &|m| {
+            m.transmission = Vec3::splat(0.9);
+            m.ior = 3.0;
+        }),
+        with("mirror", &|m| m.mirror = Vec3::ONE),
+        with("shininess 0", &|m| m.shininess = 0.0),
+        with("shininess 1e4", &|m| m.shininess = 1e4),
+        with("gain", &|m| m.diffuse = Vec3::splat(2.0)),
+        with("bright emitters", &|m| m.emissive = Vec3::splat(1e6)),
+        with("black", &|m| {
+            *m = Material {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ZERO,
+                ..Material::default()
+            }
+        }),
+    ]
+}
