@@ -141,21 +141,19 @@ fn photon_mapping_focuses_a_caustic_under_the_glass_sphere() {
         samples: 4,
         ..photon::Settings::default()
     };
-    let image = photon::render(
-        &scene,
-        &common::meshes(&scene),
-        0.0,
-        &settings,
-        SIZE,
-        &Progress::default(),
-    )
-    .expect("photon map")
-    .expect("not cancelled");
+    let meshes = common::meshes(&scene);
+    let progress = Progress::default();
+    let maps = photon::PhotonMaps::build(&scene, &meshes, 0.0, &settings, &progress)
+        .expect("photon maps")
+        .expect("not cancelled");
     assert!(
-        image.photons_caustic > 1000,
+        maps.len_caustic() > 1000,
         "{} caustic photons",
-        image.photons_caustic
+        maps.len_caustic()
     );
+    let image = photon::render_with(&maps, &scene, &meshes, 0.0, &settings, SIZE, &progress)
+        .expect("photon map")
+        .expect("not cancelled");
     let (spot, ring) = spot_and_ring(&scene, SIZE, &image.pixels, "photon mapping");
     assert!(spot > 3.0 * ring, "spot {spot}, ring {ring}");
 }

@@ -44,10 +44,7 @@ fn the_furnace_gives_le_over_one_minus_rho() {
         };
         let image = photon_map(&scene, &settings, (16, 16));
         let mean = mean(&image.pixels);
-        eprintln!(
-            "furnace, final gather {final_gather}: mean {mean:.4} ({} global photons)",
-            image.photons_global
-        );
+        eprintln!("furnace, final gather {final_gather}: mean {mean:.4}");
         assert!(
             (mean - 2.0).abs() <= 0.02,
             "final gather {final_gather}: mean {mean}, not 2 within 1 %"
@@ -140,7 +137,16 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
     let on = |threads| on_threads(threads, || photon_map(&scene, &settings, (24, 18)));
     let (one, two) = (on(1), on(2));
     assert_eq!(bits(&one.pixels), bits(&two.pixels));
-    assert!(one.photons_caustic > 0, "no caustic photons");
+    let maps = PhotonMaps::build(
+        &scene,
+        &common::meshes(&scene),
+        0.0,
+        &settings,
+        &Progress::default(),
+    )
+    .expect("photon maps")
+    .expect("not cancelled");
+    assert!(maps.len_caustic() > 0, "no caustic photons");
     // The maps depend on the photons, depth and seed alone.
     let other = Settings {
         k: 20,

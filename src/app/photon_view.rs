@@ -16,9 +16,7 @@ use rayon::prelude::*;
 
 use super::EditorApp;
 use super::traced_view::{TraceKey, Traced, display_image};
-use crate::global::caster::Caster;
 use crate::global::photon::{self, PhotonMaps};
-use crate::global::surface::RAY_OFFSET;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -35,13 +33,11 @@ const CAUSTIC_COLOR: egui::Color32 = egui::Color32::from_rgb(80, 220, 255);
 /// [`photon::Settings::maps_key`] and the meshes.
 type MapsKey = (Scene, f32, (u32, u32, u64), u64);
 
-/// Photon maps, what they were built for and how long they took, with
-/// the caster of their scene that says which photons a camera sees.
+/// Photon maps, what they were built for and how long they took.
 pub struct Maps {
     key: MapsKey,
     pub maps: PhotonMaps,
     pub seconds: f64,
-    caster: Caster,
 }
 
 /// The photons drawn over one image: of every n-th stored photon (at most
@@ -68,15 +64,7 @@ impl Dots {
             .collect();
         let points: Vec<_> = taken
             .par_iter()
-            .filter(|(p, _)| {
-                let to = *p - eye;
-                // Stopped short of the photon by the tracers' offset off a
-                // surface, so that the f32 caster does not find the
-                // surface the photon lies on.
-                let offset = RAY_OFFSET as f32 * p.abs().max_element().max(f32::MIN_POSITIVE);
-                let distance = to.length();
-                distance <= offset || !maps.caster.occluded(eye, to / distance, distance - offset)
-            })
+            .filter(|(p, _)| maps.maps.visible_from(eye, *p))
             .copied()
             .collect();
         Self {
@@ -160,17 +148,10 @@ pub(super) fn photon_image(
                 return Ok(None);
             };
             let seconds = started.elapsed().as_secs_f64();
-            let triangles = crate::reference::world_triangles(scene, meshes, |_| true);
-            let caster = Caster::new(
-                &(triangles.iter())
-                    .map(|t| t.positions.map(|p| p.as_vec3()))
-                    .collect::<Vec<_>>(),
-            );
             let maps = Arc::new(Maps {
                 key: wanted,
                 maps,
                 seconds,
-                caster,
             });
             cache.set(Arc::clone(&maps));
             maps

@@ -39,4 +39,4 @@ pub mod pathtrace;
 pub mod photon;
 pub mod radiosity;
 pub mod raytrace;
-pub(crate) mod surface;
+mod surface;

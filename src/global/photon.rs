@@ -47,15 +47,16 @@ use std::f64::consts::PI;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use super::caster::Caster;
 use super::kdtree::{KdTree, Nearest};
 use super::pathtrace::{Brdf, Tracer, around, cosine_around, pick_from, power_heuristic};
 use super::random::Rng;
-use super::surface::{Surface, ray_offset};
+use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{BACKGROUND, PixelRays, ReferenceError, check_inputs};
-use crate::scene::{OutputEncoding, Scene};
+use crate::scene::Scene;
 use crate::shading::{LightGeometry, ShadingLight, light_falloff};
 
 /// Photons emitted by default.
@@ -231,6 +232,9 @@ pub struct PhotonMaps {
     global: KdTree<Photon>,
     caustic: KdTree<Photon>,
     emitted: u32,
+    /// The caster the photons were traced with, kept to say which a camera
+    /// sees ([`PhotonMaps::visible_from`]).
+    caster: Caster,
 }
 
 impl PhotonMaps {
@@ -276,6 +280,7 @@ impl PhotonMaps {
             global: KdTree::build(global),
             caustic: KdTree::build(caustic),
             emitted: settings.photons,
+            caster: shooter.scenery.tracer.caster,
         }))
     }
 
@@ -301,38 +306,23 @@ impl PhotonMaps {
     pub fn emitted(&self) -> u32 {
         self.emitted
     }
-}
 
-/// A photon-mapped image: linear radiance per pixel, before clamping.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    pub width: u32,
-    pub height: u32,
-    /// Row-major.
-    pub pixels: Vec<DVec3>,
-    /// The object the pixel's first camera ray that hit something hit;
-    /// [`BACKGROUND`] where every sample missed.
-    pub object_ids: Vec<u32>,
-    /// Rays cast from the camera: camera, shadow, mirror, glass and gather.
-    pub rays: u64,
-    pub photons_global: usize,
-    pub photons_caustic: usize,
-}
-
-impl Image {
-    pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
-        super::raytrace::at(&self.pixels, self.width, x, y)
-    }
-
-    pub fn object_id(&self, x: u32, y: u32) -> u32 {
-        super::raytrace::at(&self.object_ids, self.width, x, y)
-    }
-
-    /// What the display shows (SPEC.md section 5), as a ray-traced image.
-    pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
-        super::raytrace::encoded(&self.pixels, &self.object_ids, encoding)
+    /// Whether nothing lies between `eye` and a stored photon at
+    /// `position`: one any-hit ray, stopped short of the photon by the
+    /// tracers' offset so that it does not find the surface the photon
+    /// lies on.
+    pub fn visible_from(&self, eye: Vec3, position: Vec3) -> bool {
+        let to = position - eye;
+        let offset = RAY_OFFSET as f32 * position.abs().max_element().max(f32::MIN_POSITIVE);
+        let distance = to.length();
+        distance <= offset || !self.caster.occluded(eye, to / distance, distance - offset)
     }
 }
+
+/// A photon-mapped image is a traced image: linear radiance per pixel,
+/// before clamping, the object each pixel's first camera ray hit, and the
+/// rays cast from the camera (camera, shadow, mirror, glass and gather).
+pub use super::raytrace::Image;
 
 /// Builds the photon maps of `scene` and renders it with them. `progress`
 /// counts the chunks of photons, then the rows; `Ok(None)` once it is
@@ -409,8 +399,6 @@ pub fn render_with(
         pixels,
         object_ids,
         rays,
-        photons_global: maps.len_global(),
-        photons_caustic: maps.len_caustic(),
     }))
 }
 

@@ -72,7 +72,8 @@ pub enum RaytraceError {
     Samples(u32),
 }
 
-/// A ray-traced image: linear radiance per pixel, before clamping.
+/// A ray-traced (or photon-mapped) image: linear radiance per pixel,
+/// before clamping.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
     pub width: u32,
@@ -101,9 +102,9 @@ impl Image {
     }
 }
 
-/// The value at `(x, y)` of a row-major image `width` wide: the traced
-/// images' pixels and object ids.
-pub(crate) fn at<T: Copy>(values: &[T], width: u32, x: u32, y: u32) -> T {
+/// The value at `(x, y)` of a row-major image `width` wide: the image's
+/// pixels and object ids.
+fn at<T: Copy>(values: &[T], width: u32, x: u32, y: u32) -> T {
     values[(y * width + x) as usize]
 }
 
