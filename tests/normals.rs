@@ -208,3 +208,47 @@ fn a_scene_object_gets_the_normals_it_asks_for() {
             .any(|c| (c.normal - c.face_normal).length() > 0.1)
     );
 }
+
+/// The normals of a one-triangle OBJ whose corners all carry `vn n`.
+fn file_normals(n: [f32; 3]) -> Vec<Vec3> {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("tri.obj");
+    let text = format!(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn {:e} {:e} {:e}\nf 1//1 2//1 3//1\n",
+        n[0], n[1], n[2]
+    );
+    std::fs::write(&path, text).expect("written");
+    load_obj(&path).expect("the triangle loads").mesh.normals
+}
+
+proptest::proptest! {
+    /// A file's normals come out unit and along their direction at every
+    /// magnitude: `vn 2.7e-23 0 0` once gave a length of 0.72, since its
+    /// squared length is subnormal in f32 (issue 17 §4).
+    #[test]
+    fn file_normals_are_unit_at_any_magnitude(
+        direction in proptest::array::uniform3(-1.0f32..1.0),
+        exponent in -44i32..38,
+    ) {
+        let n = Vec3::from(direction) * 10f32.powi(exponent);
+        proptest::prop_assume!(n != Vec3::ZERO && n.is_finite());
+        let wanted = n.as_dvec3().normalize();
+        for normal in file_normals(n.to_array()) {
+            let length = normal.length();
+            proptest::prop_assert!((length - 1.0).abs() < 1e-6, "{n:?} -> {normal:?}, length {length}");
+            proptest::prop_assert!(normal.as_dvec3().dot(wanted) > 1.0 - 1e-6, "{n:?} -> {normal:?}");
+        }
+    }
+}
+
+#[test]
+fn the_reported_tiny_and_huge_normals_are_unit_and_zero_stays_zero() {
+    for n in [[2.7e-23, 0.0, 0.0], [1e-30, 1e-30, 0.0], [3e38, -3e38, 0.0]] {
+        for normal in file_normals(n) {
+            assert!((normal.length() - 1.0).abs() < 1e-6, "{n:?} -> {normal:?}");
+        }
+    }
+    // A zero normal has no direction: the face normal takes its place.
+    let zero = file_normals([0.0; 3]);
+    assert!(zero.iter().all(|n| *n == Vec3::ZERO), "{zero:?}");
+}

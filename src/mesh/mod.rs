@@ -254,7 +254,7 @@ impl Mesh {
         let mut mesh = match normals {
             Some(normals) => Self {
                 positions,
-                normals: normals.into_iter().map(|n| n.normalize_or_zero()).collect(),
+                normals: normals.into_iter().map(unit_or_zero).collect(),
                 colors,
                 triangles,
                 dropped_degenerate: 0,
@@ -362,6 +362,22 @@ fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), Mesh
 }
 
 /// `(b - a) × (c - a)`: twice the area, along the outward normal.
+/// `v` made unit, or zero where it has no direction (zero, or not finite).
+/// Where its squared length is subnormal (components below about 1e-19) or
+/// overflows (above about 1e19), `normalize_or_zero` would give a length of
+/// 0.7 to 1 or nothing, so `v` is first scaled by its largest component.
+pub fn unit_or_zero(v: Vec3) -> Vec3 {
+    if v.length_squared().is_normal() {
+        return v.normalize_or_zero();
+    }
+    let largest = v.abs().max_element();
+    if largest > 0.0 && largest.is_finite() {
+        (v / largest).normalize_or_zero()
+    } else {
+        Vec3::ZERO
+    }
+}
+
 fn doubled_area_vector(positions: &[Vec3], [a, b, c]: [u32; 3]) -> Vec3 {
     let [a, b, c] = [a, b, c].map(|i| positions[i as usize]);
     (b - a).cross(c - a)
