@@ -24,12 +24,10 @@ struct Light {
     falloff: f32,
     color: vec3<f32>,
     kc: f32,
-    ambient: vec3<f32>,
     kl: f32,
     kq: f32,
     cos_inner: f32,
     cos_outer: f32,
-    _pad: f32,
 }
 
 // Twin of `GpuMaterial` (src/render/gpu_types.rs).
@@ -65,14 +63,14 @@ fn diffuse(n_dot_l: f32) -> f32 {
     return max(0.0, n_dot_l);
 }
 
-// x^s with x clamped to >= 0, x^0 = 1, and 0^s = 0 selected.
+// x^s with x clamped to >= 0, x^0 = 1, and 0^s = 0 selected. The guard on
+// `s` is a select, not a branch: `s` is often a uniform, and a branch on a
+// uniform alone is what lavapipe recompiles shaders for (mesh.wgsl). For
+// x > 0, s = 0 gives exp2(0) = 1 exactly.
 fn specular_power(x_in: f32, s: f32) -> f32 {
     let x = max(x_in, 0.0);
-    if s == 0.0 {
-        return 1.0;
-    }
     if x == 0.0 {
-        return 0.0;
+        return select(0.0, 1.0, s == 0.0);
     }
     return exp2(s * log2(x));
 }
@@ -144,15 +142,15 @@ fn light_falloff(light: Light, l: vec3<f32>, d: f32, variant: Variant) -> f32 {
     return att;
 }
 
-// One light's terms, added to `terms`. `has_normal` false: ambient only.
+// One light's diffuse and specular terms at a point with a usable normal,
+// added to `terms` (its ambient is in the frame's Σ A: see `shade` in
+// mesh.wgsl).
 fn shade_light(
     terms: Terms,
     light: Light,
     p: vec3<f32>,
     n: vec3<f32>,
-    has_normal: bool,
     v: vec3<f32>,
-    ka: vec3<f32>,
     kd: vec3<f32>,
     ks: vec3<f32>,
     s: f32,
@@ -160,10 +158,6 @@ fn shade_light(
     variant: Variant,
 ) -> Terms {
     var out = terms;
-    out.ambient += ambient(ka, light.ambient);
-    if !has_normal {
-        return out;
-    }
     let ld = light_direction(light, p, n, variant);
     let n_dot_l = dot(n, ld.l);
     if n_dot_l <= 0.0 {

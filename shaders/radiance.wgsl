@@ -3,17 +3,16 @@
 // the camera recomputes nothing.
 // uses: lighting.wgsl
 
-// Twin of `GpuRadianceView` (src/render/radiance.rs). Storage, not uniform:
-// `encoding` steers control flow (see the note in src/render/mod.rs).
+// `ENCODING_*` (lighting.wgsl): a pipeline constant, since it decides a
+// branch (see the note on the bindings in mesh.wgsl).
+override ENCODING: u32 = 0u;
+
+// Twin of `GpuRadianceView` (src/render/radiance.rs).
 struct RadianceView {
     clip_from_world: mat4x4<f32>,
-    encoding: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
-@group(0) @binding(0) var<storage, read> view: RadianceView;
+@group(0) @binding(0) var<uniform> view: RadianceView;
 
 struct RadianceIn {
     @location(0) position: vec3<f32>,
@@ -41,5 +40,5 @@ fn fs_radiance(in: RadianceOut, @builtin(front_facing) front: bool) -> @location
     if !front {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
-    return encode_output(in.radiance, view.encoding);
+    return encode_output(in.radiance, ENCODING);
 }

@@ -622,17 +622,28 @@ fn machine() -> String {
     }
 }
 
-/// Runs the benchmark, writes `sweep.csv`, `sweep.md` and `sweep.png` into
-/// `out`, and returns the report as Markdown.
-pub fn run(quick: bool, out: &Path) -> Result<String, String> {
+/// Which sections of the benchmark to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sections {
+    /// Everything.
+    All,
+    /// The local renderer's: the default scene, the sweep, the floors and
+    /// the variants (on the GPU).
+    Local,
+}
+
+/// Writes `text` to the report (a String: writing cannot fail).
+fn say(report: &mut String, text: std::fmt::Arguments) {
+    let _ = report.write_fmt(text);
+}
+
+/// Runs the benchmark's `sections`, writes their CSVs, tables and plots
+/// into `out`, and returns the report as Markdown.
+pub fn run(quick: bool, sections: Sections, out: &Path) -> Result<String, String> {
     let settings = Settings::new(quick);
     let mut gpu = GpuBench::new()?;
     let mut report = String::new();
-    let w = |report: &mut String, text: std::fmt::Arguments| {
-        // Writing to a String cannot fail.
-        let _ = report.write_fmt(text);
-    };
-    w(
+    say(
         &mut report,
         format_args!(
             "machine: {}\nadapter: {}\nGPU times: {}\n\n",
@@ -641,12 +652,55 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
             gpu.clock()
         ),
     );
+    default_scene_times(&mut gpu, &settings, quick, &mut report)?;
+    let cases = sweep(&mut gpu, &settings)?;
+    sweep_report(&cases, &settings, &mut report);
+    let floor_rows = floors(&mut gpu, &settings)?;
+    floors_report(&floor_rows, settings.size, &mut report);
+    let variant_rows = variants(&mut gpu, &settings)?;
+    variants_report(&variant_rows, settings.size, &mut report);
 
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let write = |name: &str, bytes: &[u8]| {
+        let path = out.join(name);
+        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    write("sweep.csv", csv(&cases).as_bytes())?;
+    write("sweep.md", sweep_table(&cases).as_bytes())?;
+    plot(&cases, &out.join("sweep.png"))?;
+    let mut written = vec!["sweep.csv", "sweep.md", "sweep.png"];
+    if sections == Sections::All {
+        let box_cases = radiosity_section(quick, &mut report)?;
+        write("radiosity.csv", radiosity::csv(&box_cases).as_bytes())?;
+        radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
+        let ray_rows = rays_section(quick, &mut report)?;
+        write("rays.csv", rays::csv(&ray_rows).as_bytes())?;
+        written.extend(["radiosity.csv", "radiosity.png", "rays.csv"]);
+        report.push_str(&global::run(quick, out)?);
+    }
+    let written: Vec<String> = written
+        .iter()
+        .map(|name| out.join(name).display().to_string())
+        .collect();
+    say(
+        &mut report,
+        format_args!("\nWrote {}.\n", written.join(", ")),
+    );
+    Ok(report)
+}
+
+/// The default scene's GPU frame time per mode, and the CPU reference's.
+fn default_scene_times(
+    gpu: &mut GpuBench,
+    settings: &Settings,
+    quick: bool,
+    report: &mut String,
+) -> Result<(), String> {
     let scene = Scene::default();
     let meshes = SceneMeshes::build(&scene).map_err(|e| e.to_string())?;
     let target = gpu.target(1280, 720)?;
-    w(
-        &mut report,
+    say(
+        report,
         format_args!(
             "Default scene ({} triangles, 2 point lights), GPU frame time at 1280×720, \
              {} frames after {} warm-up (submit-and-wait wall time beside it):\n\n\
@@ -661,9 +715,9 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
             shading,
             ..scene.clone()
         };
-        let (t, wall) = gpu.time(&scene, &meshes, &target, &settings)?;
-        w(
-            &mut report,
+        let (t, wall) = gpu.time(&scene, &meshes, &target, settings)?;
+        say(
+            report,
             format_args!(
                 "| {shading:?} | {:.2} | {:.2} | {:.2} |\n",
                 ms(t.median),
@@ -673,8 +727,8 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         );
     }
     let cpu_runs = if quick { 3 } else { 7 };
-    w(
-        &mut report,
+    say(
+        report,
         format_args!(
             "\nCPU reference, default scene at 512×512, {cpu_runs} runs on {} threads:\n\n\
              | shading | median ms | p95 ms |\n| --- | --- | --- |\n",
@@ -687,16 +741,18 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
             ..scene.clone()
         };
         let (t, _) = cpu_reference(&scene, &meshes, 512, cpu_runs)?;
-        w(
-            &mut report,
+        say(
+            report,
             format_args!("| {shading:?} | {:.1} | {:.1} |\n", ms(t.median), ms(t.p95)),
         );
     }
+    Ok(())
+}
 
-    let cases = sweep(&mut gpu, &settings)?;
+fn sweep_report(cases: &[Case], settings: &Settings, report: &mut String) {
     let size = settings.size;
-    w(
-        &mut report,
+    say(
+        report,
         format_args!(
             "\nSweep: a unit sphere at {size}×{size}, {} tessellations (rings) × shininess {:?} × \
              {:?} point lights × 3 shading modes = {} cases; GPU {} frames after {} warm-up, \
@@ -712,12 +768,13 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
             rayon::current_num_threads()
         ),
     );
-    report.push_str(&cheapest_table(&cases));
-    report.push_str(&equal_time_table(&cases));
+    report.push_str(&cheapest_table(cases));
+    report.push_str(&equal_time_table(cases));
+}
 
-    let floor_rows = floors(&mut gpu, &settings)?;
-    w(
-        &mut report,
+fn floors_report(rows: &[FloorRow], size: u32, report: &mut String) {
+    say(
+        report,
         format_args!(
             "\nEach mode's frame over its floor, the same {size}×{size} sphere (tessellation \
              {FLOOR_TESSELLATION}, shininess {FLOOR_SHININESS}) drawn with no lights, frames \
@@ -725,7 +782,7 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
              | lights | Flat | Gouraud | Phong |\n| --- | --- | --- | --- |\n"
         ),
     );
-    for row in &floor_rows {
+    for row in rows {
         let cells: Vec<String> = row
             .modes
             .iter()
@@ -738,24 +795,25 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
                 )
             })
             .collect();
-        w(
-            &mut report,
+        say(
+            report,
             format_args!("| {} | {} |\n", row.lights, cells.join(" | ")),
         );
     }
+}
 
-    let variant_rows = variants(&mut gpu, &settings)?;
-    w(
-        &mut report,
+fn variants_report(rows: &[VariantRow], size: u32, report: &mut String) {
+    say(
+        report,
         format_args!(
             "\nSkipping what a scene does not need: the {size}×{size} sphere in Phong shading, \
              median GPU ms of interleaved frames:\n\n\
              | case | before ms | after ms | before / after |\n| --- | --- | --- | --- |\n"
         ),
     );
-    for row in &variant_rows {
-        w(
-            &mut report,
+    for row in rows {
+        say(
+            report,
             format_args!(
                 "| {} | {:.2} | {:.2} | {:.2}× |\n",
                 row.label,
@@ -765,7 +823,10 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
             ),
         );
     }
+}
 
+/// Radiosity on the Cornell box per patch count (on the CPU).
+fn radiosity_section(quick: bool, report: &mut String) -> Result<Vec<radiosity::Case>, String> {
     let (counts, image_size) = if quick {
         (&radiosity::QUICK_PATCH_COUNTS[..], 96)
     } else {
@@ -773,8 +834,8 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     };
     let (box_scene, box_meshes) = radiosity::cornell_box()?;
     let box_cases = radiosity::sweep(&box_scene, &box_meshes, counts, image_size)?;
-    w(
-        &mut report,
+    say(
+        report,
         format_args!(
             "\nRadiosity on the Cornell box, on the CPU ({} threads): per patch count the form \
              factors (the caster, the delta lights and the matrix), each solver's time to a \
@@ -787,11 +848,15 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         ),
     );
     report.push_str(&radiosity::table(&box_cases));
+    Ok(box_cases)
+}
 
+/// The ray caster's rays per second (on the CPU).
+fn rays_section(quick: bool, report: &mut String) -> Result<Vec<rays::Row>, String> {
     let (ray_size, ray_seconds) = if quick { (256, 0.2) } else { (512, 1.0) };
     let ray_rows = rays::measure(&rays::workloads(ray_size)?, ray_seconds)?;
-    w(
-        &mut report,
+    say(
+        report,
         format_args!(
             "\nThe ray caster (f32 BVH, 4 wide), rays made beforehand at {ray_size}×{ray_size} \
              (one camera ray a pixel center; from each primary hit a cosine-distributed bounce \
@@ -801,28 +866,7 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         ),
     );
     report.push_str(&rays::table(&ray_rows));
-
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let write = |name: &str, bytes: &[u8]| {
-        let path = out.join(name);
-        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))
-    };
-    write("sweep.csv", csv(&cases).as_bytes())?;
-    write("sweep.md", sweep_table(&cases).as_bytes())?;
-    plot(&cases, &out.join("sweep.png"))?;
-    write("radiosity.csv", radiosity::csv(&box_cases).as_bytes())?;
-    radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
-    write("rays.csv", rays::csv(&ray_rows).as_bytes())?;
-    report.push_str(&global::run(quick, out)?);
-    w(
-        &mut report,
-        format_args!(
-            "\nWrote {0}/sweep.csv, {0}/sweep.md, {0}/sweep.png, {0}/radiosity.csv, \
-             {0}/radiosity.png and {0}/rays.csv.\n",
-            out.display()
-        ),
-    );
-    Ok(report)
+    Ok(ray_rows)
 }
 
 /// The cheapest case of each mode whose RMSE is at most one 8-bit step.

@@ -124,8 +124,12 @@ pub enum Command {
         #[arg(long)]
         quick: bool,
         /// Only the global methods' error against time (no GPU needed).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "local")]
         global: bool,
+        /// Only the local renderer's sections: the default scene, the
+        /// sweep, the floors and the variants (on the GPU).
+        #[arg(long)]
+        local: bool,
         /// Where the sweeps' CSVs, Markdown table and plots go.
         #[arg(long, value_name = "DIR", default_value = "target/bench")]
         out: PathBuf,

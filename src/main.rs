@@ -15,10 +15,17 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render(args)
             .map(|line| println!("{line}"))
             .map_err(|e| e.to_string()),
-        Some(Command::Bench { quick, global, out }) => if *global {
+        Some(Command::Bench {
+            quick,
+            global,
+            local,
+            out,
+        }) => if *global {
             shadelab::bench::global::run(*quick, out)
+        } else if *local {
+            shadelab::bench::run(*quick, shadelab::bench::Sections::Local, out)
         } else {
-            shadelab::bench::run(*quick, out)
+            shadelab::bench::run(*quick, shadelab::bench::Sections::All, out)
         }
         .map(|report| print!("{report}")),
         None => {

@@ -5,13 +5,14 @@
 
 mod common;
 
-use common::resident_kib;
+use common::{jit_code_mappings, resident_kib};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
 use shadelab::app::EditorApp;
-use shadelab::render::TargetFormat;
-use shadelab::scene::{Scene, ShadingMode};
+use shadelab::bench::mixed_lights_scene;
+use shadelab::render::{RenderOptions, TargetFormat};
+use shadelab::scene::{OutputEncoding, Scene, ShadingMode, TermView};
 
 const WARM_UP_FRAMES: usize = 300;
 const SOAK_FRAMES: usize = 2_100;
@@ -40,8 +41,9 @@ fn gpu_objects(harness: &Harness<'_, EditorApp>) -> GpuObjects {
 }
 
 /// One frame of use: the lights orbit throughout; in turn the camera is
-/// dragged around, a slider is dragged back and forth, and nothing is
-/// touched. Every tenth frame the window is composited, as a screen would.
+/// dragged around, a slider is dragged back and forth, nothing is touched,
+/// and Space moves on to the next shading mode. Every tenth frame the
+/// window is composited, as a screen would.
 fn use_for_a_frame(
     harness: &mut Harness<'_, EditorApp>,
     frame: usize,
@@ -66,6 +68,7 @@ fn use_for_a_frame(
             slider.left_center() + egui::vec2(4.0 + back_and_forth * (slider.width() - 8.0), 0.0),
         ),
         160 => harness.drop_at(slider.center()),
+        200 => harness.key_press(egui::Key::Space),
         _ => {}
     }
     harness.step();
@@ -99,18 +102,26 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
     }
     let warm_memory = resident_kib();
     let warm_objects = gpu_objects(&harness);
+    let warm_code = jit_code_mappings();
     let rendered_before = harness.state().stats.rendered_frames;
+    let mut modes = Vec::new();
     for frame in WARM_UP_FRAMES..WARM_UP_FRAMES + SOAK_FRAMES {
         use_for_a_frame(&mut harness, frame, viewport, slider);
+        let shading = harness.state().scene.shading;
+        if !modes.contains(&shading) {
+            modes.push(shading);
+        }
     }
     let end_memory = resident_kib();
     let end_objects = gpu_objects(&harness);
+    let end_code = jit_code_mappings();
     let rendered = harness.state().stats.rendered_frames - rendered_before;
     let growth = (end_memory as f64 / warm_memory as f64 - 1.0) * 100.0;
     println!(
         "soak: {SOAK_FRAMES} frames after {WARM_UP_FRAMES} of warm-up ({rendered} viewport renders, \
-         {:.1} s): resident memory {:.1} MiB -> {:.1} MiB ({growth:+.2} %); GPU objects \
-         {warm_objects:?} -> {end_objects:?}",
+         {:.1} s, modes {modes:?}): resident memory {:.1} MiB -> {:.1} MiB ({growth:+.2} %); \
+         executable mappings {warm_code} -> {end_code}; GPU objects {warm_objects:?} -> \
+         {end_objects:?}",
         clock.elapsed().as_secs_f64(),
         warm_memory as f64 / 1024.0,
         end_memory as f64 / 1024.0,
@@ -120,6 +131,7 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
         "the viewport re-rendered nearly every frame ({rendered})"
     );
     assert!(harness.state().time > started_at, "the animation played");
+    assert_eq!(modes.len(), 3, "every shading mode was drawn: {modes:?}");
     assert!(
         growth <= 5.0,
         "resident memory grew {growth:.2} % after warm-up"
@@ -136,6 +148,10 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
             warm_objects.pipelines_built
         ),
         "no shader module or pipeline is built after warm-up"
+    );
+    assert!(
+        end_code <= warm_code + 2,
+        "the driver compiles no code after warm-up: {warm_code} -> {end_code} executable mappings"
     );
     assert!(
         end_objects.buffers <= warm_objects.buffers + 4
@@ -231,52 +247,65 @@ fn radiosity_holds_memory_and_buffers_over_two_thousand_frames() {
     );
 }
 
-/// Anonymous executable mappings: where a JIT (llvmpipe's) puts the code it
-/// compiles. A GPU driver compiles elsewhere; there the count stays put.
-fn jit_code_mappings() -> usize {
-    std::fs::read_to_string("/proc/self/maps")
-        .expect("/proc/self/maps")
-        .lines()
-        .filter(|l| {
-            l.split_whitespace().nth(1) == Some("r-xp") && l.split_whitespace().count() == 5
-        })
-        .count()
-}
-
 /// The cause of the editor's growth: lavapipe compiled the vertex-lit
-/// shaders (Flat, Gouraud) again at every draw. After warm-up, rendering
-/// frame after frame in every mode compiles nothing.
+/// shaders (Flat, Gouraud) again at every draw, for a uniform that decided a
+/// branch. After warm-up, rendering frame after frame compiles nothing, in
+/// every mode, on the specialised and the generic path, for the lecture's
+/// scene and for sixteen lights of every kind, whatever the term view and
+/// the encoding.
 #[test]
 fn rendering_again_compiles_no_shader_code() {
     let mut renderer = common::vulkan_renderer();
     let target = renderer
         .create_target(320, 240, TargetFormat::Rgba8)
         .expect("target");
-    let base = Scene::default();
-    let meshes = common::meshes(&base);
-    let mut render = |shading, time| {
-        let scene = Scene {
-            shading,
-            ..base.clone()
-        };
-        renderer
-            .render(&scene, &meshes, time, &target)
-            .and_then(|()| renderer.wait_idle())
-            .expect("render");
+    let mut cases = Vec::new();
+    for (base, view, encoding) in [
+        (Scene::default(), TermView::Full, OutputEncoding::Classic),
+        (
+            mixed_lights_scene(12, 4),
+            TermView::Specular,
+            OutputEncoding::Srgb,
+        ),
+    ] {
+        let meshes = common::meshes(&base);
+        for shading in ShadingMode::ALL {
+            for options in [
+                RenderOptions::default(),
+                RenderOptions {
+                    specialize: false,
+                    cull_lights: false,
+                },
+            ] {
+                let scene = Scene {
+                    shading,
+                    view,
+                    encoding,
+                    ..base.clone()
+                };
+                cases.push((scene, meshes.clone(), options));
+            }
+        }
+    }
+    let mut render = |frames: usize| {
+        for (scene, meshes, options) in &cases {
+            for frame in 0..frames {
+                renderer.options = *options;
+                renderer
+                    .render(scene, meshes, frame as f32 / 30.0, &target)
+                    .and_then(|()| renderer.wait_idle())
+                    .expect("render");
+            }
+        }
     };
-    for shading in ShadingMode::ALL {
-        for frame in 0..3 {
-            render(shading, frame as f32 * 0.1);
-        }
-    }
+    render(2);
     let warm = jit_code_mappings();
-    for shading in ShadingMode::ALL {
-        for frame in 0..60 {
-            render(shading, frame as f32 / 30.0);
-        }
-    }
+    render(15);
     let after = jit_code_mappings();
-    println!("anonymous executable mappings: {warm} after warm-up, {after} after 180 more frames");
+    println!(
+        "anonymous executable mappings: {warm} after warm-up, {after} after {} more frames",
+        cases.len() * 15
+    );
     assert!(
         after <= warm + 2,
         "code is compiled at every draw: {warm} -> {after} mappings"

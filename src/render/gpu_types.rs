@@ -14,7 +14,8 @@ pub const LIGHT_KIND_DIRECTIONAL: u32 = 0;
 pub const LIGHT_KIND_POINT: u32 = 1;
 pub const LIGHT_KIND_SPOT: u32 = 2;
 
-/// WGSL `Light` (lighting.wgsl).
+/// WGSL `Light` (lighting.wgsl). A light's ambient is not here: the shaders
+/// take the frame's Σ A ([`GpuFrame::ambient`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuLight {
@@ -25,21 +26,18 @@ pub struct GpuLight {
     pub falloff: f32,
     pub color: [f32; 3],
     pub kc: f32,
-    pub ambient: [f32; 3],
     pub kl: f32,
     pub kq: f32,
     pub cos_inner: f32,
     pub cos_outer: f32,
-    pub _pad: f32,
 }
-const _: () = assert!(size_of::<GpuLight>() == 80);
+const _: () = assert!(size_of::<GpuLight>() == 64);
 
 impl From<&ShadingLight> for GpuLight {
     fn from(light: &ShadingLight) -> Self {
         let f = |v: glam::DVec3| v.as_vec3().to_array();
         let mut gpu = Self {
             color: f(light.color),
-            ambient: f(light.ambient),
             kc: light.kc as f32,
             kl: light.kl as f32,
             kq: light.kq as f32,
@@ -102,7 +100,8 @@ impl From<&Material> for GpuMaterial {
     }
 }
 
-/// `SPECULAR_*` and `TERMS_*` in mesh.wgsl, `ENCODING_*` in lighting.wgsl.
+/// `SPECULAR_*` and `TERMS_*` in mesh.wgsl, `ENCODING_*` in lighting.wgsl:
+/// the values of the pipeline constants of those names.
 pub fn specular_model_code(model: SpecularModel) -> u32 {
     match model {
         SpecularModel::BlinnPhong => 0,
@@ -131,17 +130,16 @@ pub fn encoding_code(encoding: OutputEncoding) -> u32 {
 pub struct GpuFrame {
     pub clip_from_world: [[f32; 4]; 4],
     pub eye: [f32; 3],
-    pub light_count: u32,
-    pub specular_model: u32,
-    pub encoding: u32,
-    /// `TERMS_*` in mesh.wgsl: which terms the image shows.
-    pub terms: u32,
-    pub _pad: u32,
+    pub _pad0: u32,
+    /// Σ A of every enabled light, culled or not.
+    pub ambient: [f32; 3],
+    pub _pad1: u32,
     pub lights: [GpuLight; MAX_LIGHTS],
 }
-const _: () = assert!(size_of::<GpuFrame>() == 96 + 80 * MAX_LIGHTS);
+const _: () = assert!(size_of::<GpuFrame>() == 96 + 64 * MAX_LIGHTS);
 
-/// WGSL `Object` (mesh.wgsl): per object, bind group 1 at a dynamic offset.
+/// WGSL `Object` (mesh.wgsl): per object, bind group 1 at a dynamic offset,
+/// seen as a uniform block and, for `light_count`, as read-only storage.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuObject {
@@ -149,21 +147,17 @@ pub struct GpuObject {
     /// The inverse transpose of `world_from_local`'s linear part, as a 4×4.
     pub normal_from_local: [[f32; 4]; 4],
     pub material: GpuMaterial,
-    /// Σ A of the lights culled for this object.
-    pub culled_ambient: [f32; 3],
     pub light_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
     /// Indices into the frame's lights, four to a row (WGSL `array<vec4<u32>, 4>`).
     pub light_indices: [[u32; 4]; MAX_LIGHTS / 4],
 }
 const _: () = assert!(size_of::<GpuObject>() == 272);
 
 impl GpuObject {
-    pub fn new(
-        world_from_local: Mat4,
-        material: &Material,
-        lights: &[u32],
-        culled_ambient: Vec3,
-    ) -> Self {
+    pub fn new(world_from_local: Mat4, material: &Material, lights: &[u32]) -> Self {
         let mut light_indices = [[0; 4]; MAX_LIGHTS / 4];
         for (i, &index) in lights.iter().take(MAX_LIGHTS).enumerate() {
             light_indices[i / 4][i % 4] = index;
@@ -172,8 +166,10 @@ impl GpuObject {
             world_from_local: world_from_local.to_cols_array_2d(),
             normal_from_local: normal_from_local(world_from_local).to_cols_array_2d(),
             material: material.into(),
-            culled_ambient: culled_ambient.to_array(),
             light_count: lights.len().min(MAX_LIGHTS) as u32,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
             light_indices,
         }
     }

@@ -1,8 +1,8 @@
 //! Which lights reach which object. Disabled lights never get here; a light
 //! whose contribution to an object is provably below 1/512 in every channel
 //! (black, out of range, or outside its cone) is left out of that object's
-//! list, its ambient kept in the object's `culled_ambient`. Lights that reach
-//! no object are not uploaded at all.
+//! list, its ambient still in the plan's Σ A. Lights that reach no object
+//! are not uploaded at all.
 
 use glam::{DVec3, Mat4, Vec3};
 
@@ -88,8 +88,6 @@ pub fn contribution_bound(light: &ShadingLight, sphere: &BoundingSphere, reflect
 pub struct ObjectLights {
     /// Indices into [`LightPlan::uploaded`].
     pub indices: Vec<u32>,
-    /// Σ A of the lights culled for this object.
-    pub culled_ambient: Vec3,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -97,6 +95,9 @@ pub struct LightPlan {
     /// The lights sent to the GPU: those that reach some object.
     pub uploaded: Vec<ShadingLight>,
     pub objects: Vec<ObjectLights>,
+    /// Σ A of every enabled light, culled or not: the ambient term is
+    /// neither attenuated nor coned, so every object gets all of it.
+    pub ambient: Vec3,
 }
 
 /// Plans the lights of `scene` at `time`, culling within `budget` per object
@@ -114,24 +115,16 @@ pub fn plan_lights(
         .filter_map(|l| ShadingLight::from_light(l, time))
         .collect();
     let mut used = vec![false; lights.len()];
-    let per_object: Vec<(Vec<usize>, Vec3)> = scene
+    let per_object: Vec<Vec<usize>> = scene
         .objects
         .iter()
         .zip(meshes)
-        .map(|(object, mesh)| {
-            let kept = match budget {
-                Some(budget) => cull_for(object, mesh, &lights, budget),
-                None => (0..lights.len()).collect(),
-            };
-            let culled_ambient = (0..lights.len())
-                .filter(|i| !kept.contains(i))
-                .map(|i| lights[i].ambient)
-                .sum::<DVec3>()
-                .as_vec3();
-            (kept, culled_ambient)
+        .map(|(object, mesh)| match budget {
+            Some(budget) => cull_for(object, mesh, &lights, budget),
+            None => (0..lights.len()).collect(),
         })
         .collect();
-    for (kept, _) in &per_object {
+    for kept in &per_object {
         for &i in kept {
             used[i] = true;
         }
@@ -149,11 +142,11 @@ pub fn plan_lights(
         uploaded,
         objects: per_object
             .into_iter()
-            .map(|(kept, culled_ambient)| ObjectLights {
+            .map(|kept| ObjectLights {
                 indices: kept.iter().map(|&i| remap[i]).collect(),
-                culled_ambient,
             })
             .collect(),
+        ambient: lights.iter().map(|l| l.ambient).sum::<DVec3>().as_vec3(),
     }
 }
 
@@ -270,8 +263,12 @@ mod tests {
         );
         for object in &plan.objects {
             assert_eq!(object.indices, vec![0]);
-            assert_eq!(object.culled_ambient, Vec3::splat(0.25));
         }
+        assert_eq!(
+            plan.ambient,
+            Vec3::splat(0.25),
+            "the culled light's ambient stays"
+        );
         let generic = plan_lights(&scene, &meshes, 0.0, None);
         assert_eq!(generic.uploaded.len(), 2);
         assert_eq!(generic.objects[0].indices, vec![0, 1]);

@@ -16,9 +16,7 @@ use wgpu::util::DeviceExt;
 
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
-use gpu_types::{
-    GpuFrame, GpuLight, GpuObject, GpuVertex, encoding_code, specular_model_code, terms_code,
-};
+use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex};
 use lights::{LightPlan, plan_lights};
 use variants::PipelineKey;
 
@@ -119,7 +117,8 @@ pub struct RenderStats {
     pub lights_uploaded: usize,
     /// Lights each object's draw loops over.
     pub lights_per_object: Vec<usize>,
-    /// Bytes written to uniform buffers (unchanged data is not written).
+    /// Bytes written to the frame and object blocks (unchanged data is not
+    /// written).
     pub uniform_bytes_written: usize,
     /// Pipelines built since the renderer was made.
     pub pipelines_built: usize,
@@ -214,15 +213,32 @@ impl Renderer {
             label: Some("mesh.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        // The frame and object blocks are read-only storage, not uniform
-        // buffers: they steer the shaders' control flow (the light loop,
-        // the term view, the generic specular model), and Mesa 22.3's
-        // lavapipe inlines uniforms that do so into a vertex shader compiled
-        // anew at every draw and never freed; Flat and Gouraud grew by
-        // megabytes a second while animating. Storage is not inlined, and
-        // costs the fragment-lit Phong nothing measurable there.
-        let frame_layout = block_layout(&device, "frame layout", false);
-        let object_layout = block_layout(&device, "object layout", true);
+        // The frame and object blocks are uniform buffers: the cheapest
+        // reads on every GPU, and on lavapipe a gathered or broadcast load
+        // where a storage read is a loop over the lanes with a bounds check
+        // each (what cost the light loop 5 to 10 times its arithmetic).
+        // But Mesa 22.3's lavapipe inlines a uniform that alone decides a
+        // branch or a loop bound into a shader compiled anew at every draw
+        // and never freed (Flat and Gouraud grew by megabytes a second while
+        // animating). So nothing in a uniform steers control flow: the
+        // scene's choices are pipeline constants (`PipelineKey`), and the
+        // object's light count, the loop bound, is read from the object
+        // block through a second, read-only storage view of it.
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame layout"),
+            entries: &[block_entry(0, wgpu::BufferBindingType::Uniform, false)],
+        });
+        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("object layout"),
+            entries: &[
+                block_entry(0, wgpu::BufferBindingType::Uniform, true),
+                block_entry(
+                    1,
+                    wgpu::BufferBindingType::Storage { read_only: true },
+                    true,
+                ),
+            ],
+        });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh pipeline layout"),
             bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
@@ -231,7 +247,7 @@ impl Renderer {
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame block"),
             size: size_of::<GpuFrame>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -242,7 +258,12 @@ impl Renderer {
                 resource: frame_buffer.as_entire_binding(),
             }],
         });
-        let alignment = u64::from(device.limits().min_storage_buffer_offset_alignment);
+        let limits = device.limits();
+        let alignment = u64::from(
+            limits
+                .min_uniform_buffer_offset_alignment
+                .max(limits.min_storage_buffer_offset_alignment),
+        );
         let object_stride = (size_of::<GpuObject>() as u64).div_ceil(alignment) * alignment;
         let (object_buffer, object_bind_group) =
             Self::object_storage(&device, &object_layout, object_stride, 1);
@@ -299,20 +320,24 @@ impl Renderer {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("object blocks"),
             size: stride * capacity as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM
+                | wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        // One object's block, as a uniform and as storage (its light count).
+        let block = |binding| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &buffer,
+                offset: 0,
+                size: wgpu::BufferSize::new(size_of::<GpuObject>() as u64),
+            }),
+        };
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("object bind group"),
             layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(size_of::<GpuObject>() as u64),
-                }),
-            }],
+            entries: &[block(0), block(1)],
         });
         (buffer, bind_group)
     }
@@ -458,15 +483,15 @@ impl Renderer {
             .map(|((object, mesh), lights)| {
                 if self.options.specialize {
                     PipelineKey::specialized(
+                        scene,
                         shading,
                         format,
-                        scene.specular_model,
                         lights.indices.iter().map(|&i| plan.uploaded[i as usize]),
                         &object.material,
                         mesh,
                     )
                 } else {
-                    PipelineKey::generic(shading, format)
+                    PipelineKey::generic(scene, shading, format)
                 }
             })
             .collect()
@@ -590,7 +615,6 @@ impl Renderer {
                 object.transform.world_from_local(),
                 &object.material,
                 &lights.indices,
-                lights.culled_ambient,
             );
             Self::write_uniform(
                 &self.queue,
@@ -621,7 +645,7 @@ impl Renderer {
             for (i, (&mesh, key)) in draws.iter().zip(&keys).enumerate() {
                 pass.set_pipeline(&self.pipelines[key]);
                 let offset = (i as u64 * self.object_stride) as u32;
-                pass.set_bind_group(1, &self.object_bind_group, &[offset]);
+                pass.set_bind_group(1, &self.object_bind_group, &[offset, offset]);
                 let gpu_mesh = &self.meshes[mesh];
                 pass.set_vertex_buffer(0, gpu_mesh.vertices.slice(..));
                 pass.draw(0..gpu_mesh.vertex_count, 0..1);
@@ -713,22 +737,23 @@ impl Renderer {
     }
 }
 
-/// The layout of one read-only storage block at binding 0, seen by both
-/// stages (storage, not uniform: see [`Renderer::from_device`]).
-fn block_layout(device: &wgpu::Device, label: &str, dynamic: bool) -> wgpu::BindGroupLayout {
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: dynamic,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    })
+/// A buffer binding seen by both stages (see [`Renderer::from_device`] for
+/// which blocks are uniform and which storage).
+fn block_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
 }
 
 /// A pass on `target` cleared to the scene's background (clamped, as the
@@ -782,11 +807,9 @@ fn frame_uniforms(scene: &Scene, plan: &LightPlan, target: &RenderTarget) -> Gpu
     GpuFrame {
         clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
         eye: scene.camera.eye().to_array(),
-        light_count: plan.uploaded.len().min(MAX_LIGHTS) as u32,
-        specular_model: specular_model_code(scene.specular_model),
-        encoding: encoding_code(scene.encoding),
-        terms: terms_code(scene.view),
-        _pad: 0,
+        _pad0: 0,
+        ambient: plan.ambient.to_array(),
+        _pad1: 0,
         lights,
     }
 }

@@ -10,7 +10,7 @@ use wgpu::util::DeviceExt;
 
 use super::{RenderError, RenderTarget, Renderer, TargetFormat, gpu_types::encoding_code};
 use crate::global::radiosity::Patch;
-use crate::scene::Scene;
+use crate::scene::{OutputEncoding, Scene};
 
 /// WGSL `RadianceIn` (radiance.wgsl): one patch corner.
 #[repr(C)]
@@ -25,8 +25,6 @@ pub struct RadianceVertex {
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 struct GpuRadianceView {
     clip_from_world: [[f32; 4]; 4],
-    encoding: u32,
-    _pad: [u32; 3],
 }
 
 /// How the solution's one value per patch is shown.
@@ -91,7 +89,7 @@ pub fn radiance_vertices(
 
 /// The pipeline, its view block, and the solution last uploaded.
 pub(super) struct RadianceLayer {
-    pipelines: HashMap<TargetFormat, wgpu::RenderPipeline>,
+    pipelines: HashMap<(TargetFormat, OutputEncoding), wgpu::RenderPipeline>,
     shader: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
     view_buffer: wgpu::Buffer,
@@ -107,7 +105,14 @@ impl RadianceLayer {
             label: Some("radiance.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let view_layout = super::block_layout(device, "radiance view layout", false);
+        let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("radiance view layout"),
+            entries: &[super::block_entry(
+                0,
+                wgpu::BufferBindingType::Uniform,
+                false,
+            )],
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("radiance pipeline layout"),
             bind_group_layouts: &[Some(&view_layout)],
@@ -116,7 +121,7 @@ impl RadianceLayer {
         let view_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("radiance view block"),
             size: size_of::<GpuRadianceView>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let view_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -137,16 +142,26 @@ impl RadianceLayer {
         }
     }
 
-    fn pipeline(&mut self, device: &wgpu::Device, format: TargetFormat) -> &wgpu::RenderPipeline {
+    fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        format: TargetFormat,
+        encoding: OutputEncoding,
+    ) -> &wgpu::RenderPipeline {
         let (shader, layout) = (&self.shader, &self.layout);
-        self.pipelines.entry(format).or_insert_with(|| {
+        self.pipelines.entry((format, encoding)).or_insert_with(|| {
+            let constants = [("ENCODING", f64::from(encoding_code(encoding)))];
+            let options = wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                zero_initialize_workgroup_memory: true,
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("radiance"),
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: shader,
                     entry_point: Some("vs_radiance"),
-                    compilation_options: Default::default(),
+                    compilation_options: options.clone(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: size_of::<RadianceVertex>() as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,
@@ -171,7 +186,7 @@ impl RadianceLayer {
                 fragment: Some(wgpu::FragmentState {
                     module: shader,
                     entry_point: Some("fs_radiance"),
-                    compilation_options: Default::default(),
+                    compilation_options: options,
                     targets: &[Some(format.texture_format().into())],
                 }),
                 multiview_mask: None,
@@ -219,21 +234,19 @@ impl Renderer {
         let aspect = target.width as f32 / target.height as f32;
         let view = GpuRadianceView {
             clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
-            encoding: encoding_code(scene.encoding),
-            _pad: [0; 3],
         };
         let queue = self.queue.clone();
         let device = self.device.clone();
         let layer = self.radiance_layer();
         queue.write_buffer(&layer.view_buffer, 0, bytemuck::bytes_of(&view));
-        layer.pipeline(&device, target.format);
+        layer.pipeline(&device, target.format, scene.encoding);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("render radiance"),
         });
         {
             let mut pass = super::begin_scene_pass(&mut encoder, target, scene);
             if let Some((buffer, count)) = &layer.vertices {
-                pass.set_pipeline(&layer.pipelines[&target.format]);
+                pass.set_pipeline(&layer.pipelines[&(target.format, scene.encoding)]);
                 pass.set_bind_group(0, &layer.view_bind_group, &[]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..*count, 0..1);

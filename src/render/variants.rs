@@ -1,21 +1,25 @@
 //! Pipeline variants: the shader each draw needs, keyed by what its lights
-//! and material use, built on demand and cached (WGSL override constants in
-//! mesh.wgsl). The generic key keeps everything.
+//! and material use and by the scene's choices that steer the shader's
+//! control flow (the specular model, the term view, the encoding), built on
+//! demand and cached (WGSL override constants in mesh.wgsl). The generic key
+//! keeps every feature.
 
 use std::sync::Arc;
 
 use crate::mesh::Mesh;
-use crate::scene::{Material, ShadingMode, SpecularModel};
+use crate::scene::{Material, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView};
 use crate::shading::{LightGeometry, ShadingLight};
 
 use super::TargetFormat;
+use super::gpu_types::{encoding_code, specular_model_code, terms_code};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
     pub shading: ShadingMode,
     pub format: TargetFormat,
-    /// `None`: read from the frame uniforms (the generic path).
-    pub specular_model: Option<SpecularModel>,
+    pub specular_model: SpecularModel,
+    pub terms: TermView,
+    pub encoding: OutputEncoding,
     pub directional: bool,
     pub positional: bool,
     pub spot: bool,
@@ -25,12 +29,15 @@ pub struct PipelineKey {
 }
 
 impl PipelineKey {
-    /// The generic path: every feature compiled in.
-    pub fn generic(shading: ShadingMode, format: TargetFormat) -> Self {
+    /// The generic path for `scene` drawn in `shading`: every feature
+    /// compiled in.
+    pub fn generic(scene: &Scene, shading: ShadingMode, format: TargetFormat) -> Self {
         Self {
             shading,
             format,
-            specular_model: None,
+            specular_model: scene.specular_model,
+            terms: scene.view,
+            encoding: scene.encoding,
             directional: true,
             positional: true,
             spot: true,
@@ -45,22 +52,21 @@ impl PipelineKey {
     /// exactly 1), specular only where Ks ≠ 0, vertex colors only where
     /// the material uses them and the mesh has them.
     pub fn specialized(
+        scene: &Scene,
         shading: ShadingMode,
         format: TargetFormat,
-        model: SpecularModel,
         lights: impl Iterator<Item = ShadingLight>,
         material: &Material,
         mesh: &Arc<Mesh>,
     ) -> Self {
         let mut key = Self {
-            specular_model: Some(model),
             directional: false,
             positional: false,
             spot: false,
             attenuation: false,
             specular: material.specular.max_element() > 0.0,
             vertex_colors: material.use_vertex_colors && mesh.colors.is_some(),
-            ..Self::generic(shading, format)
+            ..Self::generic(scene, shading, format)
         };
         for light in lights {
             match light.geometry {
@@ -83,11 +89,6 @@ impl PipelineKey {
     /// The override constants of mesh.wgsl for this key.
     pub fn constants(&self) -> Vec<(&'static str, f64)> {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        let model = match self.specular_model {
-            Some(SpecularModel::BlinnPhong) => 0.0,
-            Some(SpecularModel::Phong) => 1.0,
-            None => 2.0,
-        };
         vec![
             ("HAS_DIRECTIONAL", flag(self.directional)),
             ("HAS_POSITIONAL", flag(self.positional)),
@@ -95,7 +96,12 @@ impl PipelineKey {
             ("HAS_ATTENUATION", flag(self.attenuation)),
             ("HAS_SPECULAR", flag(self.specular)),
             ("HAS_VERTEX_COLORS", flag(self.vertex_colors)),
-            ("SPECULAR_MODEL", model),
+            (
+                "SPECULAR_MODEL",
+                f64::from(specular_model_code(self.specular_model)),
+            ),
+            ("TERMS", f64::from(terms_code(self.terms))),
+            ("ENCODING", f64::from(encoding_code(self.encoding))),
         ]
     }
 }
@@ -116,10 +122,14 @@ mod tests {
             use_vertex_colors: true,
             ..Material::default()
         };
+        let phong = Scene {
+            specular_model: SpecularModel::Phong,
+            ..Scene::default()
+        };
         let key = PipelineKey::specialized(
+            &phong,
             ShadingMode::Phong,
             TargetFormat::Rgba8,
-            SpecularModel::Phong,
             [point].into_iter(),
             &matte,
             &mesh,
@@ -134,14 +144,15 @@ mod tests {
         spot.kq = 0.5;
         let spot = ShadingLight::from_light(&spot, 0.0).expect("enabled");
         let key = PipelineKey::specialized(
+            &Scene::default(),
             ShadingMode::Flat,
             TargetFormat::Rgba8,
-            SpecularModel::BlinnPhong,
             [spot].into_iter(),
             &Material::default(),
             &mesh,
         );
         assert!(key.spot && key.attenuation && key.specular);
         assert_eq!(key.constants()[6], ("SPECULAR_MODEL", 0.0));
+        assert_eq!(key.constants()[8], ("ENCODING", 0.0));
     }
 }

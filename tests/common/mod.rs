@@ -202,3 +202,15 @@ pub fn resident_kib() -> u64 {
 }
 
 pub mod global;
+
+/// Anonymous executable mappings: where a JIT (llvmpipe's) puts the code it
+/// compiles. A GPU driver compiles elsewhere; there the count stays put.
+pub fn jit_code_mappings() -> usize {
+    std::fs::read_to_string("/proc/self/maps")
+        .expect("/proc/self/maps")
+        .lines()
+        .filter(|l| {
+            l.split_whitespace().nth(1) == Some("r-xp") && l.split_whitespace().count() == 5
+        })
+        .count()
+}
