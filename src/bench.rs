@@ -832,7 +832,7 @@ fn radiosity_section(quick: bool, report: &mut String) -> Result<Vec<radiosity::
     } else {
         (&radiosity::PATCH_COUNTS[..], 256)
     };
-    let (box_scene, box_meshes) = radiosity::cornell_box()?;
+    let (box_scene, box_meshes) = rays::cornell_box()?;
     let box_cases = radiosity::sweep(&box_scene, &box_meshes, counts, image_size)?;
     say(
         report,
@@ -866,6 +866,12 @@ fn rays_section(quick: bool, report: &mut String) -> Result<Vec<rays::Row>, Stri
         ),
     );
     report.push_str(&rays::table(&ray_rows));
+    if !ray_rows.iter().any(|row| row.scene == "bunny") {
+        say(
+            report,
+            format_args!("\n(No bunny: {} is not on this machine.)\n", rays::BUNNY),
+        );
+    }
     Ok(ray_rows)
 }
 

@@ -16,7 +16,9 @@ use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
 use crate::reference::{self, ReferenceError};
 use crate::render::{RenderError, Renderer, TargetFormat};
-use crate::scene::preset::{Preset, PresetError, load_preset};
+use crate::scene::preset::{
+    Preset, PresetError, builtin_preset, builtin_preset_names, load_preset_or_builtin,
+};
 use crate::scene::subject::{SUBJECT, Subject, place_model, set_subject};
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 
@@ -35,8 +37,9 @@ pub struct Cli {
     /// Editor: how many frames to render before the screenshot.
     #[arg(long, default_value_t = 5, requires = "screenshot")]
     pub frames: u32,
-    /// Editor: open this preset (TOML, or a PNG exported by shadelab).
-    #[arg(long, value_name = "FILE")]
+    /// Editor: open this preset (TOML, or a PNG exported by shadelab), or a
+    /// built-in one by name (`shadelab presets` lists them).
+    #[arg(long, value_name = "FILE|NAME")]
     pub preset: Option<PathBuf>,
     /// Editor: start with the viewport split, the right half in this shading
     /// mode, or with the other specular model; `methods`: local, radiosity
@@ -114,6 +117,8 @@ pub struct EditorStart {
 pub enum Command {
     /// Render one frame headlessly to a PNG.
     Render(RenderArgs),
+    /// List the built-in presets: the names `--preset` takes besides files.
+    Presets,
     /// Measure frame times and the error against the exact image per shading
     /// mode, tessellation, shininess and light count, radiosity's cost and
     /// error per patch count on the Cornell box, the ray caster's rays per
@@ -138,9 +143,10 @@ pub enum Command {
 
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
-    /// The scene to render: a preset (TOML, or a PNG exported by shadelab);
-    /// a material preset is put on the default scene's cube.
-    #[arg(long, value_name = "FILE")]
+    /// The scene to render: a preset (TOML, or a PNG exported by shadelab),
+    /// or a built-in one by name (`shadelab presets` lists them); a material
+    /// preset is put on the default scene's cube.
+    #[arg(long, value_name = "FILE|NAME")]
     pub preset: Option<PathBuf>,
     /// What stands on the plane: the lecture's cube, a sphere, a torus, or an
     /// OBJ file (default: what the scene has).
@@ -321,10 +327,24 @@ pub enum CliError {
     },
 }
 
-/// The scene a preset file describes: a scene as it is, a material on the
-/// default scene's subject.
+/// The built-in presets, one a line: the name `--preset` takes, what it
+/// is, and its display name.
+pub fn presets_listing() -> String {
+    builtin_preset_names()
+        .map(|(name, display)| {
+            let kind = match builtin_preset(name) {
+                Some((_, Preset::Scene(_))) => "scene",
+                _ => "material",
+            };
+            format!("{name:<28} {kind:<9} {display}\n")
+        })
+        .collect()
+}
+
+/// The scene a preset describes (a file, or a built-in by name): a scene as
+/// it is, a material on the default scene's subject.
 pub fn scene_from_preset(path: &Path) -> Result<Scene, PresetError> {
-    Ok(match load_preset(path)? {
+    Ok(match load_preset_or_builtin(path)?.0 {
         Preset::Scene(scene) => scene,
         Preset::Material(material) => {
             let mut scene = Scene::default();
@@ -435,13 +455,13 @@ fn render_radiosity(
     let last = done.solved.solution.history.last();
     Ok(format!(
         "rendered {}×{} by radiosity: {} patches, form factors in {:.2} s ({} visibility rays), \
-         {:?} to residual {:.1e} in {} sweeps, {:.2} s -> {}",
+         {} to residual {:.1e} in {} sweeps, {:.2} s -> {}",
         args.width,
         args.height,
         done.solved.patches.len(),
         done.solved.form_factor_seconds,
         done.solved.factors.rays,
-        settings.solver,
+        settings.solver.name(),
         last.map_or(f64::NAN, |p| p.residual),
         last.map_or(0, |p| p.iteration),
         last.map_or(0.0, |p| p.seconds),
@@ -683,7 +703,7 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
                 app = app.with_recovery(store);
             }
             if let Some(path) = &start.preset {
-                app.open_preset(path);
+                app.open_preset_or_builtin(path);
             }
             if let Some(compare) = start.compare {
                 app.compare = compare;
@@ -771,11 +791,11 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
         source,
     })?;
     Ok(format!(
-        "rendered {}×{} {:?} shading, {:?} specular, {} triangles at t = {} s on {used} -> {}",
+        "rendered {}×{} {} shading, {} specular, {} triangles at t = {} s on {used} -> {}",
         args.width,
         args.height,
-        scene.shading,
-        scene.specular_model,
+        scene.shading.name(),
+        scene.specular_model.name(),
         meshes.triangle_count(),
         args.time,
         args.out.display()

@@ -4,6 +4,25 @@ use clap::Parser;
 use shadelab::app::ScreenshotRequest;
 use shadelab::cli::{self, Cli, Command};
 
+/// A command that draws nothing on screen needs no window system, but
+/// Mesa's Vulkan device-select layer looks for a Wayland compositor to pick
+/// the default GPU from (wgpu enables the surface extensions whatever the
+/// use), and where `XDG_RUNTIME_DIR` is unset (cron, CI, ssh, containers)
+/// libwayland prints an error line for it twice. Without a display the layer
+/// has nothing to choose by; wgpu picks the adapter (`WGPU_ADAPTER_NAME`).
+/// A user who steers the layer keeps it.
+#[allow(unsafe_code)]
+fn leave_out_display_probes() {
+    let steered = ["NODEVICE_SELECT", "MESA_VK_DEVICE_SELECT", "DRI_PRIME"]
+        .iter()
+        .any(|name| std::env::var_os(name).is_some());
+    if !steered {
+        // SAFETY: called from `main` before any thread is started, so no
+        // other code reads or writes the environment meanwhile.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> ExitCode {
     // wgpu's GL backend logs failed EGL probes as errors; they are not ours.
     env_logger::Builder::from_env(
@@ -11,10 +30,17 @@ fn main() -> ExitCode {
     )
     .init();
     let cli = Cli::parse();
+    if cli.command.is_some() {
+        leave_out_display_probes();
+    }
     let result = match &cli.command {
         Some(Command::Render(args)) => cli::render(args)
             .map(|line| println!("{line}"))
             .map_err(|e| e.to_string()),
+        Some(Command::Presets) => {
+            print!("{}", cli::presets_listing());
+            Ok(())
+        }
         Some(Command::Bench {
             quick,
             global,

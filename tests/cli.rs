@@ -470,3 +470,101 @@ fn out_exr_without_radiosity_is_refused_in_words() {
         "{stderr}"
     );
 }
+
+/// The binary run from `dir`, with the variables a desktop session sets
+/// (and a user may have set to steer the device-select layer) taken away:
+/// as cron, CI or a plain ssh session run it.
+fn shadelab_headless(dir: &Path, args: &[&str]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_shadelab"));
+    command.current_dir(dir).args(args);
+    for name in [
+        "XDG_RUNTIME_DIR",
+        "WAYLAND_DISPLAY",
+        "DISPLAY",
+        "NODEVICE_SELECT",
+        "MESA_VK_DEVICE_SELECT",
+        "DRI_PRIME",
+    ] {
+        command.env_remove(name);
+    }
+    command.output().expect("the binary runs")
+}
+
+#[test]
+fn a_headless_render_says_nothing_on_stderr_and_names_the_model_in_words() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let output = shadelab_headless(dir.path(), &["render", "--out", "x.png"]);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert_eq!(
+        text(&output.stderr),
+        "",
+        "no window system is looked for (XDG_RUNTIME_DIR unset)"
+    );
+    let stdout = text(&output.stdout);
+    assert!(
+        stdout.contains("Gouraud shading, Blinn-Phong specular"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn built_in_presets_are_listed_and_rendered_by_name_from_any_folder() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let listing = shadelab_headless(dir.path(), &["presets"]);
+    assert!(listing.status.success(), "{}", text(&listing.stderr));
+    let listing = text(&listing.stdout);
+    for line in [
+        "cornell-box ",
+        "cornell-box-spheres ",
+        "lecture-scene ",
+        "emerald ",
+    ] {
+        assert!(
+            listing.lines().any(|l| l.starts_with(line)),
+            "{line} in\n{listing}"
+        );
+    }
+    assert!(
+        listing.contains("scene") && listing.contains("material"),
+        "{listing}"
+    );
+
+    let args = [
+        "render",
+        "--preset",
+        "cornell-box",
+        "--method",
+        "path",
+        "--spp",
+        "1",
+        "--width",
+        "24",
+        "--height",
+        "24",
+        "--out",
+        "box.png",
+    ];
+    let output = shadelab_headless(dir.path(), &args);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert!(dir.path().join("box.png").is_file());
+
+    // A material by its display name goes on the default scene's cube.
+    let args = [
+        "render", "--preset", "Emerald", "--cpu", "--width", "16", "--height", "16", "--out",
+        "e.png",
+    ];
+    let output = shadelab_headless(dir.path(), &args);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+
+    let output = shadelab_headless(
+        dir.path(),
+        &["render", "--preset", "cornel-box", "--out", "y.png"],
+    );
+    assert!(!output.status.success());
+    let stderr = text(&output.stderr);
+    assert!(
+        stderr.contains("cornel-box: no such file, and no built-in preset of that name")
+            && stderr.contains("cornell-box, cornell-box-spheres"),
+        "{stderr}"
+    );
+}

@@ -10,7 +10,7 @@ use super::EditorApp;
 use crate::scene::Scene;
 use crate::scene::mtl::{load_mtl, save_mtl};
 use crate::scene::preset::{
-    Preset, builtin_presets, load_preset, save_png_with_preset, save_preset,
+    Preset, builtin_presets, load_preset, load_preset_or_builtin, save_png_with_preset, save_preset,
 };
 use crate::scene::subject::{Subject, set_subject};
 
@@ -162,6 +162,24 @@ impl EditorApp {
     pub fn apply_material(&mut self, material: crate::scene::Material) {
         if let Some(object) = self.scene.objects.get_mut(self.selected_object) {
             object.material = material;
+        }
+    }
+
+    /// The editor's `--preset`: a file, or where there is none, the
+    /// built-in preset of that name, opened untitled as from the Presets
+    /// section. Neither: said in words, the scene stays.
+    pub fn open_preset_or_builtin(&mut self, path: &Path) {
+        match load_preset_or_builtin(path) {
+            Ok((Preset::Scene(scene), builtin)) => {
+                self.replace_scene(scene, (!builtin).then(|| path.to_owned()));
+            }
+            Ok((Preset::Material(material), builtin)) => {
+                self.apply_material(material);
+                if !builtin {
+                    self.remember(path);
+                }
+            }
+            Err(error) => self.errors.push(error.to_string()),
         }
     }
 

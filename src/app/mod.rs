@@ -515,7 +515,7 @@ impl EditorApp {
                 ui.label(format!("{:?}", self.scene.shading))
                     .on_hover_text("Shading mode (Space: next)");
                 ui.separator();
-                ui.label(panels::specular_name(self.scene.specular_model))
+                ui.label(self.scene.specular_model.name())
                     .on_hover_text("Specular model");
                 ui.separator();
                 fixed(ui, 74.0, format!("t = {:.2} s", self.time))

@@ -22,21 +22,6 @@ pub const MAX_SHININESS_SLIDER: f32 = 1e4;
 /// in files; at 0 the object would vanish and the scene be invalid.
 const MIN_FIELD_SCALE: f32 = 1e-3;
 
-pub fn specular_name(model: SpecularModel) -> &'static str {
-    match model {
-        SpecularModel::BlinnPhong => "Blinn-Phong",
-        SpecularModel::Phong => "Phong",
-    }
-}
-
-pub(super) fn shading_name(mode: ShadingMode) -> &'static str {
-    match mode {
-        ShadingMode::Flat => "Flat",
-        ShadingMode::Gouraud => "Gouraud",
-        ShadingMode::Phong => "Phong",
-    }
-}
-
 pub(super) fn shading_tooltip(mode: ShadingMode) -> &'static str {
     match mode {
         ShadingMode::Flat => {
@@ -46,16 +31,6 @@ pub(super) fn shading_tooltip(mode: ShadingMode) -> &'static str {
             "Gouraud — lit at each vertex, clamped, colors interpolated across the triangle"
         }
         ShadingMode::Phong => "Phong — position and normal interpolated, lit at every pixel",
-    }
-}
-
-pub(super) fn term_name(view: TermView) -> &'static str {
-    match view {
-        TermView::Full => "Full color",
-        TermView::Emissive => "Emissive only",
-        TermView::Ambient => "Ambient only",
-        TermView::Diffuse => "Diffuse only",
-        TermView::Specular => "Specular only",
     }
 }
 
@@ -919,7 +894,7 @@ fn normals_ui(ui: &mut egui::Ui, scene: &mut Scene) {
 fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     ui.horizontal_wrapped(|ui| {
         for view in TermView::ALL {
-            ui.selectable_value(&mut scene.view, view, term_name(view))
+            ui.selectable_value(&mut scene.view, view, view.name())
                 .on_hover_text(term_tooltip(view));
         }
     });
@@ -1035,13 +1010,13 @@ fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
                 ui.set_max_width(anchor.width().max(260.0));
                 ui.label(format!(
                     "At the same s, {}'s highlight is {} than {}'s.",
-                    specular_name(to),
+                    to.name(),
                     if to == SpecularModel::BlinnPhong {
                         "wider"
                     } else {
                         "narrower"
                     },
-                    specular_name(from)
+                    from.name()
                 ));
                 let why = "N·H's angle is about half R·V's: s about 4× as large keeps the \
                            highlight's size";
@@ -1089,9 +1064,9 @@ fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             ui.selectable_value(
                 &mut app.compare,
                 Compare::Shading(mode),
-                format!("with {}", shading_name(mode)),
+                format!("with {}", mode.name()),
             )
-            .on_hover_text(format!("The right half in {} shading", shading_name(mode)));
+            .on_hover_text(format!("The right half in {} shading", mode.name()));
         }
         ui.selectable_value(
             &mut app.compare,
@@ -1185,7 +1160,7 @@ fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
 fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     let modes = ui.horizontal(|ui| {
         for mode in ShadingMode::ALL {
-            ui.selectable_value(&mut app.scene.shading, mode, shading_name(mode))
+            ui.selectable_value(&mut app.scene.shading, mode, mode.name())
                 .on_hover_text(format!(
                     "{} (Space cycles the modes)",
                     shading_tooltip(mode)

@@ -2,7 +2,7 @@
 //! it (shading mode, specular model, play, term view, compare), the View
 //! and Help menus, and the keyboard shortcuts window (F1).
 
-use super::panels::{shading_name, shading_tooltip, specular_name, term_name, term_tooltip};
+use super::panels::{shading_tooltip, term_tooltip};
 use super::{Compare, EditorApp, Method};
 use crate::scene::{ShadingMode, SpecularModel, TermView};
 
@@ -66,12 +66,12 @@ impl EditorApp {
                 .on_hover_text("How the scene is lit: the local model or a global one (M)");
             ui.separator();
             for mode in ShadingMode::ALL {
-                ui.selectable_value(&mut self.scene.shading, mode, shading_name(mode))
+                ui.selectable_value(&mut self.scene.shading, mode, mode.name())
                     .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
             }
             ui.separator();
             for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
-                ui.selectable_value(&mut self.scene.specular_model, model, specular_name(model))
+                ui.selectable_value(&mut self.scene.specular_model, model, model.name())
                     .on_hover_text(match model {
                         SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
                         SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
@@ -88,10 +88,10 @@ impl EditorApp {
             }
             ui.separator();
             egui::ComboBox::from_id_salt("toolbar term view")
-                .selected_text(term_name(self.scene.view))
+                .selected_text(self.scene.view.name())
                 .show_ui(ui, |ui| {
                     for view in TermView::ALL {
-                        ui.selectable_value(&mut self.scene.view, view, term_name(view))
+                        ui.selectable_value(&mut self.scene.view, view, view.name())
                             .on_hover_text(term_tooltip(view));
                     }
                 })
@@ -184,7 +184,7 @@ impl EditorApp {
 pub fn compare_name(compare: Compare) -> String {
     match compare {
         Compare::Off => "No compare".to_owned(),
-        Compare::Shading(mode) => format!("Compare with {}", shading_name(mode)),
+        Compare::Shading(mode) => format!("Compare with {}", mode.name()),
         Compare::SpecularModels => "Compare Phong and Blinn-Phong".to_owned(),
         Compare::Methods => "Compare Local vs global".to_owned(),
     }

@@ -5,7 +5,6 @@ use std::sync::Arc;
 
 use egui::epaint::mutex::RwLock;
 
-use super::panels::specular_name;
 use super::{EditorApp, Method};
 use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{Camera, LightKind, Scene};
@@ -198,7 +197,7 @@ impl EditorApp {
                     Method::Local => format!(
                         "{:?} shading, {}",
                         scene.shading,
-                        specular_name(scene.specular_model)
+                        scene.specular_model.name()
                     ),
                     _ => method.name().to_owned(),
                 };

@@ -841,13 +841,10 @@ pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
     )
 }
 
-/// The scenes of the comparison.
+/// The scenes of the comparison: display name, built-in preset.
 pub const SCENES: [(&str, &str); 2] = [
-    ("Cornell box", "presets/cornell-box.toml"),
-    (
-        "Cornell box with spheres",
-        "presets/cornell-box-spheres.toml",
-    ),
+    ("Cornell box", "cornell-box"),
+    ("Cornell box with spheres", "cornell-box-spheres"),
 ];
 
 /// Runs the comparison, writes `global.csv`, `global.md` and `global.png`
@@ -856,8 +853,8 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     let plan = Plan::new(quick);
     let started = Instant::now();
     let mut runs = Vec::new();
-    for (name, path) in SCENES {
-        let (scene, meshes) = super::rays::preset(path)?;
+    for (name, preset) in SCENES {
+        let (scene, meshes) = super::rays::builtin_scene(preset)?;
         runs.push(measure(name, &scene, &meshes, &plan)?);
     }
     let mut report = format!(

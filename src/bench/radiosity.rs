@@ -65,14 +65,6 @@ pub struct Case {
     pub error: ErrorMetrics,
 }
 
-/// The scene: the Cornell box of `presets/`.
-pub fn cornell_box() -> Result<(Scene, SceneMeshes), String> {
-    let path = Path::new("presets/cornell-box/cornell-box.toml");
-    let scene = crate::cli::scene_from_preset(path).map_err(|e| e.to_string())?;
-    let meshes = SceneMeshes::build(&scene).map_err(|e| e.to_string())?;
-    Ok((scene, meshes))
-}
-
 /// The largest patch area whose subdivision of `scene` comes closest to
 /// `count` patches (the count halves in steps, so only about).
 pub fn area_for(scene: &Scene, meshes: &SceneMeshes, count: usize) -> Result<(f64, usize), String> {

@@ -25,6 +25,7 @@ use crate::global::random::Rng;
 use crate::mesh::SceneMeshes;
 use crate::reference::{PixelRays, world_triangles};
 use crate::scene::Scene;
+use crate::scene::preset::{Preset, builtin_preset};
 
 /// Where the bunny is read from (never copied into the repository).
 pub const BUNNY: &str = "/work/shared/models/stanford-bunny.obj";
@@ -47,14 +48,18 @@ pub struct Workload {
     pub shadow: Vec<Ray>,
 }
 
-/// The Cornell box of `presets/cornell-box.toml` (the built-in one).
+/// The built-in Cornell box (`presets/cornell-box.toml`, compiled in).
 pub fn cornell_box() -> Result<(Scene, SceneMeshes), String> {
-    preset("presets/cornell-box.toml")
+    builtin_scene("cornell-box")
 }
 
-/// The preset at `path` (relative to the repository root) and its meshes.
-pub fn preset(path: &str) -> Result<(Scene, SceneMeshes), String> {
-    let scene = crate::cli::scene_from_preset(Path::new(path)).map_err(|e| e.to_string())?;
+/// The built-in scene preset `name` and its meshes: compiled in, so the
+/// bench runs from any folder.
+pub fn builtin_scene(name: &str) -> Result<(Scene, SceneMeshes), String> {
+    let scene = match builtin_preset(name) {
+        Some((_, Preset::Scene(scene))) => scene,
+        _ => return Err(format!("no built-in scene preset {name}")),
+    };
     let meshes = SceneMeshes::build(&scene).map_err(|e| e.to_string())?;
     Ok((scene, meshes))
 }
@@ -282,14 +287,22 @@ pub fn measure(workloads: &[Workload], min_seconds: f64) -> Result<Vec<Row>, Str
     Ok(rows)
 }
 
-/// The workloads of the bench: the Cornell box and the bunny at `size`.
+/// The workloads of the bench: the Cornell box and, where the shared
+/// models are on this machine ([`BUNNY`]), the bunny, at `size`.
 pub fn workloads(size: u32) -> Result<Vec<Workload>, String> {
     let (box_scene, box_meshes) = cornell_box()?;
-    let (bunny_scene, bunny_meshes) = bunny()?;
-    Ok(vec![
-        Workload::new("Cornell box", &box_scene, &box_meshes, size, 1),
-        Workload::new("bunny", &bunny_scene, &bunny_meshes, size, 1),
-    ])
+    let mut workloads = vec![Workload::new(
+        "Cornell box",
+        &box_scene,
+        &box_meshes,
+        size,
+        1,
+    )];
+    if Path::new(BUNNY).is_file() {
+        let (bunny_scene, bunny_meshes) = bunny()?;
+        workloads.push(Workload::new("bunny", &bunny_scene, &bunny_meshes, size, 1));
+    }
+    Ok(workloads)
 }
 
 /// The report's table.

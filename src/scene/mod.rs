@@ -125,6 +125,16 @@ pub enum SpecularModel {
     Phong,
 }
 
+impl SpecularModel {
+    /// What the editor and the command line call it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::BlinnPhong => "Blinn-Phong",
+            Self::Phong => "Phong",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShadingMode {
@@ -139,6 +149,15 @@ pub enum ShadingMode {
 
 impl ShadingMode {
     pub const ALL: [Self; 3] = [Self::Flat, Self::Gouraud, Self::Phong];
+
+    /// What the editor and the command line call it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Flat => "Flat",
+            Self::Gouraud => "Gouraud",
+            Self::Phong => "Phong",
+        }
+    }
 
     /// The next mode in the lecture's space-bar cycle Flat → Gouraud → Phong → Flat.
     pub fn next(self) -> Self {
@@ -181,6 +200,17 @@ impl TermView {
         Self::Diffuse,
         Self::Specular,
     ];
+
+    /// What the editor calls it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Full => "Full color",
+            Self::Emissive => "Emissive only",
+            Self::Ambient => "Ambient only",
+            Self::Diffuse => "Diffuse only",
+            Self::Specular => "Specular only",
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -173,6 +173,12 @@ fn location(path: &Path, position: Option<Position>) -> String {
 pub enum PresetErrorKind {
     #[error("no such file")]
     NotFound,
+    #[error(
+        "no such file, and no built-in preset of that name. The built-in presets \
+         (`shadelab presets` describes them): {}",
+        builtin_preset_names().map(|(name, _)| name).collect::<Vec<_>>().join(", ")
+    )]
+    NoSuchPreset,
     #[error("it is a directory, not a file")]
     IsDirectory,
     #[error("not a regular file")]
@@ -406,14 +412,54 @@ pub fn save_png_with_preset(
 pub fn builtin_presets() -> Vec<(&'static str, Preset)> {
     BUILTIN
         .iter()
-        .map(|&(name, file, text)| {
-            let origin = Path::new("presets").join(file);
-            // Compiled in and loaded by the tests: a failure is a build defect.
-            let preset = parse_preset(text, &origin)
-                .unwrap_or_else(|e| panic!("built-in preset {name} does not load: {e}"));
-            (name, preset)
-        })
+        .map(|builtin| (builtin.0, parse_builtin(builtin)))
         .collect()
+}
+
+/// The built-in preset the command line names: its file's name with or
+/// without `.toml` (`cornell-box`), or its display name (`Cornell box`), in
+/// any case. Returns its display name too.
+pub fn builtin_preset(name: &str) -> Option<(&'static str, Preset)> {
+    let wanted = name.trim().to_lowercase();
+    BUILTIN
+        .iter()
+        .find(|(display, file, _)| {
+            wanted == *file || wanted == builtin_name(file) || wanted == display.to_lowercase()
+        })
+        .map(|builtin| (builtin.0, parse_builtin(builtin)))
+}
+
+/// The preset `path` names: the file, or where there is none, the built-in
+/// preset of that name ([`builtin_preset`]); whether it is a built-in.
+pub fn load_preset_or_builtin(path: &Path) -> Result<(Preset, bool), PresetError> {
+    match load_preset(path) {
+        Err(error) if matches!(error.kind(), PresetErrorKind::NotFound) => path
+            .to_str()
+            .and_then(builtin_preset)
+            .map(|(_, preset)| (preset, true))
+            .ok_or_else(|| PresetError::new(path, None, PresetErrorKind::NoSuchPreset)),
+        loaded => loaded.map(|preset| (preset, false)),
+    }
+}
+
+/// Every built-in preset as (the name the command line takes, the display
+/// name), in the editor's order.
+pub fn builtin_preset_names() -> impl Iterator<Item = (&'static str, &'static str)> {
+    BUILTIN
+        .iter()
+        .map(|(display, file, _)| (builtin_name(file), *display))
+}
+
+/// A built-in's command-line name: its file's name without `.toml`.
+fn builtin_name(file: &'static str) -> &'static str {
+    file.strip_suffix(".toml").unwrap_or(file)
+}
+
+fn parse_builtin(&(name, file, text): &(&str, &str, &str)) -> Preset {
+    let origin = Path::new("presets").join(file);
+    // Compiled in and loaded by the tests: a failure is a build defect.
+    parse_preset(text, &origin)
+        .unwrap_or_else(|e| panic!("built-in preset {name} does not load: {e}"))
 }
 
 macro_rules! builtin {
