@@ -206,6 +206,11 @@ impl<K: Clone + PartialEq + Send + 'static, R: Send + 'static> LatestJob<K, R> {
         }
     }
 
+    /// Whether work on the latest request is unfinished (see [`Self::status`]).
+    pub fn is_running(&mut self) -> bool {
+        matches!(self.status(), JobStatus::Running { .. })
+    }
+
     /// Idle, or the progress of the work on the latest request.
     pub fn status(&mut self) -> JobStatus {
         if self.requested.is_none() || self.is_current() {

@@ -76,6 +76,13 @@ pub struct GlobalTeaching {
     pub probed: Option<(u32, u32)>,
 }
 
+impl GlobalTeaching {
+    /// Whether the solver residuals are being computed.
+    pub(super) fn is_running(&mut self) -> bool {
+        self.residuals.as_mut().is_some_and(LatestJob::is_running)
+    }
+}
+
 impl EditorApp {
     /// The third pane of Compare › Local and a global method.
     pub(super) fn difference_pane(&mut self, ui: &egui::Ui, rect: egui::Rect) {
@@ -196,6 +203,7 @@ impl EditorApp {
         }
         let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
         egui::Window::new("Form factors")
+            .id(super::escape::window_id("Form factors"))
             .open(&mut open)
             .default_pos([400.0, 80.0])
             .default_width(420.0)
@@ -263,6 +271,7 @@ impl EditorApp {
         let current = job.is_current();
         let histories = job.latest().map(|f| f.value.clone());
         egui::Window::new("Solver residuals")
+            .id(super::escape::window_id("Solver residuals"))
             .open(&mut open)
             .default_pos([840.0, 80.0])
             .default_width(420.0)
@@ -325,6 +334,7 @@ impl EditorApp {
         let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
         let mut open = true;
         egui::Window::new("Patch")
+            .id(super::escape::window_id("Patch"))
             .open(&mut open)
             .default_pos([840.0, 420.0])
             .default_width(420.0)

@@ -134,6 +134,11 @@ pub struct RadiosityView {
 }
 
 impl RadiosityView {
+    /// Whether a solve is in flight.
+    pub fn is_running(&mut self) -> bool {
+        self.job.as_mut().is_some_and(LatestJob::is_running)
+    }
+
     /// The newest finished solution (for the current scene or not).
     pub fn latest(&mut self) -> Option<Arc<Solved>> {
         let finished = self.job.as_mut()?.latest()?;
@@ -297,10 +302,7 @@ impl EditorApp {
                 });
             });
         let running = matches!(status, JobStatus::Running { .. });
-        let escape = running
-            && !ctx.text_edit_focused()
-            && !self.modal_open()
-            && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape));
+        let escape = running && self.free_escape();
         if cancel || escape {
             self.cancel_radiosity();
         }

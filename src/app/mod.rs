@@ -3,6 +3,7 @@
 //! target, shown as an egui image: the pixels `shadelab render` writes.
 
 mod clock;
+mod escape;
 mod files;
 mod global_teaching;
 mod global_view;
@@ -38,6 +39,10 @@ use viewport::Viewport;
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
 const MESH_CACHE: usize = 64;
+
+/// How often a background job's progress is repainted while it runs, with
+/// or without input: a few times a second, and no more.
+pub const PROGRESS_REPAINT: std::time::Duration = std::time::Duration::from_millis(250);
 
 /// A request to save the window as a PNG after some frames, then close.
 #[derive(Debug)]
@@ -175,6 +180,8 @@ pub struct EditorApp {
     pub show_heatmap: bool,
     /// The keyboard shortcuts window (F1) is open.
     pub show_shortcuts: bool,
+    /// This frame's Escape is taken by nothing else: it stops the job in view.
+    escape_free: bool,
     /// The heatmap and diagnostics images, computed in the background.
     overlays: overlays::Overlays,
     /// How the viewport lights the scene.
@@ -252,6 +259,7 @@ impl EditorApp {
             show_diagnostics: false,
             show_heatmap: false,
             show_shortcuts: false,
+            escape_free: false,
             overlays: overlays::Overlays::default(),
             method: Method::Local,
             radiosity: RadiosityView::default(),
@@ -399,6 +407,15 @@ impl EditorApp {
         self.meshes = Some(SceneMeshes(meshes));
         self.mesh_generation += 1;
         self.synced_sources = self.mesh_sources();
+    }
+
+    /// Whether a background job is working: a solve, a traced image or
+    /// pass, photon maps, an overlay, the solver residuals.
+    fn background_work(&mut self) -> bool {
+        self.radiosity.is_running()
+            || self.traced.is_running()
+            || self.overlays.is_running()
+            || self.teaching.is_running()
     }
 
     fn mesh_sources(&self) -> Vec<MeshSource> {
@@ -602,6 +619,7 @@ impl eframe::App for EditorApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.route_escape(&ctx);
         self.shortcuts(&ctx);
         self.apply_history();
         let before = self.scene.clone();
@@ -650,6 +668,9 @@ impl eframe::App for EditorApp {
             ctx.request_repaint();
         }
         self.was_playing = self.playing;
+        if self.background_work() {
+            ctx.request_repaint_after(PROGRESS_REPAINT);
+        }
         self.autosave(&ctx);
         self.take_screenshot_when_due(&ctx);
     }

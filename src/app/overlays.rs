@@ -152,6 +152,16 @@ pub struct Overlays {
     diagnostics: Option<OverlayLayer>,
 }
 
+impl Overlays {
+    /// Whether an overlay is being computed.
+    pub(super) fn is_running(&mut self) -> bool {
+        [&mut self.heatmap, &mut self.diagnostics]
+            .into_iter()
+            .flatten()
+            .any(|layer| layer.job.is_running())
+    }
+}
+
 /// The heatmap's pixels: the error of each pixel of `shown` (the viewport,
 /// twice the size) against the exact image, transparent where there is no
 /// exact surface.

@@ -275,6 +275,7 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
     let Some(state) = &app.probe else { return };
     let mut open = true;
     egui::Window::new("Pixel probe")
+        .id(super::escape::window_id("Pixel probe"))
         .open(&mut open)
         .default_width(420.0)
         .show(ctx, |ui| {

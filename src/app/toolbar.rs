@@ -30,7 +30,7 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
     ("F1", "this list"),
     (
         "Escape",
-        "close a dialog or this list; cancel a radiosity solve; stop tracing",
+        "close the innermost menu, dialog or window; else cancel a radiosity solve or stop tracing",
     ),
     (
         "Drag in the viewport",
@@ -152,7 +152,7 @@ impl EditorApp {
         });
     }
 
-    /// F1 opens the shortcuts window, Escape closes it.
+    /// F1 opens the shortcuts window (Escape closes it: `escape.rs`).
     pub(super) fn shortcuts_window(&mut self, ctx: &egui::Context) {
         if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::F1)) {
             self.show_shortcuts = !self.show_shortcuts;
@@ -160,11 +160,8 @@ impl EditorApp {
         if !self.show_shortcuts {
             return;
         }
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape)) {
-            self.show_shortcuts = false;
-            return;
-        }
         egui::Window::new("Keyboard shortcuts")
+            .id(super::escape::window_id("Keyboard shortcuts"))
             .open(&mut self.show_shortcuts)
             .collapsible(false)
             .resizable(false)

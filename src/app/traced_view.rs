@@ -163,6 +163,11 @@ pub struct TracedView {
 }
 
 impl TracedView {
+    /// Whether an image (or a pass, or photon maps) is being traced.
+    pub(super) fn is_running(&mut self) -> bool {
+        self.job.as_mut().is_some_and(LatestJob::is_running)
+    }
+
     /// The newest finished image and what it was traced for.
     pub fn latest(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
         let finished = self.job.as_mut()?.latest()?;
@@ -238,7 +243,7 @@ impl EditorApp {
 
     /// The full image of the current scene, if one is finished (for path
     /// tracing, the passes so far).
-    pub(super) fn traced_current(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
+    pub fn traced_current(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
         let wanted = self.traced_wanted()?;
         self.traced.latest().filter(|(key, _)| *key == wanted)
     }
@@ -293,7 +298,7 @@ impl EditorApp {
         };
         let full = self.trace_key(method, size);
         let preview = self.trace_key(method, size.map(|s| (s / PREVIEW_SCALE).max(1)));
-        let keys_free = !ui.ctx().text_edit_focused() && !self.modal_open();
+        let escape = self.free_escape();
         let view = &mut self.traced;
         let target = match full.3 {
             Tracer::Path { .. } => view.target(),
@@ -338,10 +343,7 @@ impl EditorApp {
                 })
             });
         }
-        if keys_free
-            && matches!(job.status(), JobStatus::Running { .. })
-            && ui.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Escape))
-        {
+        if escape && matches!(job.status(), JobStatus::Running { .. }) {
             job.cancel();
             view.stopped = Some(full.clone());
         }
