@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use common::{cornell_box_editor, wait_until};
 use egui_kittest::Harness;
-use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::kittest::{NodeT, Queryable, by};
 
 use shadelab::app::{EditorApp, Method, PROGRESS_REPAINT};
 
@@ -107,5 +107,121 @@ fn a_running_job_repaints_its_progress_without_input() {
     assert!(
         delay > Duration::ZERO && delay <= PROGRESS_REPAINT,
         "the tracing passes ask for their next frame in {delay:?}"
+    );
+}
+
+/// The patch-area slider of the Radiosity section.
+fn patch_area() -> egui_kittest::kittest::By<'static> {
+    by().label("max patch area (m²)")
+        .role(egui::accesskit::Role::Slider)
+}
+
+/// The patch count the panel says the setting gives.
+fn patches_said(harness: &Harness<'_, EditorApp>) -> usize {
+    let node = harness.get(by().label_contains("m² of surface"));
+    let label = node
+        .accesskit_node()
+        .label()
+        .or_else(|| node.value())
+        .unwrap_or_default();
+    let count = label.split(" patches").next().unwrap_or_default();
+    count.replace(',', "").parse().expect("a patch count")
+}
+
+/// Viewport pixels that are not black.
+fn lit_pixels(harness: &Harness<'_, EditorApp>) -> usize {
+    let image = harness.state().viewport_image().expect("the viewport");
+    image.pixels().filter(|p| p.0[..3] != [0, 0, 0]).count()
+}
+
+#[test]
+fn the_patch_area_ends_at_the_budget_and_nothing_is_lost_at_its_edge() {
+    let mut harness = cornell_box_editor();
+    harness.state_mut().method = Method::Radiosity;
+    harness
+        .get_by_label("Global illumination")
+        .click_accesskit();
+    harness.run();
+    wait_until(&mut harness, "the first solution", |app| {
+        app.radiosity_ready()
+    });
+    let lit = lit_pixels(&harness);
+    assert!(lit > 1000, "the box is lit: {lit} pixels");
+
+    // The slider's own minimum is within the budget (it was 8,194 patches).
+    harness.get(patch_area()).scroll_to_me();
+    harness.run();
+    let slider = harness.get(patch_area()).rect();
+    common::drag(
+        &mut harness,
+        slider.center(),
+        slider.left_center() - egui::vec2(20.0, 0.0),
+    );
+    let at_minimum = patches_said(&harness);
+    assert!(
+        (4_096..=8_192).contains(&at_minimum),
+        "the range ends at the budget: {at_minimum} patches"
+    );
+    assert!(harness.query_by_label_contains("at most 8192").is_none());
+    harness.key_press(egui::Key::Escape);
+    harness.step();
+
+    // One undo brings the automatic area back.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.step();
+    harness.step();
+    assert_eq!(harness.state().radiosity.settings.max_patch_area, None);
+
+    // A typed value applies on Enter, not at its first keystroke.
+    harness
+        .get_all(by().role(egui::accesskit::Role::SpinButton))
+        .find(|n| {
+            let r = n.rect();
+            r.left() >= slider.right() - 1.0 && (r.center().y - slider.center().y).abs() < 4.0
+        })
+        .expect("the slider's value field")
+        .click();
+    harness.step();
+    harness
+        .get(by().role(egui::accesskit::Role::TextInput))
+        .type_text("0");
+    harness.step();
+    assert_eq!(
+        harness.state().radiosity.settings.max_patch_area,
+        None,
+        "not applied while typing"
+    );
+    harness.key_press(egui::Key::Enter);
+    harness.step();
+    harness.step();
+    let typed = harness.state().radiosity.settings.max_patch_area;
+    assert!(
+        typed.is_some_and(|a| a > 0.0),
+        "0 is clamped to the range: {typed:?}"
+    );
+    assert!(patches_said(&harness) <= 8_192);
+    harness.key_press(egui::Key::Escape);
+    harness.step();
+
+    // A setting past the budget (from a file, say) is refused, and the
+    // last solution, the slider and Undo stay.
+    harness.state_mut().radiosity.settings.max_patch_area = Some(1e-6);
+    wait_until(&mut harness, "the refusal", |app| {
+        !app.radiosity.is_running()
+    });
+    for _ in 0..3 {
+        harness.step();
+    }
+    assert!(
+        harness
+            .query_by_label_contains("the last solution stays on screen")
+            .is_some(),
+        "the panel says why"
+    );
+    assert!(harness.query(patch_area()).is_some(), "the slider stays");
+    assert!(harness.state().can_undo(), "Undo stays");
+    assert!(
+        lit_pixels(&harness) * 10 > lit * 9,
+        "the last solution stays on screen"
     );
 }

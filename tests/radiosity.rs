@@ -429,7 +429,7 @@ fn a_material_that_reflects_more_than_it_receives_is_said_in_words_and_bounded()
 #[test]
 fn the_bench_sweeps_the_cornell_box_from_coarse_to_the_reference() {
     use shadelab::bench::radiosity as bench;
-    let (scene, meshes) = bench::cornell_box().expect("the Cornell box");
+    let (scene, meshes) = shadelab::bench::rays::cornell_box().expect("the Cornell box");
     let cases = bench::sweep(&scene, &meshes, &bench::QUICK_PATCH_COUNTS, 48).expect("a sweep");
     assert_eq!(cases.len(), bench::QUICK_PATCH_COUNTS.len());
     for (case, aim) in cases.iter().zip(bench::QUICK_PATCH_COUNTS) {

@@ -109,13 +109,24 @@ pub(super) fn lit_scene(scene: &Scene) -> Scene {
 
 type Solution = Result<Arc<Solved>, String>;
 
-/// The patch count the settings give, computed on the UI thread (it costs
-/// a pass over the triangles), for the panel.
+/// What the patch-area setting gives, computed on the UI thread (passes
+/// over the triangles), for the panel.
 #[derive(Clone, Debug)]
 struct PatchCount {
     key: (Scene, Option<f64>, u64),
-    /// The surface's area and the patch count, or why there are no patches.
-    result: Result<(f64, usize), String>,
+    /// What the scene allows, or why it has no patches.
+    result: Result<PatchBudget, String>,
+}
+
+#[derive(Clone, Debug)]
+struct PatchBudget {
+    /// The scene's surface, in square world units.
+    area: f64,
+    /// The smallest patch area within [`radiosity::MAX_PATCHES`], where
+    /// the slider ends; `None`: the triangles alone are more.
+    smallest: Option<f64>,
+    /// The patches the setting gives, or why the solve refuses it.
+    count: Result<usize, String>,
 }
 
 /// Radiosity's settings, background solve, and what the GPU shows of it.
@@ -131,6 +142,9 @@ pub struct RadiosityView {
     /// The key the user cancelled: not asked again until something changes.
     cancelled: Option<SolveKey>,
     patch_count: Option<PatchCount>,
+    /// The newest solve that succeeded: a refused or failed one after it
+    /// leaves it on screen and in the teaching views.
+    solved: Option<Arc<Solved>>,
 }
 
 impl RadiosityView {
@@ -139,10 +153,18 @@ impl RadiosityView {
         self.job.as_mut().is_some_and(LatestJob::is_running)
     }
 
-    /// The newest finished solution (for the current scene or not).
+    /// The newest solution that succeeded (for the current scene or not).
     pub fn latest(&mut self) -> Option<Arc<Solved>> {
-        let finished = self.job.as_mut()?.latest()?;
-        finished.value.as_ref().ok().cloned()
+        if let Some(Ok(solved)) = self
+            .job
+            .as_mut()
+            .and_then(LatestJob::latest)
+            .map(|f| &f.value)
+            && self.solved.as_ref().is_none_or(|s| s.id != solved.id)
+        {
+            self.solved = Some(Arc::clone(solved));
+        }
+        self.solved.clone()
     }
 }
 
@@ -210,7 +232,9 @@ impl EditorApp {
         }
         let vertices = match &finished.value {
             Ok(solved) => radiance_vertices(&solved.patches, &solved.solution.radiance, display),
-            Err(_) => Vec::new(),
+            // A refused or failed solve leaves the last solution on screen;
+            // the status over the viewport says why.
+            Err(_) => return,
         };
         if let Some(renderer) = self.renderer.as_mut() {
             renderer.set_radiance(&vertices);
@@ -312,29 +336,37 @@ impl EditorApp {
         }
     }
 
-    /// The surface's area and the patch count of the current settings.
-    fn patch_count(&mut self) -> Result<(f64, usize), String> {
-        let key = (
-            lit_scene(&self.scene),
-            self.radiosity.settings.max_patch_area,
-            self.mesh_generation,
-        );
+    /// What the scene allows and the patch count of the current settings.
+    fn patch_count(&mut self) -> Result<PatchBudget, String> {
+        let setting = self.radiosity.settings.max_patch_area;
+        let key = (lit_scene(&self.scene), setting, self.mesh_generation);
         if let Some(count) = &self.radiosity.patch_count
             && count.key == key
         {
             return count.result.clone();
         }
+        // The range's end depends on the geometry only: kept across settings.
+        let smallest = self.radiosity.patch_count.as_ref().and_then(|old| {
+            let (scene, _, generation) = &old.key;
+            let same = *scene == key.0 && *generation == key.2;
+            same.then(|| old.result.as_ref().ok().map(|b| b.smallest))
+                .flatten()
+        });
         let result = match &self.meshes {
             None => Err("the scene's meshes did not build".to_owned()),
             Some(meshes) => radiosity::surfaces(&self.scene, meshes)
-                .and_then(|surfaces| {
+                .map(|surfaces| {
                     let area: f64 = surfaces.iter().map(radiosity::Surface::area).sum();
-                    let max = self
-                        .radiosity
-                        .settings
-                        .max_patch_area
-                        .unwrap_or(area / 1000.0);
-                    radiosity::patches(&surfaces, max).map(|p| (area, p.len()))
+                    let max = setting.unwrap_or(area / 1000.0);
+                    PatchBudget {
+                        area,
+                        smallest: smallest.unwrap_or_else(|| {
+                            radiosity::smallest_patch_area(&surfaces, radiosity::MAX_PATCHES)
+                        }),
+                        count: radiosity::patches(&surfaces, max)
+                            .map(|p| p.len())
+                            .map_err(|e| e.to_string()),
+                    }
                 })
                 .map_err(|e| e.to_string()),
         };
@@ -375,42 +407,7 @@ impl EditorApp {
         let counted = self.patch_count();
         let settings = &mut self.radiosity.settings;
         match &counted {
-            Ok((area, count)) => {
-                let auto = area / 1000.0;
-                let mut max_area = settings.max_patch_area.unwrap_or(auto);
-                ui.horizontal(|ui| {
-                    let slider = egui::Slider::new(
-                        &mut max_area,
-                        area / radiosity::MAX_PATCHES as f64..=area / 10.0,
-                    )
-                    .logarithmic(true)
-                    .text("max patch area (m²)");
-                    if ui
-                        .add(slider)
-                        .on_hover_text(
-                            "Triangles are cut in half along their longest edge until none \
-                             is larger than this. Smaller: more patches, finer shadows and \
-                             bleeding, and n² form factors to compute",
-                        )
-                        .changed()
-                    {
-                        settings.max_patch_area = Some(max_area);
-                    }
-                    if ui
-                        .add_enabled(settings.max_patch_area.is_some(), egui::Button::new("Auto"))
-                        .on_hover_text("A thousandth of the scene's surface")
-                        .clicked()
-                    {
-                        settings.max_patch_area = None;
-                    }
-                });
-                ui.label(format!("{count} patches, {area:.2} m² of surface"))
-                    .on_hover_text(format!(
-                        "The form-factor matrix holds {count}² = {} values ({:.1} MiB)",
-                        count * count,
-                        (count * count * 4) as f64 / (1 << 20) as f64
-                    ));
-            }
+            Ok(budget) => patch_area_ui(ui, settings, budget),
             Err(error) => {
                 ui.colored_label(ui.visuals().error_fg_color, error);
             }
@@ -507,6 +504,110 @@ pub(super) fn in_background<R: Send>(work: impl FnOnce() -> R + Send) -> R {
     }
 }
 
+/// The patch-area slider, which ends where the patches reach the budget;
+/// the patch count and the memory the setting will cost, before a solve.
+fn patch_area_ui(ui: &mut egui::Ui, settings: &mut Settings, budget: &PatchBudget) {
+    let auto = budget.area / 1000.0;
+    let largest = budget.area / 10.0;
+    let smallest = budget.smallest.unwrap_or(largest).min(largest);
+    let mut max_area = settings.max_patch_area.unwrap_or(auto);
+    ui.horizontal(|ui| {
+        let slider = egui::Slider::new(&mut max_area, smallest..=largest)
+            .logarithmic(true)
+            // Three significant digits: neighbouring positions that give
+            // other patch counts read differently.
+            .custom_formatter(|v, _| significant(v, 3))
+            // A typed value applies on Enter or when the field loses
+            // focus, not at its first keystroke.
+            .update_while_editing(false)
+            .text("max patch area (m²)");
+        if ui
+            .add(slider)
+            .on_hover_text(format!(
+                "Triangles are cut in half along their longest edge until none is larger than \
+                 this. Smaller: more patches, finer shadows and bleeding, and n² form factors \
+                 to compute. The range ends at {}, where the patches reach the budget of {}",
+                significant(smallest, 3),
+                grouped(radiosity::MAX_PATCHES)
+            ))
+            .changed()
+        {
+            settings.max_patch_area = Some(max_area);
+        }
+        if ui
+            .add_enabled(settings.max_patch_area.is_some(), egui::Button::new("Auto"))
+            .on_hover_text("A thousandth of the scene's surface")
+            .clicked()
+        {
+            settings.max_patch_area = None;
+        }
+    });
+    match &budget.count {
+        Ok(count) => {
+            let n = *count as f64;
+            let matrix = n * n * 4.0;
+            let lu = n * n * 8.0;
+            let cost = match settings.solver {
+                Solver::Lu => format!(
+                    "F {} kept, LU {} more while it solves",
+                    mebibytes(matrix),
+                    mebibytes(lu)
+                ),
+                _ => format!("F {} kept", mebibytes(matrix)),
+            };
+            ui.label(format!(
+                "{} patches, {:.2} m² of surface · {cost}",
+                grouped(*count),
+                budget.area
+            ))
+            .on_hover_text(format!(
+                "The form-factor matrix holds {count}² values in f32, kept with the solution \
+                 for the teaching views; LU factors (I − ρF) in f64, a copy of n² values per \
+                 channel freed as soon as it is solved. The iterative solvers need only vectors \
+                 beside F"
+            ));
+        }
+        Err(refused) => {
+            ui.colored_label(
+                ui.visuals().error_fg_color,
+                format!("{refused}: the last solution stays on screen"),
+            );
+        }
+    }
+}
+
+/// `v` to `digits` significant digits, without an exponent.
+fn significant(v: f64, digits: i32) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let decimals = (digits - 1 - v.log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// `n` with its thousands apart: 7,232.
+fn grouped(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Bytes in MiB (GiB from 1 GiB), for the panel.
+fn mebibytes(bytes: f64) -> String {
+    let mib = bytes / f64::from(1u32 << 20);
+    if mib >= 1024.0 {
+        format!("{:.1} GiB", mib / 1024.0)
+    } else {
+        format!("{mib:.0} MiB")
+    }
+}
+
 fn solver_tooltip(solver: Solver) -> &'static str {
     match solver {
         Solver::Lu => "LU with partial pivoting of the full matrix: exact up to rounding, n³",
@@ -529,4 +630,21 @@ fn time_left(fraction: f32, elapsed: Duration) -> String {
     }
     let left = elapsed.as_secs_f64() * f64::from((1.0 - fraction) / fraction);
     format!("about {left:.0} s left")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patch_areas_read_apart_and_counts_group_their_thousands() {
+        // One slider pixel apart, 8,194 and 7,232 patches: once both "0.0003".
+        assert_eq!(significant(0.000243, 3), "0.000243");
+        assert_eq!(significant(0.0003, 3), "0.000300");
+        assert_eq!(significant(0.337, 3), "0.337");
+        assert_eq!(grouped(7232), "7,232");
+        assert_eq!(grouped(999), "999");
+        assert_eq!(grouped(1_000_000), "1,000,000");
+        assert_eq!(mebibytes(7232.0 * 7232.0 * 8.0), "399 MiB");
+    }
 }

@@ -7,25 +7,47 @@ use crate::scene::Scene;
 /// How many steps are kept.
 const DEPTH: usize = 256;
 
-#[derive(Default)]
-pub struct History {
-    undo: Vec<Scene>,
-    redo: Vec<Scene>,
-    /// The scene from before the gesture in progress.
-    pending: Option<Scene>,
+/// What undo steps through: edits, and navigation that is kept through an
+/// undo and is no step of its own (the camera).
+pub trait Snapshot: Clone + PartialEq {
+    /// Takes `from`'s navigation in place of its own.
+    fn navigate_as(&mut self, from: &Self);
 }
 
-/// Whether two scenes differ in anything but the camera.
-fn edited(a: &Scene, b: &Scene) -> bool {
+impl Snapshot for Scene {
+    fn navigate_as(&mut self, from: &Self) {
+        self.camera = from.camera.clone();
+    }
+}
+
+pub struct History<S> {
+    undo: Vec<S>,
+    redo: Vec<S>,
+    /// The state from before the gesture in progress.
+    pending: Option<S>,
+}
+
+impl<S> Default for History<S> {
+    fn default() -> Self {
+        Self {
+            undo: Vec::new(),
+            redo: Vec::new(),
+            pending: None,
+        }
+    }
+}
+
+/// Whether two states differ in anything but their navigation.
+fn edited<S: Snapshot>(a: &S, b: &S) -> bool {
     let mut b = b.clone();
-    b.camera = a.camera.clone();
+    b.navigate_as(a);
     *a != b
 }
 
-impl History {
+impl<S: Snapshot> History<S> {
     /// Records a frame: `before` is the scene at its start, `now` at its end;
     /// while `gesture_active`, changes gather into one step.
-    pub fn track(&mut self, before: &Scene, now: &Scene, gesture_active: bool) {
+    pub fn track(&mut self, before: &S, now: &S, gesture_active: bool) {
         if self.pending.is_none() && edited(before, now) {
             self.pending = Some(before.clone());
         }
@@ -34,7 +56,7 @@ impl History {
         }
     }
 
-    fn commit(&mut self, now: &Scene) {
+    fn commit(&mut self, now: &S) {
         if let Some(start) = self.pending.take()
             && edited(&start, now)
         {
@@ -54,8 +76,8 @@ impl History {
         !self.redo.is_empty()
     }
 
-    /// Steps `scene` back one edit, keeping its camera. Returns whether it did.
-    pub fn undo(&mut self, scene: &mut Scene) -> bool {
+    /// Steps `scene` back one edit, keeping its navigation. Returns whether it did.
+    pub fn undo(&mut self, scene: &mut S) -> bool {
         self.commit(scene);
         let Some(previous) = self.undo.pop() else {
             return false;
@@ -65,8 +87,8 @@ impl History {
         true
     }
 
-    /// Steps `scene` forward one undone edit, keeping its camera.
-    pub fn redo(&mut self, scene: &mut Scene) -> bool {
+    /// Steps `scene` forward one undone edit, keeping its navigation.
+    pub fn redo(&mut self, scene: &mut S) -> bool {
         let Some(next) = self.redo.pop() else {
             return false;
         };
@@ -76,9 +98,9 @@ impl History {
     }
 }
 
-fn with_camera(mut scene: Scene, camera_from: &Scene) -> Scene {
-    scene.camera = camera_from.camera.clone();
-    scene
+fn with_camera<S: Snapshot>(mut state: S, navigation_from: &S) -> S {
+    state.navigate_as(navigation_from);
+    state
 }
 
 #[cfg(test)]

@@ -115,6 +115,24 @@ impl Compare {
     }
 }
 
+/// What undo and redo step through: the scene, the method that lights it
+/// and the global methods' settings (a slider there is an edit too).
+#[derive(Clone, PartialEq)]
+struct Edit {
+    scene: Scene,
+    method: Method,
+    radiosity: crate::global::radiosity::Settings,
+    raytrace: crate::global::raytrace::Settings,
+    path: PathSettings,
+    photon: crate::global::photon::Settings,
+}
+
+impl history::Snapshot for Edit {
+    fn navigate_as(&mut self, from: &Self) {
+        self.scene.navigate_as(&from.scene);
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 enum HistoryRequest {
     Undo,
@@ -137,7 +155,7 @@ pub struct EditorApp {
     views: [View; 2],
     /// What the viewport compares, side by side.
     pub compare: Compare,
-    history: History,
+    history: History<Edit>,
     /// Messages shown in the window until dismissed, newest last.
     pub errors: Vec<String>,
     pub playing: bool,
@@ -461,11 +479,35 @@ impl EditorApp {
     /// Undo or redo now. Called outside the frame's edit tracking, so the
     /// step itself is not recorded as an edit.
     fn apply_history(&mut self) {
-        match self.history_request.take() {
-            Some(HistoryRequest::Undo) => self.history.undo(&mut self.scene),
-            Some(HistoryRequest::Redo) => self.history.redo(&mut self.scene),
+        let mut edit = self.edit();
+        let stepped = match self.history_request.take() {
+            Some(HistoryRequest::Undo) => self.history.undo(&mut edit),
+            Some(HistoryRequest::Redo) => self.history.redo(&mut edit),
             None => false,
         };
+        if stepped {
+            self.set_edit(edit);
+        }
+    }
+
+    fn edit(&self) -> Edit {
+        Edit {
+            scene: self.scene.clone(),
+            method: self.method,
+            radiosity: self.radiosity.settings,
+            raytrace: self.traced.settings,
+            path: self.traced.path,
+            photon: self.traced.photon,
+        }
+    }
+
+    fn set_edit(&mut self, edit: Edit) {
+        self.scene = edit.scene;
+        self.method = edit.method;
+        self.radiosity.settings = edit.radiosity;
+        self.traced.settings = edit.raytrace;
+        self.traced.path = edit.path;
+        self.traced.photon = edit.photon;
     }
 
     pub fn request_undo(&mut self) {
@@ -623,6 +665,7 @@ impl eframe::App for EditorApp {
         self.shortcuts(&ctx);
         self.apply_history();
         let before = self.scene.clone();
+        let before_edit = self.edit();
         self.file_shortcuts(&ctx);
         self.dropped_files(&ctx);
         self.menu_bar(ui);
@@ -647,7 +690,7 @@ impl eframe::App for EditorApp {
             self.rescale_offer = Some((before.specular_model, self.scene.specular_model));
         }
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
-        self.history.track(&before, &self.scene, gesture);
+        self.history.track(&before_edit, &self.edit(), gesture);
         if self.history_request.is_some() {
             // An Undo or Redo button: applied after tracking, shown next frame.
             self.apply_history();

@@ -69,25 +69,11 @@ pub struct Case {
 /// `count` patches (the count halves in steps, so only about).
 pub fn area_for(scene: &Scene, meshes: &SceneMeshes, count: usize) -> Result<(f64, usize), String> {
     let surfaces = radiosity::surfaces(scene, meshes).map_err(|e| e.to_string())?;
-    let total: f64 = surfaces
-        .iter()
-        .map(|s| {
-            0.5 * (s.corners[1] - s.corners[0])
-                .cross(s.corners[2] - s.corners[0])
-                .length()
-        })
-        .sum();
     let count_at = |area: f64| radiosity::patches(&surfaces, area).map_or(usize::MAX, |p| p.len());
-    // Bisect in log area: `hi` gives at most `count` patches, `lo` more.
-    let (mut lo, mut hi) = (total / count as f64 / 64.0, total);
-    for _ in 0..40 {
-        let mid = (lo * hi).sqrt();
-        if count_at(mid) > count {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    // `hi` gives at most `count` patches, a hair less than it more.
+    let hi = radiosity::smallest_patch_area(&surfaces, count)
+        .ok_or_else(|| format!("the scene has more than {count} triangles"))?;
+    let lo = hi / (1.0 + 1e-8);
     let (above, below) = (count_at(lo), count_at(hi));
     Ok(if above.abs_diff(count) < below.abs_diff(count) {
         (lo, above)

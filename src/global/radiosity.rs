@@ -147,6 +147,31 @@ pub(crate) fn triangle_area(c: &[DVec3; 3]) -> f64 {
     0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length()
 }
 
+/// The smallest largest-patch area at which `surfaces` make at most
+/// `budget` patches: where the patch-area range ends. The count only grows
+/// as the area shrinks, so bisection in log area finds it (to 1e-9 of it,
+/// rounded up so that it is within the budget). `None` when even uncut the
+/// surfaces are more than `budget`.
+pub fn smallest_patch_area(surfaces: &[Surface], budget: usize) -> Option<f64> {
+    let total: f64 = surfaces.iter().map(Surface::area).sum();
+    let fits = |area: f64| patches(surfaces, area).is_ok_and(|p| p.len() <= budget);
+    if !(total > 0.0) || !fits(total) {
+        return None;
+    }
+    // At `lo` every patch is at most a quarter of the budget's share, so
+    // there are more than `budget`.
+    let (mut lo, mut hi) = (total / (4.0 * budget.max(1) as f64), total);
+    while hi / lo > 1.0 + 1e-9 {
+        let mid = (lo * hi).sqrt();
+        if fits(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
 /// The patches of `surfaces`: each cut in halves across its longest edge
 /// until it is at most `max_area`. Emission is `Ke` alone; add the delta
 /// lights with [`add_direct_light`].
