@@ -155,7 +155,7 @@ pub(crate) fn triangle_area(c: &[DVec3; 3]) -> f64 {
 pub fn smallest_patch_area(surfaces: &[Surface], budget: usize) -> Option<f64> {
     let total: f64 = surfaces.iter().map(Surface::area).sum();
     let fits = |area: f64| patches(surfaces, area).is_ok_and(|p| p.len() <= budget);
-    if !(total > 0.0) || !fits(total) {
+    if total.is_nan() || total <= 0.0 || !fits(total) {
         return None;
     }
     // At `lo` every patch is at most a quarter of the budget's share, so
