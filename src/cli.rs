@@ -46,14 +46,10 @@ pub struct Cli {
     /// and their difference.
     #[arg(long, value_enum, value_name = "flat|gouraud|phong|specular|methods")]
     pub compare: Option<CompareArg>,
-    /// Editor: how the viewport lights the scene.
-    #[arg(
-        long,
-        value_enum,
-        value_name = "local|radiosity|raytrace|path|photon",
-        default_value = "local"
-    )]
-    pub method: MethodArg,
+    /// Editor: how the viewport lights the scene (default: the method the
+    /// preset names, else local).
+    #[arg(long, value_enum, value_name = "local|radiosity|raytrace|path|photon")]
+    pub method: Option<MethodArg>,
     /// Editor: start probing this pixel of the viewport (physical pixels).
     #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
     pub probe: Option<(u32, u32)>,
@@ -105,7 +101,8 @@ pub struct EditorStart {
     pub preset: Option<PathBuf>,
     pub screenshot: Option<ScreenshotRequest>,
     pub compare: Option<Compare>,
-    pub method: Method,
+    /// `None`: the preset's method, else the local model.
+    pub method: Option<Method>,
     pub probe: Option<(u32, u32)>,
     pub play: bool,
     pub heatmap: bool,
@@ -170,9 +167,10 @@ pub struct RenderArgs {
     pub cpu: bool,
     /// How the image is lit: the local model, or a global one, radiosity,
     /// Whitted ray tracing, path tracing or photon mapping (SPEC.md 8.2 to
-    /// 8.5; on the CPU, no GPU needed).
-    #[arg(long, value_enum, default_value = "local")]
-    pub method: MethodArg,
+    /// 8.5; on the CPU, no GPU needed). Default: the method the preset
+    /// names, else local.
+    #[arg(long, value_enum, value_name = "local|radiosity|raytrace|path|photon")]
+    pub method: Option<MethodArg>,
     /// Radiosity: the largest patch in square world units (default: a
     /// thousandth of the scene's surface).
     #[arg(long, value_name = "A")]
@@ -205,10 +203,12 @@ pub struct RenderArgs {
     /// at the hit).
     #[arg(long, value_name = "RAYS", default_value_t = 0)]
     pub final_gather: u32,
-    /// Photon mapping: light samples averaged for the direct light at each
-    /// camera hit.
-    #[arg(long, value_name = "N", default_value_t = photon::DEFAULT_LIGHT_SAMPLES)]
-    pub light_samples: u32,
+    /// Ray tracing and photon mapping: shadow rays to the area lights
+    /// (emitting surfaces) averaged for the direct light at each hit
+    /// (default 16 for ray tracing, where 0 leaves them out; 8 for photon
+    /// mapping).
+    #[arg(long, value_name = "N")]
+    pub light_samples: Option<u32>,
     /// Ray tracing, path tracing, photon mapping: where the random numbers
     /// come from (the same seed gives the same image on any number of
     /// threads).
@@ -510,6 +510,7 @@ fn render_raytrace(
     let settings = raytrace::Settings {
         depth: args.depth.unwrap_or(raytrace::DEFAULT_DEPTH),
         samples: args.spp.unwrap_or(1),
+        light_samples: (args.light_samples).unwrap_or(raytrace::DEFAULT_LIGHT_SAMPLES),
         seed: args.seed,
     };
     let started = Instant::now();
@@ -527,12 +528,13 @@ fn render_raytrace(
     let seconds = started.elapsed().as_secs_f64();
     write_images(args, &image.encoded(scene.encoding), &image.pixels)?;
     Ok(format!(
-        "rendered {}×{} by ray tracing: depth {}, {} samples a pixel, {} rays in {seconds:.2} s \
-         ({:.2} Mrays/s on {} threads) -> {}",
+        "rendered {}×{} by ray tracing: depth {}, {} samples a pixel, {} area light samples a \
+         hit, {} rays in {seconds:.2} s ({:.2} Mrays/s on {} threads) -> {}",
         args.width,
         args.height,
         settings.depth,
         settings.samples,
+        settings.light_samples,
         image.rays,
         image.rays as f64 / seconds / 1e6,
         rayon::current_num_threads(),
@@ -602,7 +604,7 @@ fn render_photon(
         k: args.k,
         max_radius: args.radius,
         final_gather: args.final_gather,
-        light_samples: args.light_samples,
+        light_samples: (args.light_samples).unwrap_or(photon::DEFAULT_LIGHT_SAMPLES),
         depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
         seed: args.seed,
         samples: args.spp.unwrap_or(1),
@@ -711,7 +713,9 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
             if let Some(pixel) = start.probe {
                 app.probe_pixel(pixel);
             }
-            app.method = start.method;
+            if let Some(method) = start.method {
+                app.method = method;
+            }
             app.playing = start.play;
             app.show_heatmap = start.heatmap;
             app.show_diagnostics = start.diagnostics;
@@ -764,12 +768,15 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
     if let Some(specular) = args.specular {
         scene.specular_model = specular.into();
     }
-    match args.method {
-        MethodArg::Radiosity => return render_radiosity(args, &scene, &meshes),
-        MethodArg::Raytrace => return render_raytrace(args, &scene, &meshes),
-        MethodArg::Path => return render_path(args, &scene, &meshes),
-        MethodArg::Photon => return render_photon(args, &scene, &meshes),
-        MethodArg::Local => {}
+    let method = (args.method.map(Method::from))
+        .or(scene.method)
+        .unwrap_or_default();
+    match method {
+        Method::Radiosity => return render_radiosity(args, &scene, &meshes),
+        Method::RayTracing => return render_raytrace(args, &scene, &meshes),
+        Method::PathTracing => return render_path(args, &scene, &meshes),
+        Method::PhotonMapping => return render_photon(args, &scene, &meshes),
+        Method::Local => {}
     }
     if args.out_exr.is_some() {
         return Err(CliError::ExrNeedsGlobal);

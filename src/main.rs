@@ -63,7 +63,7 @@ fn main() -> ExitCode {
                 preset: cli.preset.clone(),
                 screenshot,
                 compare: cli.compare.map(Into::into),
-                method: cli.method.into(),
+                method: cli.method.map(Into::into),
                 probe: cli.probe,
                 play: cli.play,
                 heatmap: cli.heatmap,

@@ -548,6 +548,28 @@ fn built_in_presets_are_listed_and_rendered_by_name_from_any_folder() {
     assert!(output.status.success(), "stderr: {}", text(&output.stderr));
     assert!(dir.path().join("box.png").is_file());
 
+    // Without --method, the preset's own: the Cornell box names path tracing.
+    let args = [
+        "render",
+        "--preset",
+        "cornell-box",
+        "--spp",
+        "1",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--out",
+        "own.png",
+    ];
+    let output = shadelab_headless(dir.path(), &args);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+    assert!(
+        text(&output.stdout).contains("by path tracing"),
+        "{}",
+        text(&output.stdout)
+    );
+
     // A material by its display name goes on the default scene's cube.
     let args = [
         "render", "--preset", "Emerald", "--cpu", "--width", "16", "--height", "16", "--out",

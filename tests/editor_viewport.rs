@@ -13,13 +13,14 @@ use glam::Vec3;
 use shadelab::app::EditorApp;
 use shadelab::scene::{Light, LightKind, Scene, ShadingMode, SpecularModel, TermView};
 
-/// The toolbar's button of `label`: the one in the viewport's column.
+/// The toolbar's button of `label`: the one above the viewport (and the
+/// side panel: the toolbar spans the window).
 fn toolbar_button(harness: &Harness<'_, EditorApp>, label: &str) -> egui::Rect {
     let viewport = harness.get_by_label("Viewport").rect();
     harness
         .get_all(by().label(label).role(egui::accesskit::Role::Button))
         .map(|node| node.rect())
-        .find(|r| r.min.x >= viewport.min.x && r.max.y <= viewport.min.y)
+        .find(|r| r.max.y <= viewport.min.y)
         .unwrap_or_else(|| panic!("no toolbar button {label:?}"))
 }
 
@@ -46,7 +47,7 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     let model = harness
         .get_all(by().label("Phong").role(egui::accesskit::Role::Button))
         .map(|n| n.rect())
-        .filter(|r| r.min.x >= viewport.min.x && r.max.y <= viewport.min.y)
+        .filter(|r| r.max.y <= viewport.min.y)
         .max_by(|a, b| a.min.x.total_cmp(&b.min.x))
         .expect("two Phong buttons");
     click_at(&mut harness, model.center());
@@ -66,7 +67,7 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     let combos: Vec<egui::Rect> = harness
         .get_all(by().role(egui::accesskit::Role::ComboBox))
         .map(|n| n.rect())
-        .filter(|r| r.min.x >= viewport.min.x && r.max.y <= viewport.min.y)
+        .filter(|r| r.max.y <= viewport.min.y)
         .collect();
     assert_eq!(combos.len(), 3, "the method, term view and compare menus");
     let nearest = |harness: &Harness<'_, EditorApp>, label: &str, to: egui::Rect| {
@@ -93,7 +94,7 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     click_at(&mut harness, entry.center());
     assert_eq!(harness.state().scene.view, TermView::Specular);
     click_at(&mut harness, combos[2].center());
-    harness.get_by_label("Compare with Flat").click();
+    harness.get_by_label("vs Flat").click();
     for _ in 0..3 {
         harness.step();
     }
@@ -142,6 +143,44 @@ fn the_status_bar_fits_at_800_by_600_with_time_frame_rate_and_gpu_time() {
     }
     // Kittest's frames are 0.25 s apart: the window runs at 4 frames a second.
     harness.get_by_label("4 fps");
+}
+
+/// Issue 17 §2: the toolbar keeps to one row from an 800-point window up,
+/// whatever the compare menu shows (at 800×600 it wrapped onto three rows,
+/// and at 1280 "Compare Local vs global" pushed Help onto a second).
+#[test]
+fn the_toolbar_keeps_to_one_row_at_800_by_600_and_in_every_compare() {
+    for (size, compare) in [
+        (egui::vec2(800.0, 600.0), shadelab::app::Compare::Off),
+        (
+            egui::vec2(800.0, 600.0),
+            shadelab::app::Compare::SpecularModels,
+        ),
+        (egui::vec2(1280.0, 800.0), shadelab::app::Compare::Methods),
+    ] {
+        let mut harness = editor_sized(Scene::default(), size);
+        harness.state_mut().compare = compare;
+        harness.run();
+        let viewport = harness.get_by_label("Viewport").rect();
+        let menu_bottom = harness.get_by_label("File").rect().max.y;
+        let items: Vec<egui::Rect> = [
+            egui::accesskit::Role::Button,
+            egui::accesskit::Role::ComboBox,
+        ]
+        .into_iter()
+        .flat_map(|role| harness.get_all(by().role(role)).map(|n| n.rect()))
+        .filter(|r| r.min.y >= menu_bottom && r.max.y <= viewport.min.y)
+        .collect();
+        // Method, 3 shading modes, 2 specular models, play, view, compare, help.
+        assert_eq!(items.len(), 10, "{size:?} {compare:?}: {items:?}");
+        let top = items.iter().map(|r| r.min.y).fold(f32::INFINITY, f32::min);
+        for r in &items {
+            assert!(
+                (r.min.y - top).abs() < 2.0 && r.max.x <= size.x,
+                "{size:?} {compare:?}: {r:?} is off the row at {top}"
+            );
+        }
+    }
 }
 
 #[test]

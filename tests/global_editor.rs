@@ -1,6 +1,6 @@
-//! The global methods as a user meets them in the editor (issue 17 §1):
-//! one Escape does one thing, and a running job repaints its progress by
-//! itself, a few times a second and no more.
+//! The global methods as a user meets them in the editor (issue 17): one
+//! Escape does one thing, a running job repaints its progress by itself, a
+//! few times a second and no more, and a scene says how it is lit.
 
 mod common;
 
@@ -11,6 +11,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable, by};
 
 use shadelab::app::{EditorApp, Method, PROGRESS_REPAINT};
+use shadelab::scene::{Camera, Light, Scene};
 
 /// The Cornell box path traced until stopped.
 fn tracing() -> Harness<'static, EditorApp> {
@@ -223,5 +224,57 @@ fn the_patch_area_ends_at_the_budget_and_nothing_is_lost_at_its_edge() {
     assert!(
         lit_pixels(&harness) * 10 > lit * 9,
         "the last solution stays on screen"
+    );
+}
+
+/// A built-in Cornell box opens in path tracing (its preset names the
+/// method), the status bar names the method and where its image stands,
+/// Home goes back to the box's own camera, and the local model says why it
+/// shows the box dark until a light is on.
+#[test]
+fn the_cornell_box_opens_in_path_tracing_and_says_how_it_is_lit() {
+    let mut harness = common::editor_sized(Scene::default(), egui::vec2(900.0, 560.0));
+    harness
+        .state_mut()
+        .open_preset_or_builtin(std::path::Path::new("cornell-box"));
+    harness.step();
+    assert_eq!(harness.state().method, Method::PathTracing);
+    wait_until(&mut harness, "a pass", |app| app.traced_current().is_some());
+    harness.step();
+    assert!(
+        harness.query_by_label_contains("Path tracing · ").is_some()
+            && harness.query_by_label_contains("/256 spp").is_some(),
+        "the status bar names the method and its samples"
+    );
+
+    let own = harness.state().scene.camera.clone();
+    assert_ne!(own, Camera::default());
+    harness.get_by_label("Viewport").hover();
+    harness.step();
+    harness.key_press(egui::Key::ArrowLeft);
+    harness.step();
+    assert_ne!(harness.state().scene.camera, own, "the arrow orbits");
+    harness.key_press(egui::Key::Home);
+    harness.step();
+    assert_eq!(harness.state().scene.camera, own, "Home: the box's camera");
+
+    let why = "lit by its emitting surfaces";
+    assert!(harness.query_by_label_contains(why).is_none());
+    harness.state_mut().method = Method::Local;
+    harness.step();
+    harness.step();
+    assert!(
+        harness.query_by_label_contains(why).is_some(),
+        "the local model says why"
+    );
+    harness.state_mut().scene.lights.push(Light::point(
+        glam::Vec3::new(0.28, 0.5, 0.28),
+        glam::Vec3::ONE,
+    ));
+    harness.step();
+    harness.step();
+    assert!(
+        harness.query_by_label_contains(why).is_none(),
+        "lit: no note"
     );
 }

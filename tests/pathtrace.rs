@@ -9,7 +9,8 @@ use common::global::{
     path_trace,
 };
 use glam::{DVec3, Vec3};
-use shadelab::global::pathtrace::{self, Brdf, Image, Settings};
+use shadelab::global::brdf::Brdf;
+use shadelab::global::pathtrace::{self, Image, Settings};
 use shadelab::jobs::Progress;
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
@@ -577,21 +578,15 @@ fn wall_means(scene: &Scene, nee: bool, mis: bool, spp: u32) -> (Image, Vec<(f64
         ..Settings::default()
     };
     let image = path_trace(scene, settings, size);
-    let ids = raytrace::render(
+    let ids = raytrace::coverage(
         scene,
         &common::meshes(scene),
         0.0,
-        raytrace::Settings {
-            depth: 0,
-            samples: 1,
-            seed: 0,
-        },
         size,
         &Progress::default(),
     )
     .expect("ray trace")
-    .expect("not cancelled")
-    .object_ids;
+    .expect("not cancelled");
     let means = (0..scene.objects.len() as u32)
         .map(|object| {
             let (mut sum, mut variance, mut n) = (0.0, 0.0, 0.0);

@@ -20,7 +20,7 @@ use shadelab::scene::preset::{
 };
 use shadelab::scene::subject::SUBJECT;
 use shadelab::scene::{
-    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Normals, Object, Orbit,
+    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Method, Normals, Object, Orbit,
     OutputEncoding, Scene, ShadingMode, SpecularModel, TermView, Transform,
 };
 
@@ -283,9 +283,20 @@ fn scene() -> impl Strategy<Value = Scene> {
         prop::sample::select(vec![OutputEncoding::Classic, OutputEncoding::Srgb]),
         color(),
         prop::sample::select(TermView::ALL.to_vec()),
+        prop::option::of(prop::sample::select(Method::ALL.to_vec())),
     )
         .prop_map(
-            |(objects, lights, camera, shading, specular_model, encoding, background, view)| {
+            |(
+                objects,
+                lights,
+                camera,
+                shading,
+                specular_model,
+                encoding,
+                background,
+                view,
+                method,
+            )| {
                 Scene {
                     objects,
                     lights,
@@ -295,6 +306,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                     encoding,
                     background,
                     view,
+                    method,
                 }
             },
         )
@@ -788,13 +800,13 @@ fn errors_read_file_line_column() {
             path.display()
         )
     );
-    fs::write(&path, "[shadelab]\nkind = \"scene\"\nversion = 3\n").expect("written");
+    fs::write(&path, "[shadelab]\nkind = \"scene\"\nversion = 4\n").expect("written");
     let error = load_preset(&path).expect_err("newer");
     assert_eq!(
         error.to_string(),
         format!(
-            "{}:3:11: made by a newer shadelab: preset version 3, but this shadelab reads \
-             versions 1 to 2 (update shadelab to open it)",
+            "{}:3:11: made by a newer shadelab: preset version 4, but this shadelab reads \
+             versions 1 to 3 (update shadelab to open it)",
             path.display()
         )
     );

@@ -4,7 +4,8 @@
 mod common;
 
 use glam::{DVec3, Vec3, Vec4};
-use shadelab::global::raytrace::{self, Image, RaytraceError, Settings, refract};
+use shadelab::global::brdf::refract;
+use shadelab::global::raytrace::{self, Image, RaytraceError, Settings};
 use shadelab::jobs::Progress;
 use shadelab::reference;
 use shadelab::scene::subject::{Subject, set_subject};
@@ -519,4 +520,89 @@ fn bad_settings_are_refused_in_words() {
     });
     let message = samples.expect_err("0 samples").to_string();
     assert!(message.contains("samples per pixel"), "{message}");
+}
+
+/// SPEC.md 8.3: the area lights light a ray-traced image too, by shadow
+/// rays to points on them. On the Cornell box (Lambertian, no ambient, lit
+/// by its emitting quad alone) that is path tracing's emission and direct
+/// light, depth 0: per object, the two agree within their noise, and the
+/// walls are lit (with no area light samples only the quad shows).
+#[test]
+fn area_lights_give_path_tracings_direct_light() {
+    let scene = common::global::builtin("Cornell box");
+    let size = (48, 48);
+    let traced = trace(
+        &scene,
+        Settings {
+            samples: 64,
+            light_samples: 16,
+            ..Settings::default()
+        },
+        size,
+    );
+    let path = common::global::path_trace(
+        &scene,
+        shadelab::global::pathtrace::Settings {
+            samples: 1024,
+            depth: 0,
+            ..Default::default()
+        },
+        size,
+    );
+    let unlit = trace(
+        &scene,
+        Settings {
+            light_samples: 0,
+            ..Settings::default()
+        },
+        size,
+    );
+    // Both spread their samples uniformly over each pixel, so a pixel has
+    // the same expectation in both. Pixels next to another object are left
+    // out: there an edge (the light's most) makes the jitter's noise.
+    let (w, h) = size;
+    let ids = &unlit.object_ids;
+    let interior = |i: usize| {
+        let (x, y) = ((i as u32 % w) as i64, (i as u32 / w) as i64);
+        (x > 0 && y > 0 && x + 1 < i64::from(w) && y + 1 < i64::from(h))
+            && (-1..=1).all(|dy| {
+                (-1..=1).all(|dx| ids[((y + dy) * i64::from(w) + x + dx) as usize] == ids[i])
+            })
+    };
+    let mut lit_walls = 0;
+    for (object, what) in scene.objects.iter().enumerate() {
+        let pixels: Vec<usize> = (0..ids.len())
+            .filter(|&i| ids[i] == object as u32 && interior(i))
+            .collect();
+        let mean = |image: &[DVec3]| {
+            pixels.iter().map(|&i| image[i]).sum::<DVec3>() / pixels.len().max(1) as f64
+        };
+        let (ours, theirs, dark) = (
+            mean(&traced.pixels),
+            mean(&path.pixels),
+            mean(&unlit.pixels),
+        );
+        // The path tracer's standard error of that mean.
+        let error =
+            mean(&path.variances).max_element().sqrt() / (pixels.len().max(1) as f64).sqrt();
+        eprintln!(
+            "{}: {} pixels, ray {ours:.5}, path {theirs:.5} ± {error:.6}, no area light {dark:.4}",
+            what.name,
+            pixels.len()
+        );
+        if theirs.max_element() <= 0.0 {
+            continue;
+        }
+        let off = (ours - theirs).abs().max_element();
+        assert!(
+            off < 0.01 * theirs.max_element() + 5.0 * error,
+            "{}: {ours} against {theirs} ± {error}",
+            what.name
+        );
+        if what.material.emissive == Vec3::ZERO {
+            assert_eq!(dark, DVec3::ZERO, "{}", what.name);
+            lit_walls += 1;
+        }
+    }
+    assert!(lit_walls >= 5, "{lit_walls} lit objects");
 }

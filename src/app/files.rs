@@ -183,6 +183,15 @@ impl EditorApp {
         }
     }
 
+    /// Where Home and Reset camera go: the scene's own camera, as it was
+    /// opened or last saved (a built-in's, for one from the library); the
+    /// default view for a scene that came back from a crash unsaved.
+    pub fn home_camera(&self) -> crate::scene::Camera {
+        self.saved_scene
+            .as_ref()
+            .map_or_else(Default::default, |scene| scene.camera.clone())
+    }
+
     /// File › New: the default scene, untitled.
     pub fn new_scene(&mut self) {
         self.replace_scene(Scene::default(), None);
@@ -229,6 +238,9 @@ impl EditorApp {
                 }
             }
             Pending::Replace { scene, opened } => {
+                if let Some(method) = scene.method {
+                    self.method = method;
+                }
                 self.put_scene(*scene);
                 // A scene from a PNG or the library has no file to save to:
                 // Ctrl+S asks where, instead of overwriting the last file.

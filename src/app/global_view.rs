@@ -16,47 +16,9 @@ use crate::jobs::{JobStatus, LatestJob};
 use crate::render::radiance::{RadianceDisplay, radiance_vertices};
 use crate::scene::Scene;
 
-/// How the viewport lights the scene.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// The local model, on the GPU (Flat, Gouraud, Phong).
-    #[default]
-    Local,
-    /// The lecture's full matrix (SPEC.md 8.2).
-    Radiosity,
-    /// Whitted's recursive ray tracing (SPEC.md 8.3).
-    RayTracing,
-    /// Monte Carlo path tracing, progressive (SPEC.md 8.4).
-    PathTracing,
-    /// Jensen's photon mapping (SPEC.md 8.5).
-    PhotonMapping,
-}
+pub use crate::scene::Method;
 
 impl Method {
-    pub const ALL: [Self; 5] = [
-        Self::Local,
-        Self::Radiosity,
-        Self::RayTracing,
-        Self::PathTracing,
-        Self::PhotonMapping,
-    ];
-
-    /// The next in [`Method::ALL`], round (the M key).
-    pub fn next(self) -> Self {
-        let i = Self::ALL.iter().position(|&m| m == self).unwrap_or(0);
-        Self::ALL[(i + 1) % Self::ALL.len()]
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Local => "Local",
-            Self::Radiosity => "Radiosity",
-            Self::RayTracing => "Ray tracing",
-            Self::PathTracing => "Path tracing",
-            Self::PhotonMapping => "Photon mapping",
-        }
-    }
-
     pub fn tooltip(self) -> &'static str {
         match self {
             Self::Local => {
@@ -70,8 +32,9 @@ impl Method {
             }
             Self::RayTracing => {
                 "Whitted ray tracing: the local model at each hit with hard shadows from \
-                 every light, plus Km times the mirrored ray and Kt times the refracted one, to a \
-                 depth limit; traced on the CPU for the camera as it is"
+                 every light and soft ones from the emitting surfaces (direct light only), plus \
+                 Km times the mirrored ray and Kt times the refracted one, to a depth limit; \
+                 traced on the CPU for the camera as it is"
             }
             Self::PathTracing => {
                 "Path tracing: the rendering equation estimated by random light paths from the \
@@ -103,6 +66,7 @@ pub(super) fn lit_scene(scene: &Scene) -> Scene {
         encoding: defaults.encoding,
         background: defaults.background,
         view: defaults.view,
+        method: defaults.method,
         ..scene.clone()
     }
 }
@@ -268,6 +232,26 @@ impl EditorApp {
 
     /// The solve's state over the viewport's top left corner: progress,
     /// time so far and left, Cancel; or the error that stopped it.
+    /// The status bar's words for radiosity: solving, or what is shown.
+    pub(super) fn radiosity_state(&mut self) -> String {
+        let name = Method::Radiosity.name();
+        let wanted = self.solve_key();
+        let Some(job) = self.radiosity.job.as_mut() else {
+            return format!("{name} · waiting");
+        };
+        if let JobStatus::Running { fraction, .. } = job.status() {
+            return format!("{name} · solving {:.0} %", fraction.unwrap_or(0.0) * 100.0);
+        }
+        match job.latest() {
+            Some(finished) if finished.key != wanted => format!("{name} · waiting"),
+            Some(finished) => match &finished.value {
+                Ok(solved) => format!("{name} · {} patches · solved", solved.patches.len()),
+                Err(_) => format!("{name} · refused: see Global illumination"),
+            },
+            None => format!("{name} · waiting"),
+        }
+    }
+
     pub(super) fn radiosity_status(&mut self, ui: &egui::Ui, rect: egui::Rect) {
         let ctx = ui.ctx().clone();
         let cancelled = self.radiosity.cancelled.as_ref() == Some(&self.solve_key());

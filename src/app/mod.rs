@@ -561,7 +561,12 @@ impl EditorApp {
 
     /// What is shown and how fast, most important first: at 800 points
     /// wide everything but the adapter's name fits, and that is shortened.
-    fn status_bar(&self, ui: &mut egui::Ui) {
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let method = match self.slot_method(0) {
+            Method::Local => None,
+            Method::Radiosity => Some(self.radiosity_state()),
+            traced => Some(self.traced_state(traced)),
+        };
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
                 // Changing numbers get fixed widths: nothing moves as they tick.
@@ -571,11 +576,22 @@ impl EditorApp {
                         egui::Label::new(text),
                     )
                 };
-                ui.label(format!("{:?}", self.scene.shading))
-                    .on_hover_text("Shading mode (Space: next)");
-                ui.separator();
-                ui.label(self.scene.specular_model.name())
-                    .on_hover_text("Specular model");
+                match method {
+                    // What the global method's image stands at; the local
+                    // model's shading and specular model do not light it.
+                    Some(state) => {
+                        ui.label(state).on_hover_text(
+                            "The method lighting the viewport (M: next) and where its image stands",
+                        );
+                    }
+                    None => {
+                        ui.label(self.scene.shading.name())
+                            .on_hover_text("Shading mode (Space: next)");
+                        ui.separator();
+                        ui.label(self.scene.specular_model.name())
+                            .on_hover_text("Specular model");
+                    }
+                }
                 ui.separator();
                 fixed(ui, 74.0, format!("t = {:.2} s", self.time))
                     .on_hover_text("Animation time: the orbiting lights follow wall time");
@@ -669,15 +685,13 @@ impl eframe::App for EditorApp {
         self.file_shortcuts(&ctx);
         self.dropped_files(&ctx);
         self.menu_bar(ui);
+        self.toolbar(ui);
         self.status_bar(ui);
         panels::side_panel(self, ui);
         // The viewport draws this frame's meshes: a shape or tessellation
         // changed in the panels (or a scene opened) is built first.
         self.sync_meshes(&before);
-        egui::CentralPanel::default().show(ui, |ui| {
-            self.toolbar(ui);
-            self.viewport_ui(ui);
-        });
+        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
         self.file_modals(&ctx);
         self.shortcuts_window(&ctx);
         self.error_notes(&ctx);

@@ -61,6 +61,32 @@ pub(super) fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: Stri
     );
 }
 
+/// A paragraph of white text on a dark box at the top of `rect`, wrapped
+/// to its width: why the image looks as it does. A label in an area of its
+/// own, so that a screen reader reads it, that lets the pointer through.
+pub(super) fn paint_banner(ui: &egui::Ui, rect: egui::Rect, text: &str) {
+    egui::Area::new(egui::Id::unique(("banner", rect.min.x as i32)))
+        .fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0))
+        .interactable(false)
+        .show(ui.ctx(), |ui| {
+            egui::Frame::new()
+                .fill(egui::Color32::from_black_alpha(170))
+                .corner_radius(3.0)
+                .inner_margin(4.0)
+                .show(ui, |ui| {
+                    ui.set_max_width((rect.width() - 24.0).max(40.0));
+                    ui.add(
+                        egui::Label::new(
+                            egui::RichText::new(text)
+                                .size(13.0)
+                                .color(egui::Color32::WHITE),
+                        )
+                        .wrap(),
+                    );
+                });
+        });
+}
+
 /// What an overlay image was computed for: the scene, the time and the
 /// image's size in pixels.
 type OverlayKey = (Scene, f32, [u32; 2]);

@@ -918,7 +918,7 @@ fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     );
 }
 
-fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
+fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene, home: Camera) {
     let camera = &mut scene.camera;
     number(
         ui,
@@ -954,10 +954,10 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     );
     if ui
         .button("Reset camera")
-        .on_hover_text("Back to the default view (Home)")
+        .on_hover_text("Back to the scene's own view, as it was opened or last saved (Home)")
         .clicked()
     {
-        scene.camera = Scene::default().camera;
+        scene.camera = home;
     }
 }
 
@@ -1281,7 +1281,9 @@ pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
                 egui::CollapsingHeader::new("Scene")
                     .default_open(true)
                     .show(ui, |ui| scene_ui(ui, app));
-                egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_ui(ui, &mut app.scene));
+                let home = app.home_camera();
+                egui::CollapsingHeader::new("Camera")
+                    .show(ui, |ui| camera_ui(ui, &mut app.scene, home));
                 egui::CollapsingHeader::new("Animation")
                     .default_open(true)
                     .show(ui, |ui| animation_ui(ui, app));

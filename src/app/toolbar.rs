@@ -1,5 +1,5 @@
-//! What a teacher flips while talking, at the viewport: the toolbar above
-//! it (shading mode, specular model, play, term view, compare), the View
+//! What a teacher flips while talking: the toolbar under the menu bar
+//! (method, shading mode, specular model, play, term view, compare), the View
 //! and Help menus, and the keyboard shortcuts window (F1).
 
 use super::panels::{shading_tooltip, term_tooltip};
@@ -51,73 +51,83 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
 ];
 
 impl EditorApp {
-    /// The strip above the viewport.
+    /// The strip under the menu bar, the window's width: one row down to
+    /// an 800-point window, each choice a short label with its tooltip.
     pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            egui::ComboBox::from_id_salt("toolbar method")
-                .selected_text(self.method.name())
-                .show_ui(ui, |ui| {
-                    for method in Method::ALL {
-                        ui.selectable_value(&mut self.method, method, method.name())
-                            .on_hover_text(method.tooltip());
-                    }
-                })
-                .response
-                .on_hover_text("How the scene is lit: the local model or a global one (M)");
-            ui.separator();
-            for mode in ShadingMode::ALL {
-                ui.selectable_value(&mut self.scene.shading, mode, mode.name())
-                    .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
-            }
-            ui.separator();
-            for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
-                ui.selectable_value(&mut self.scene.specular_model, model, model.name())
-                    .on_hover_text(match model {
-                        SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
-                        SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
-                    });
-            }
-            ui.separator();
-            let play = if self.playing { "Pause" } else { "Play" };
-            if ui
-                .button(play)
-                .on_hover_text("Play or pause the orbiting lights (P)")
-                .clicked()
-            {
-                self.playing = !self.playing;
-            }
-            ui.separator();
-            egui::ComboBox::from_id_salt("toolbar term view")
-                .selected_text(self.scene.view.name())
-                .show_ui(ui, |ui| {
-                    for view in TermView::ALL {
-                        ui.selectable_value(&mut self.scene.view, view, view.name())
-                            .on_hover_text(term_tooltip(view));
-                    }
-                })
-                .response
-                .on_hover_text("Show the full color or one term alone");
-            egui::ComboBox::from_id_salt("toolbar compare")
-                .selected_text(compare_name(self.compare))
-                .show_ui(ui, |ui| {
-                    for compare in Compare::ALL {
-                        ui.selectable_value(&mut self.compare, compare, compare_name(compare));
-                    }
-                })
-                .response
-                .on_hover_text("Split the viewport: a variant of the scene on the right");
-            ui.separator();
-            if ui
-                .button("Help (F1)")
-                .on_hover_text(
-                    "Click a pixel: probe it · Drag: orbit · Shift+drag or right-drag: pan · \
-                     Wheel: zoom · Space: next shading mode · P: play",
-                )
-                .clicked()
-            {
-                self.show_shortcuts = !self.show_shortcuts;
-            }
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui.horizontal(|ui| self.toolbar_row(ui));
         });
+    }
+
+    fn toolbar_row(&mut self, ui: &mut egui::Ui) {
+        egui::ComboBox::from_id_salt("toolbar method")
+            .width(104.0)
+            .selected_text(self.method.name())
+            .show_ui(ui, |ui| {
+                for method in Method::ALL {
+                    ui.selectable_value(&mut self.method, method, method.name())
+                        .on_hover_text(method.tooltip());
+                }
+            })
+            .response
+            .on_hover_text("How the scene is lit: the local model or a global one (M)");
+        ui.separator();
+        for mode in ShadingMode::ALL {
+            ui.selectable_value(&mut self.scene.shading, mode, mode.name())
+                .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
+        }
+        ui.separator();
+        for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+            ui.selectable_value(&mut self.scene.specular_model, model, model.name())
+                .on_hover_text(match model {
+                    SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
+                    SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
+                });
+        }
+        ui.separator();
+        let (play, tooltip) = if self.playing {
+            ("Pause", "Pause the orbiting lights (P)")
+        } else {
+            ("Play", "Play: the lights orbit (P)")
+        };
+        if ui.button(play).on_hover_text(tooltip).clicked() {
+            self.playing = !self.playing;
+        }
+        egui::ComboBox::from_id_salt("toolbar term view")
+            .width(92.0)
+            .selected_text(self.scene.view.name())
+            .show_ui(ui, |ui| {
+                for view in TermView::ALL {
+                    ui.selectable_value(&mut self.scene.view, view, view.name())
+                        .on_hover_text(term_tooltip(view));
+                }
+            })
+            .response
+            .on_hover_text("Show the full color or one term alone");
+        egui::ComboBox::from_id_salt("toolbar compare")
+            .width(104.0)
+            .truncate()
+            .selected_text(compare_name(self.compare))
+            .show_ui(ui, |ui| {
+                for compare in Compare::ALL {
+                    ui.selectable_value(&mut self.compare, compare, compare_name(compare));
+                }
+            })
+            .response
+            .on_hover_text(format!(
+                "Split the viewport: a variant of the scene on the right ({})",
+                compare_name(self.compare)
+            ));
+        if ui
+            .button("?")
+            .on_hover_text(
+                "Keyboard shortcuts (F1). Click a pixel: probe it · Drag: orbit · Shift+drag or \
+                 right-drag: pan · Wheel: zoom · Space: next shading mode · P: play",
+            )
+            .clicked()
+        {
+            self.show_shortcuts = !self.show_shortcuts;
+        }
     }
 
     /// The View and Help menus of the menu bar.
@@ -177,12 +187,12 @@ impl EditorApp {
     }
 }
 
-/// How the compare menu names each choice.
+/// How the compare menu names each choice, short enough for its box.
 pub fn compare_name(compare: Compare) -> String {
     match compare {
         Compare::Off => "No compare".to_owned(),
-        Compare::Shading(mode) => format!("Compare with {}", mode.name()),
-        Compare::SpecularModels => "Compare Phong and Blinn-Phong".to_owned(),
-        Compare::Methods => "Compare Local vs global".to_owned(),
+        Compare::Shading(mode) => format!("vs {}", mode.name()),
+        Compare::SpecularModels => "Phong vs Blinn".to_owned(),
+        Compare::Methods => "Local vs global".to_owned(),
     }
 }

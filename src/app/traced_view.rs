@@ -248,6 +248,33 @@ impl EditorApp {
         self.traced.latest().filter(|(key, _)| *key == wanted)
     }
 
+    /// The status bar's words for a traced method: where its image of the
+    /// scene as it is now stands ("Path tracing · 23/256 spp · ±29 %").
+    pub(super) fn traced_state(&mut self, method: Method) -> String {
+        let name = method.name();
+        let finished = self.traced_finished();
+        let running = self.traced.is_running();
+        match (method, self.traced_current()) {
+            (Method::PathTracing, Some((key, traced))) => {
+                let target =
+                    (self.traced.path.target).map_or("no limit".to_owned(), |t| t.to_string());
+                let error = (traced.relative_error())
+                    .map_or(String::new(), |e| format!(" · ±{:.0} %", e * 100.0));
+                let state = match (finished, self.traced.stopped.as_ref() == Some(&key)) {
+                    (_, true) => " · stopped",
+                    (true, false) => " · done",
+                    (false, false) => "",
+                };
+                format!("{name} · {}/{target} spp{error}{state}", traced.samples)
+            }
+            (_, Some((_, traced))) if finished => {
+                format!("{name} · done in {:.1} s", traced.seconds)
+            }
+            _ if running => format!("{name} · tracing…"),
+            _ => format!("{name} · waiting"),
+        }
+    }
+
     /// Whether the traced view shows the full image of the scene as it is
     /// now (for path tracing, its first pass at least; any full image while
     /// playing), or is not shown.
@@ -433,6 +460,16 @@ impl EditorApp {
                 "Anti-aliasing: 1 traces the pixel center exactly; more are jittered over the \
                  pixel and averaged",
             );
+        ui.add(
+            egui::Slider::new(&mut settings.light_samples, 0..=256)
+                .logarithmic(true)
+                .text("area light samples"),
+        )
+        .on_hover_text(
+            "Shadow rays at each hit to points on the emitting surfaces (distribution ray \
+             tracing): soft shadows, direct light only; 0 leaves the area lights out, as in \
+             Whitted's tracer, so only point, spot and directional lights light the scene",
+        );
     }
 
     /// The Path tracing settings of the side panel, and where the image

@@ -70,7 +70,7 @@ pub fn physical_size(points: egui::Vec2, pixels_per_point: f32) -> Option<[u32; 
 /// Orbit with the primary button, pan with the secondary or middle button
 /// (or shift + primary), zoom with the wheel; arrows orbit, Page Up/Down
 /// zoom, Home resets.
-fn camera_input(camera: &mut Camera, response: &egui::Response, ui: &egui::Ui) {
+fn camera_input(camera: &mut Camera, home: &Camera, response: &egui::Response, ui: &egui::Ui) {
     let pan = ui.input(|i| i.modifiers.shift);
     let delta = response.drag_delta();
     if response.dragged_by(egui::PointerButton::Primary) && !pan {
@@ -84,8 +84,7 @@ fn camera_input(camera: &mut Camera, response: &egui::Response, ui: &egui::Ui) {
         let view = camera.view_from_world();
         let right = view.row(0).truncate();
         let up = view.row(1).truncate();
-        let scale = camera.distance * (camera.fov_y_deg.to_radians() * 0.5).tan() * 2.0
-            / response.rect.height().max(1.0);
+        let scale = camera.distance * world_per_point(camera, response.rect);
         camera.target += (-delta.x * right + delta.y * up) * scale;
     }
     if response.hovered() {
@@ -117,7 +116,7 @@ fn camera_input(camera: &mut Camera, response: &egui::Response, ui: &egui::Ui) {
                 camera.distance = (camera.distance * 1.1).min(1e5);
             }
             if pressed(Key::Home) {
-                *camera = Scene::default().camera;
+                *camera = home.clone();
             }
         });
     }
@@ -128,7 +127,8 @@ impl EditorApp {
         let points = ui.available_size();
         let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
-        camera_input(&mut self.scene.camera, &response, ui);
+        let home = self.home_camera();
+        camera_input(&mut self.scene.camera, &home, &response, ui);
         self.update_radiosity(ui.ctx());
         let variant = self.compare.variant(&self.scene);
         // Two halves side by side (three panes when comparing methods: the
@@ -189,6 +189,11 @@ impl EditorApp {
                 // Over the image: painted before it, they were covered.
                 self.overlays(ui, *half, size);
             }
+            if method == Method::Local
+                && let Some(note) = unlit_note(scene)
+            {
+                super::overlays::paint_banner(ui, *half, note);
+            }
             if method == Method::Radiosity {
                 self.radiosity_status(ui, *half);
             }
@@ -216,6 +221,23 @@ impl EditorApp {
         self.light_gizmos(ui, halves[0]);
         super::probe_panel::vector_glyphs(self, ui, halves[0]);
     }
+}
+
+/// Why the local model shows `scene` dark, where it does: it has no light
+/// on, the only kind of light the local model sees; an emitting surface
+/// shows its own color but lights nothing else.
+pub(super) fn unlit_note(scene: &Scene) -> Option<&'static str> {
+    if scene.lights.iter().any(|l| l.enabled) {
+        return None;
+    }
+    let emits = (scene.objects.iter()).any(|o| o.material.emissive.max_element() > 0.0);
+    Some(if emits {
+        "No point, spot or directional light is on, and the local model sees no other: \
+         this scene is lit by its emitting surfaces, which light other surfaces only in \
+         Ray tracing, Radiosity, Path tracing and Photon mapping (View › Method, or M)"
+    } else {
+        "No light is on: add or enable one in Lights"
+    })
 }
 
 /// Where a world point appears in the viewport `rect` seen by `camera`, or
@@ -257,8 +279,15 @@ fn view_plane_move(camera: &Camera, rect: egui::Rect, at: Vec3, delta: egui::Vec
     let (right, up) = (view.row(0).truncate(), view.row(1).truncate());
     let eye = camera.eye();
     let depth = (at - eye).dot(camera.target - eye).abs() / camera.distance.max(1e-6);
-    let scale = depth * (camera.fov_y_deg.to_radians() * 0.5).tan() * 2.0 / rect.height().max(1.0);
+    let scale = depth * world_per_point(camera, rect);
     (delta.x * right - delta.y * up) * scale
+}
+
+/// The world length one point of `rect` spans in the view plane one unit
+/// from the eye.
+fn world_per_point(camera: &Camera, rect: egui::Rect) -> f32 {
+    let aspect = rect.width() / rect.height().max(1.0);
+    (camera.vertical_fov(aspect) * 0.5).tan() * 2.0 / rect.height().max(1.0)
 }
 
 /// Where a light's gizmo stands: its position, or for a directional light

@@ -19,8 +19,8 @@ use std::time::Instant;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use crate::global::brdf::around;
 use crate::global::caster::Caster;
-use crate::global::pathtrace::around;
 use crate::global::random::Rng;
 use crate::mesh::SceneMeshes;
 use crate::reference::{PixelRays, world_triangles};

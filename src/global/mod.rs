@@ -3,8 +3,10 @@
 //! view of a hit (`surface`), then one file per method: radiosity, Whitted
 //! ray tracing, path tracing and photon mapping (with its kd-tree).
 
+pub mod brdf;
 pub mod caster;
 mod kdtree;
+pub mod lights;
 pub(crate) mod random;
 
 /// Calls `pixel(x, y, rays)` for every pixel of a `width × height` image,

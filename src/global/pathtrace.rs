@@ -21,16 +21,17 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
+use super::brdf::{Brdf, power_heuristic};
 use super::caster::Caster;
+use super::lights::Emitters;
 use super::random::Rng;
-use super::raytrace::reflect;
 use super::surface::Surface;
 use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::reference::{PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles};
-use crate::scene::{Scene, SpecularModel};
-use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff, specular};
+use crate::scene::Scene;
+use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff};
 
 /// Bounces a path may take by default; Russian roulette ends nearly every
 /// path well before.
@@ -203,164 +204,13 @@ pub fn render(
     }))
 }
 
-/// The diffuse and glossy part of SPEC.md 8.1's BRDF at one point, seen
-/// from `wo`, with its importance sampling: the cosine lobe for `Kd/π`,
-/// the specular lobe itself for `Ks · lobe`, one of the two picked by the
-/// channels' mean weight; the estimate divides by the mixture's density.
-///
-/// Blinn-Phong's `(s + 8) / 8π` is the usual approximation of its
-/// normalization: at normal incidence its albedo with `Ks = 1` is up to
-/// 1.075 (s near 10), where Phong's `(s + 2) / 2π` gives 1 exactly.
-#[derive(Clone, Copy, Debug)]
-pub struct Brdf {
-    kd: DVec3,
-    ks: DVec3,
-    s: f64,
-    model: SpecularModel,
-    /// Unit, on the side of `wo`.
-    n: DVec3,
-    wo: DVec3,
-    /// The chance of sampling the diffuse lobe rather than the specular.
-    diffuse_share: f64,
-}
-
-impl Brdf {
-    pub fn new(
-        kd: DVec3,
-        ks: DVec3,
-        s: f64,
-        model: SpecularModel,
-        n: DVec3,
-        wo: DVec3,
-    ) -> Option<Self> {
-        let (wd, ws) = (
-            kd.max(DVec3::ZERO).element_sum(),
-            ks.max(DVec3::ZERO).element_sum(),
-        );
-        (wd + ws > 0.0).then(|| Self {
-            kd,
-            ks,
-            s: s.max(0.0),
-            model,
-            n,
-            wo,
-            diffuse_share: wd / (wd + ws),
-        })
-    }
-
-    /// `(s + 8) / 8π` (Blinn-Phong) or `(s + 2) / 2π` (Phong).
-    fn lobe_scale(&self) -> f64 {
-        match self.model {
-            SpecularModel::BlinnPhong => (self.s + 8.0) / (8.0 * PI),
-            SpecularModel::Phong => (self.s + 2.0) / (2.0 * PI),
-        }
-    }
-
-    /// `f_r(wi, wo)`.
-    pub fn eval(&self, wi: DVec3) -> DVec3 {
-        self.kd / PI
-            + self.ks * self.lobe_scale() * specular(self.model, self.n, wi, self.wo, self.s)
-    }
-
-    /// The density (per solid angle) with which [`Self::sample`] gives `wi`.
-    pub fn pdf(&self, wi: DVec3) -> f64 {
-        let cos = self.n.dot(wi);
-        if cos <= 0.0 {
-            return 0.0;
-        }
-        let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * c.max(0.0).powf(self.s);
-        let specular = match self.model {
-            SpecularModel::Phong => power_pdf(reflect(-self.wo, self.n).dot(wi)),
-            SpecularModel::BlinnPhong => {
-                let h = (wi + self.wo).normalize_or_zero();
-                let wo_h = self.wo.dot(h);
-                if wo_h <= 0.0 {
-                    0.0
-                } else {
-                    power_pdf(self.n.dot(h)) / (4.0 * wo_h)
-                }
-            }
-        };
-        self.diffuse_share * cos / PI + (1.0 - self.diffuse_share) * specular
-    }
-
-    /// A direction `wi` from three uniform numbers, its density, and the
-    /// estimate's weight `f_r · cos / pdf`; `None` where the sample leaves
-    /// below the surface (it carries nothing).
-    pub fn sample(&self, u: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
-        let wi = if u[0] < self.diffuse_share {
-            cosine_around(self.n, u[1], u[2])
-        } else {
-            let cos = u[1].powf(1.0 / (self.s + 1.0));
-            let sin = (1.0 - cos * cos).max(0.0).sqrt();
-            let phi = 2.0 * PI * u[2];
-            match self.model {
-                SpecularModel::Phong => around(
-                    reflect(-self.wo, self.n),
-                    sin * phi.cos(),
-                    sin * phi.sin(),
-                    cos,
-                ),
-                SpecularModel::BlinnPhong => {
-                    let h = around(self.n, sin * phi.cos(), sin * phi.sin(), cos);
-                    if self.wo.dot(h) <= 0.0 {
-                        return None;
-                    }
-                    reflect(-self.wo, h)
-                }
-            }
-        };
-        let pdf = self.pdf(wi);
-        (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * self.n.dot(wi) / pdf))
-    }
-}
-
-/// `x · t + y · b + z · axis` in an orthonormal frame `(t, b, axis)`
-/// around the unit `axis` (Duff et al., "Building an orthonormal basis,
-/// revisited", 2017).
-pub(crate) fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
-    let sign = 1.0f64.copysign(axis.z);
-    let a = -1.0 / (sign + axis.z);
-    let b = axis.x * axis.y * a;
-    let t = DVec3::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
-    let bt = DVec3::new(b, sign + axis.y * axis.y * a, -axis.y);
-    (x * t + y * bt + z * axis).normalize()
-}
-
-/// A direction about the unit `axis` of density `cos θ / π` from two
-/// uniform numbers: a uniform point on the unit disc, lifted onto the
-/// hemisphere (Malley's method).
-pub(crate) fn cosine_around(axis: DVec3, u: f64, v: f64) -> DVec3 {
-    let r = u.sqrt();
-    let phi = 2.0 * PI * v;
-    around(axis, r * phi.cos(), r * phi.sin(), (1.0 - u).sqrt())
-}
-
-/// The entry of a running sum of weights that the uniform `u` picks, each
-/// with chance its weight over the total (the last where rounding reaches
-/// past it); `None` when there is none.
-pub(crate) fn pick_from(cumulative: &[f64], u: f64) -> Option<usize> {
-    let total = *cumulative.last()?;
-    Some((cumulative.partition_point(|&c| c <= u * total)).min(cumulative.len() - 1))
-}
-
-/// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
-pub(crate) fn power_heuristic(a: f64, b: f64) -> f64 {
-    let (a, b) = (a * a, b * b);
-    if a + b > 0.0 { a / (a + b) } else { 0.0 }
-}
-
 pub(crate) struct Tracer<'a> {
     scene: &'a Scene,
     pub(crate) triangles: Vec<WorldTriangle>,
     pub(crate) caster: Caster,
     pub(crate) lights: Vec<ShadingLight>,
-    /// Emissive triangles (front side), and the running sum of their power.
-    pub(crate) emitters: Vec<usize>,
-    cumulative: Vec<f64>,
-    /// Per triangle: the chance that next-event estimation picks it over
-    /// its area (0 for one that does not emit).
-    pick_per_area: Vec<f64>,
+    /// The emitting triangles next-event estimation picks from.
+    pub(crate) emitters: Emitters,
     /// [`Settings::nee`] and [`Settings::mis`]; both on from `new`.
     nee: bool,
     mis: bool,
@@ -384,24 +234,7 @@ impl<'a> Tracer<'a> {
                 .map(|t| t.positions.map(|p| p.as_vec3()))
                 .collect::<Vec<_>>(),
         );
-        let mut emitters = Vec::new();
-        let mut cumulative = Vec::new();
-        let mut total = 0.0;
-        for (i, t) in triangles.iter().enumerate() {
-            let ke = scene.objects[t.object].material.emissive.as_dvec3();
-            let power = ke.max(DVec3::ZERO).element_sum() * area(t);
-            if t.face_normal.is_some() && power > 0.0 {
-                total += power;
-                emitters.push(i);
-                cumulative.push(total);
-            }
-        }
-        let mut pick_per_area = vec![0.0; triangles.len()];
-        for &i in &emitters {
-            let t = &triangles[i];
-            let ke = scene.objects[t.object].material.emissive.as_dvec3();
-            pick_per_area[i] = ke.max(DVec3::ZERO).element_sum() / total;
-        }
+        let emitters = Emitters::new(scene, &triangles);
         Self {
             scene,
             triangles,
@@ -410,8 +243,6 @@ impl<'a> Tracer<'a> {
                 .filter_map(|l| ShadingLight::from_light(l, time))
                 .collect(),
             emitters,
-            cumulative,
-            pick_per_area,
             nee: true,
             mis: true,
         }
@@ -453,9 +284,11 @@ impl<'a> Tracer<'a> {
                     None => 1.0,
                     Some(_) if !self.nee => 1.0,
                     Some(_) if !self.mis => 0.0,
-                    Some(pdf) => {
-                        power_heuristic(pdf, self.light_pdf(hit.triangle as usize, last.from, s.p))
-                    }
+                    Some(pdf) => power_heuristic(
+                        pdf,
+                        self.emitters
+                            .pdf(&self.triangles, hit.triangle as usize, last.from, s.p),
+                    ),
                 };
                 total += throughput * s.shading.ke * weight;
             }
@@ -558,7 +391,9 @@ impl<'a> Tracer<'a> {
                 sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
             }
         }
-        let Some((index, q)) = self.emitter_point([rng.next(), rng.next(), rng.next()]) else {
+        let Some((index, q)) =
+            (self.emitters).point(&self.triangles, [rng.next(), rng.next(), rng.next()])
+        else {
             return sum;
         };
         let t = &self.triangles[index];
@@ -581,7 +416,7 @@ impl<'a> Tracer<'a> {
         {
             return sum;
         }
-        let light_pdf = self.pick_per_area[index] * d2 / cos_light;
+        let light_pdf = self.emitters.pick_per_area(index) * d2 / cos_light;
         let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
         let weight = if self.mis {
             power_heuristic(light_pdf, brdf_share * brdf.pdf(wi))
@@ -590,38 +425,4 @@ impl<'a> Tracer<'a> {
         };
         sum + brdf.eval(wi) * cos * ke * weight / light_pdf
     }
-
-    /// A point on an emissive triangle from three uniform numbers: the
-    /// triangle picked by power, the point uniform over it; the triangle's
-    /// index and the point, `None` in a scene without emitters.
-    pub(crate) fn emitter_point(&self, [u, su, sv]: [f64; 3]) -> Option<(usize, DVec3)> {
-        let index = self.emitters[pick_from(&self.cumulative, u)?];
-        let [a, b, c] = self.triangles[index].positions;
-        let su = su.sqrt();
-        Some((
-            index,
-            a * (1.0 - su) + b * (su * (1.0 - sv)) + c * (su * sv),
-        ))
-    }
-
-    /// The density per solid angle, seen from `from`, with which next-event
-    /// estimation picks the point `q` of triangle `index`.
-    pub(crate) fn light_pdf(&self, index: usize, from: DVec3, q: DVec3) -> f64 {
-        let pick = self.pick_per_area[index];
-        let Some(face) = self.triangles[index].face_normal else {
-            return 0.0;
-        };
-        let to = q - from;
-        let d2 = to.length_squared();
-        let cos = -face.dot(to) / d2.sqrt();
-        if pick == 0.0 || cos <= 0.0 {
-            0.0
-        } else {
-            pick * d2 / cos
-        }
-    }
-}
-
-fn area(t: &WorldTriangle) -> f64 {
-    super::radiosity::triangle_area(&t.positions)
 }

@@ -47,9 +47,11 @@ use std::f64::consts::PI;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use super::brdf::{Brdf, around, cosine_around, power_heuristic};
 use super::caster::Caster;
 use super::kdtree::{KdTree, Nearest};
-use super::pathtrace::{Brdf, Tracer, around, cosine_around, pick_from, power_heuristic};
+use super::lights::{pick_from, triangle_area};
+use super::pathtrace::Tracer;
 use super::random::Rng;
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::trace_rows;
@@ -508,11 +510,11 @@ impl<'a> Shooter<'a> {
                 )
             })
             .collect();
-        let area: DVec3 = (scenery.tracer.emitters.iter())
+        let area: DVec3 = (scenery.tracer.emitters.indices.iter())
             .map(|&i| {
                 let t = &scenery.tracer.triangles[i];
                 let ke = scenery.scene.objects[t.object].material.emissive.as_dvec3();
-                PI * ke.max(DVec3::ZERO) * super::radiosity::triangle_area(&t.positions)
+                PI * ke.max(DVec3::ZERO) * triangle_area(&t.positions)
             })
             .sum();
         sources.push((Source::Area, area));
@@ -623,7 +625,8 @@ impl<'a> Shooter<'a> {
     ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
         let Source::Delta(i) = source else {
             let tracer = &self.scenery.tracer;
-            let (index, q) = tracer.emitter_point([rng.next(), rng.next(), rng.next()])?;
+            let (index, q) =
+                (tracer.emitters).point(&tracer.triangles, [rng.next(), rng.next(), rng.next()])?;
             let t = &tracer.triangles[index];
             let face = t.face_normal?;
             let dir = cosine_around(face, rng.next(), rng.next());
@@ -758,7 +761,7 @@ impl Camera<'_> {
             && y.side.front
             && y.shading.ke != DVec3::ZERO
         {
-            let light_pdf = tracer.light_pdf(hit.triangle, s.p, y.p);
+            let light_pdf = (tracer.emitters).pdf(&tracer.triangles, hit.triangle, s.p, y.p);
             c += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
         }
         c

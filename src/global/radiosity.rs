@@ -23,6 +23,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::caster::Caster;
+use super::lights::triangle_area;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::{OutputEncoding, Scene};
@@ -141,10 +142,6 @@ pub fn surfaces(scene: &Scene, meshes: &SceneMeshes) -> Result<Vec<Surface>, Rad
         }
     }
     Ok(out)
-}
-
-pub(crate) fn triangle_area(c: &[DVec3; 3]) -> f64 {
-    0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length()
 }
 
 /// The smallest largest-patch area at which `surfaces` make at most

@@ -3,7 +3,10 @@
 //! color with Phong shading's interpolated normal, each light's diffuse and
 //! specular terms gated by a shadow ray, ambient and emissive kept, plus
 //! `Km ⊙` the mirrored ray's color and `Kt ⊙` the refracted ray's (Snell's
-//! law, total internal reflection reflects), to a depth limit.
+//! law, total internal reflection reflects), to a depth limit. Area lights
+//! (emitting triangles) light it too, as in distribution ray tracing (Cook
+//! 1984): shadow rays to points sampled on them, with SPEC.md 8.1's BRDF,
+//! so soft shadows but no interreflection.
 //!
 //! The rays are found by the f32 [`Caster`] and lit by the functions the
 //! CPU reference lights its Phong mode with ([`crate::shading`]), on the
@@ -12,8 +15,10 @@
 
 use glam::DVec3;
 
+use super::brdf::Brdf;
 use super::caster::Caster;
-use super::random::{split_mix, unit_interval};
+use super::lights::Emitters;
+use super::random::{Rng, split_mix, unit_interval};
 use super::surface::{Side, ray_offset};
 use super::trace_rows;
 use crate::jobs::Progress;
@@ -34,6 +39,10 @@ pub const DEFAULT_DEPTH: u32 = 5;
 pub const MAX_DEPTH: u32 = 12;
 /// The most samples a pixel may take.
 pub const MAX_SAMPLES: u32 = 4096;
+/// Shadow rays to the area lights at each hit by default: on the Cornell
+/// box sixteen leave the soft shadows' grain below a few percent.
+pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
+pub const MAX_LIGHT_SAMPLES: u32 = 4096;
 
 /// How a ray-traced image is made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,8 +53,12 @@ pub struct Settings {
     /// Samples per pixel: 1 is the pixel center exactly; more are jittered
     /// uniformly over the pixel and averaged.
     pub samples: u32,
-    /// Where the jitter comes from: each pixel's samples follow from it and
-    /// the pixel alone, whatever the thread count.
+    /// Shadow rays at each hit to points on the area lights, each emitting
+    /// triangle picked by its power and the point uniform over it (0: the
+    /// area lights light nothing, as in Whitted's own tracer).
+    pub light_samples: u32,
+    /// Where the jitter and the light samples come from: each pixel's
+    /// follow from it and the pixel alone, whatever the thread count.
     pub seed: u64,
 }
 
@@ -54,6 +67,7 @@ impl Default for Settings {
         Self {
             depth: DEFAULT_DEPTH,
             samples: 1,
+            light_samples: DEFAULT_LIGHT_SAMPLES,
             seed: 0,
         }
     }
@@ -70,6 +84,8 @@ pub enum RaytraceError {
     Depth(u32),
     #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]
     Samples(u32),
+    #[error("the light samples per hit must be 0 to {MAX_LIGHT_SAMPLES}, not {0}")]
+    LightSamples(u32),
 }
 
 /// A ray-traced (or photon-mapped) image: linear radiance per pixel,
@@ -123,7 +139,8 @@ pub fn encoded(pixels: &[DVec3], object_ids: &[u32], encoding: OutputEncoding) -
 /// The object each pixel center's camera ray hits ([`BACKGROUND`] where it
 /// hits nothing): the mask [`encoded`] needs for an image made by another
 /// tracer (path tracing's samples spread over the pixel). One ray a pixel
-/// and a shadow ray a delta light: a small share of one path-traced pass.
+/// and a shadow ray a delta light (none to the area lights): a small share
+/// of one path-traced pass.
 pub fn coverage(
     scene: &Scene,
     meshes: &SceneMeshes,
@@ -134,6 +151,7 @@ pub fn coverage(
     let settings = Settings {
         depth: 0,
         samples: 1,
+        light_samples: 0,
         seed: 0,
     };
     Ok(render(scene, meshes, time, settings, size, progress)?.map(|image| image.object_ids))
@@ -157,7 +175,10 @@ pub fn render(
     if !(1..=MAX_SAMPLES).contains(&settings.samples) {
         return Err(RaytraceError::Samples(settings.samples));
     }
-    let tracer = Tracer::new(scene, meshes, time);
+    if settings.light_samples > MAX_LIGHT_SAMPLES {
+        return Err(RaytraceError::LightSamples(settings.light_samples));
+    }
+    let tracer = Tracer::new(scene, meshes, time, settings.light_samples);
     let rays = PixelRays::new(&scene.camera, width, height);
     let eye = scene.camera.eye().as_dvec3();
     let traced = trace_rows((width, height), progress, |x, y, count| {
@@ -165,6 +186,8 @@ pub fn render(
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
             let (px, py) = sample_position(settings, x, y, k);
+            // Another stream than the jitter's, which is a hash of the same key.
+            let mut rng = Rng::new([!settings.seed, x.into(), y.into(), k.into()]);
             let (origin, dir) = rays.ray_through(px, py);
             // From the near plane (t = 0) to the far plane (t = 1), as on the GPU.
             let camera = Ray {
@@ -172,7 +195,7 @@ pub fn render(
                 dir,
                 t_max: 1.0,
             };
-            match tracer.trace(camera, eye, settings.depth, count) {
+            match tracer.trace(camera, eye, settings.depth, &mut rng, count) {
                 Some((c, hit)) => {
                     sum += c;
                     if object == BACKGROUND {
@@ -219,24 +242,6 @@ struct Ray {
     t_max: f64,
 }
 
-/// The mirror direction of a unit `dir` about the unit normal `n`.
-pub fn reflect(dir: DVec3, n: DVec3) -> DVec3 {
-    dir - 2.0 * dir.dot(n) * n
-}
-
-/// The direction Snell's law bends a unit `dir` into, through a surface of
-/// unit normal `n` facing it (`dir · n < 0`), with `eta` the index of the
-/// side it leaves over that of the side it enters; `None` past the critical
-/// angle (total internal reflection).
-pub fn refract(dir: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
-    let cos_i = -dir.dot(n);
-    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-    if sin2_t > 1.0 {
-        return None;
-    }
-    Some(eta * dir + (eta * cos_i - (1.0 - sin2_t).sqrt()) * n)
-}
-
 /// A ray leaving its surface at a grazing angle moves along itself at most
 /// this many offsets to get off it.
 const MAX_LEAVE: f64 = 100.0;
@@ -246,10 +251,12 @@ struct Tracer<'a> {
     triangles: Vec<WorldTriangle>,
     caster: Caster,
     lights: Vec<ShadingLight>,
+    emitters: Emitters,
+    light_samples: u32,
 }
 
 impl<'a> Tracer<'a> {
-    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
+    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32, light_samples: u32) -> Self {
         let triangles = world_triangles(scene, meshes, |_| true);
         let caster = Caster::new(
             &triangles
@@ -257,6 +264,11 @@ impl<'a> Tracer<'a> {
                 .map(|t| t.positions.map(|p| p.as_vec3()))
                 .collect::<Vec<_>>(),
         );
+        // No table (and no work per hit) where no shadow ray goes to it.
+        let emitters = match light_samples {
+            0 => Emitters::new(scene, &[]),
+            _ => Emitters::new(scene, &triangles),
+        };
         Self {
             scene,
             triangles,
@@ -264,12 +276,21 @@ impl<'a> Tracer<'a> {
             lights: (scene.lights.iter())
                 .filter_map(|l| ShadingLight::from_light(l, time))
                 .collect(),
+            emitters,
+            light_samples,
         }
     }
 
     /// The radiance `ray` brings back towards `from` (the eye, or the point
     /// it left), and the object it hit; `None` when it hits nothing.
-    fn trace(&self, ray: Ray, from: DVec3, depth: u32, count: &mut u64) -> Option<(DVec3, u32)> {
+    fn trace(
+        &self,
+        ray: Ray,
+        from: DVec3,
+        depth: u32,
+        rng: &mut Rng,
+        count: &mut u64,
+    ) -> Option<(DVec3, u32)> {
         *count += 1;
         let hit = self
             .caster
@@ -312,6 +333,20 @@ impl<'a> Tracer<'a> {
                 );
             }
         }
+        if !self.emitters.is_empty()
+            && let Some(brdf) = Brdf::new(
+                shading.kd,
+                shading.ks,
+                shading.s,
+                self.scene.specular_model,
+                side.n,
+                -dir,
+            )
+        {
+            let (diffuse, glossy) = self.area_light(&brdf, p, shadow_origin, rng, count);
+            terms.diffuse += diffuse;
+            terms.specular += glossy;
+        }
         let mut color = terms.view(self.scene.view);
         if depth == 0 {
             return Some((color, triangle.object as u32));
@@ -327,7 +362,7 @@ impl<'a> Tracer<'a> {
                         dir: t,
                         t_max: f64::INFINITY,
                     };
-                    color += kt * self.secondary(through, p, depth - 1, count);
+                    color += kt * self.secondary(through, p, depth - 1, rng, count);
                 }
                 // Total internal reflection: the transmitted share is mirrored.
                 None => mirrored += kt,
@@ -340,15 +375,22 @@ impl<'a> Tracer<'a> {
                 dir: r,
                 t_max: f64::INFINITY,
             };
-            color += mirrored * self.secondary(back, p, depth - 1, count);
+            color += mirrored * self.secondary(back, p, depth - 1, rng, count);
         }
         Some((color, triangle.object as u32))
     }
 
     /// A reflected or refracted ray's radiance: none where it hits nothing
     /// (SPEC.md 8.1).
-    fn secondary(&self, ray: Ray, from: DVec3, depth: u32, count: &mut u64) -> DVec3 {
-        self.trace(ray, from, depth, count)
+    fn secondary(
+        &self,
+        ray: Ray,
+        from: DVec3,
+        depth: u32,
+        rng: &mut Rng,
+        count: &mut u64,
+    ) -> DVec3 {
+        self.trace(ray, from, depth, rng, count)
             .map_or(DVec3::ZERO, |(c, _)| c)
     }
 
@@ -378,6 +420,50 @@ impl<'a> Tracer<'a> {
         };
         *count += 1;
         !self.caster.occluded(origin.as_vec3(), dir.as_vec3(), t_max)
+    }
+
+    /// The area lights' direct light at `p` (whose shadow rays leave from
+    /// `origin`), diffuse and glossy apart: the mean over the light
+    /// samples of `f_r · Ke · cosθ_P · cosθ_Q / r² · vis` over the density
+    /// per area with which [`Emitters::point`] picked the point.
+    fn area_light(
+        &self,
+        brdf: &Brdf,
+        p: DVec3,
+        origin: DVec3,
+        rng: &mut Rng,
+        count: &mut u64,
+    ) -> (DVec3, DVec3) {
+        let (mut diffuse, mut glossy) = (DVec3::ZERO, DVec3::ZERO);
+        for _ in 0..self.light_samples {
+            let u = [rng.next(), rng.next(), rng.next()];
+            let Some((index, q)) = self.emitters.point(&self.triangles, u) else {
+                break;
+            };
+            let t = &self.triangles[index];
+            let to = q - p;
+            let d2 = to.length_squared();
+            if d2 == 0.0 {
+                continue;
+            }
+            let wi = to / d2.sqrt();
+            let cos = brdf.n.dot(wi);
+            let cos_light = -t.face_normal.map_or(0.0, |f| f.dot(wi));
+            if cos <= 0.0 || cos_light <= 0.0 {
+                continue;
+            }
+            *count += 1;
+            // Stop short of the emitter itself.
+            if (self.caster).occluded(origin.as_vec3(), (q - origin).as_vec3(), 1.0 - 1e-4) {
+                continue;
+            }
+            let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
+            let carried = ke * (cos * cos_light / (d2 * self.emitters.pick_per_area(index)));
+            diffuse += brdf.diffuse() * carried;
+            glossy += brdf.glossy(wi) * carried;
+        }
+        let n = f64::from(self.light_samples);
+        (diffuse / n, glossy / n)
     }
 
     /// Where shadow rays start: `p` lifted from its flat facet onto the

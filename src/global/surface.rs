@@ -5,9 +5,8 @@
 
 use glam::DVec3;
 
+use super::brdf::{Brdf, reflect, refract};
 use super::caster;
-use super::pathtrace::Brdf;
-use super::raytrace::{reflect, refract};
 use crate::reference::WorldTriangle;
 use crate::scene::{Material, Scene};
 use crate::shading::ShadingMaterial;

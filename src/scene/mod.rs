@@ -372,6 +372,9 @@ pub struct Camera {
     /// Elevation above the horizontal plane through the target.
     pub pitch_deg: f32,
     pub distance: f32,
+    /// The field of view across the image's shorter side, in degrees: the
+    /// vertical one in a landscape or square image, the horizontal one in a
+    /// portrait image, so that a narrow window keeps the scene in view.
     pub fov_y_deg: f32,
     pub near: f32,
     pub far: f32,
@@ -411,7 +414,18 @@ impl Camera {
 
     /// wgpu's clip space: depth in `[0, 1]`.
     pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+        Mat4::perspective_rh(self.vertical_fov(aspect), aspect, self.near, self.far)
+    }
+
+    /// The vertical field of view in radians of an image `aspect` (width
+    /// over height) wide: [`Camera::fov_y_deg`], widened in a portrait image
+    /// so that it spans the width instead.
+    pub fn vertical_fov(&self, aspect: f32) -> f32 {
+        let fov = self.fov_y_deg.to_radians();
+        if aspect >= 1.0 || aspect.is_nan() || aspect <= 0.0 {
+            return fov;
+        }
+        2.0 * ((fov * 0.5).tan() / aspect).atan()
     }
 
     pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
@@ -549,6 +563,55 @@ pub struct Object {
     pub material: Material,
 }
 
+/// How the viewport lights the scene: the local model or one of the
+/// global ones (SPEC.md section 8). In a preset, the method the editor
+/// opens the scene in, named as `--method` names it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Method {
+    /// The local model, on the GPU (Flat, Gouraud, Phong).
+    #[default]
+    #[serde(rename = "local")]
+    Local,
+    /// The lecture's full matrix (SPEC.md 8.2).
+    #[serde(rename = "radiosity")]
+    Radiosity,
+    /// Whitted's recursive ray tracing (SPEC.md 8.3).
+    #[serde(rename = "raytrace")]
+    RayTracing,
+    /// Monte Carlo path tracing, progressive (SPEC.md 8.4).
+    #[serde(rename = "path")]
+    PathTracing,
+    /// Jensen's photon mapping (SPEC.md 8.5).
+    #[serde(rename = "photon")]
+    PhotonMapping,
+}
+
+impl Method {
+    pub const ALL: [Self; 5] = [
+        Self::Local,
+        Self::Radiosity,
+        Self::RayTracing,
+        Self::PathTracing,
+        Self::PhotonMapping,
+    ];
+
+    /// The next in [`Method::ALL`], round (the M key).
+    pub fn next(self) -> Self {
+        let i = Self::ALL.iter().position(|&m| m == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Local => "Local",
+            Self::Radiosity => "Radiosity",
+            Self::RayTracing => "Ray tracing",
+            Self::PathTracing => "Path tracing",
+            Self::PhotonMapping => "Photon mapping",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scene {
@@ -561,6 +624,9 @@ pub struct Scene {
     pub background: Color,
     /// The terms shown: the full color or one term alone.
     pub view: TermView,
+    /// The method the editor opens the scene in (`None`: the one in use).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<Method>,
 }
 
 impl Default for Scene {
@@ -622,6 +688,48 @@ impl Default for Scene {
             encoding: OutputEncoding::Classic,
             background: Vec3::new(0.08, 0.09, 0.11),
             view: TermView::Full,
+            method: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default view keeps the lecture scene's two orbiting lights in
+    /// the image all the way round, from a tall narrow window (the editor
+    /// at 800×600 beside its panel) to a wide one.
+    #[test]
+    fn the_default_view_keeps_both_orbits_in_view_at_any_aspect() {
+        let scene = Scene::default();
+        let orbiting: Vec<&Light> = scene.lights.iter().filter(|l| l.orbit.is_some()).collect();
+        assert_eq!(orbiting.len(), 2);
+        for aspect in [0.5, 0.6, 0.79, 1.0, 1.2, 1.6, 2.5] {
+            let clip_from_world = scene.camera.clip_from_world(aspect);
+            for light in &orbiting {
+                for step in 0..360 {
+                    let orbit = light.orbit.as_ref().expect("orbit");
+                    let time = step as f32 / 360.0 * std::f32::consts::TAU / orbit.speed.abs();
+                    let p = light.position_at(time).expect("a position");
+                    let ndc = clip_from_world.project_point3(p);
+                    assert!(
+                        ndc.x.abs() < 0.95 && ndc.y.abs() < 0.95,
+                        "aspect {aspect}: light at {p} is at {ndc} in the image"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_portrait_image_spans_the_field_of_view_across_its_width() {
+        let camera = Camera::default();
+        let fov = camera.fov_y_deg.to_radians();
+        assert_eq!(camera.vertical_fov(1.0), fov);
+        assert_eq!(camera.vertical_fov(1.5), fov);
+        let aspect = 0.5;
+        let horizontal = 2.0 * ((camera.vertical_fov(aspect) * 0.5).tan() * aspect).atan();
+        assert!((horizontal - fov).abs() < 1e-6, "{horizontal} {fov}");
     }
 }

@@ -29,11 +29,12 @@ use super::{Material, MeshSource, Scene, ValidationError};
 use crate::files::{self, ReadFailure};
 
 /// The newest format version this shadelab reads. It reads every version
-/// from 1 and writes the oldest that holds the preset: 2 only where a
-/// material uses `mirror`, `transmission` or `ior`, or a model's `normals`
-/// are not the default ([`Preset::version`]), so that other presets still
-/// open in a version-1 shadelab.
-pub const VERSION: i64 = 2;
+/// from 1 and writes the oldest that holds the preset: 3 only where a scene
+/// names the `method` it opens in, 2 where a material uses `mirror`,
+/// `transmission` or `ior`, or a model's `normals` are not the default
+/// ([`Preset::version`]), so that other presets still open in an older
+/// shadelab.
+pub const VERSION: i64 = 3;
 /// Largest preset text read, from a file or a PNG, checked before it is
 /// parsed: real presets are a few KiB, and a TOML document costs tens of
 /// times its size in memory once parsed.
@@ -72,7 +73,11 @@ impl Preset {
             }),
             Self::Material(material) => material.needs_version_2(),
         };
-        if newer { 2 } else { 1 }
+        match self {
+            Self::Scene(scene) if scene.method.is_some() => 3,
+            _ if newer => 2,
+            _ => 1,
+        }
     }
 
     /// The checks of SPEC.md section 6; a material's fields are named
@@ -1200,27 +1205,27 @@ mod tests {
         let cases = [
             (
                 "[shadelab]\nkind = \"scene\"\n",
-                "p.toml:1:1: [shadelab] has no `version` (this shadelab reads versions 1 to 2)",
+                "p.toml:1:1: [shadelab] has no `version` (this shadelab reads versions 1 to 3)",
             ),
             (
-                "[shadelab]\nkind = \"hologram\"\nversion = 3\nnew = 1\n",
-                "p.toml:3:11: made by a newer shadelab: preset version 3, but this \
-                 shadelab reads versions 1 to 2 (update shadelab to open it)",
+                "[shadelab]\nkind = \"hologram\"\nversion = 4\nnew = 1\n",
+                "p.toml:3:11: made by a newer shadelab: preset version 4, but this \
+                 shadelab reads versions 1 to 3 (update shadelab to open it)",
             ),
             (
                 "[shadelab]\nversion = 0\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 versions 1 to 2: found 0",
+                 versions 1 to 3: found 0",
             ),
             (
                 "[shadelab]\nversion = 1.0\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 versions 1 to 2: found 1.0",
+                 versions 1 to 3: found 1.0",
             ),
             (
                 "[shadelab]\nversion = \"1\"\nkind = \"scene\"\n",
                 "p.toml:2:11: `version` must be a whole number, and this shadelab reads \
-                 versions 1 to 2: found \"1\"",
+                 versions 1 to 3: found \"1\"",
             ),
             (
                 "[shadelab]\nversion = 1\n",
@@ -1477,7 +1482,13 @@ mod tests {
         let mut scene = Scene::default();
         assert_eq!(written(&Preset::Scene(scene.clone())).1, 1);
         scene.objects[1].material.mirror = Vec3::ONE;
-        assert_eq!(written(&Preset::Scene(scene)).1, 2);
+        assert_eq!(written(&Preset::Scene(scene.clone())).1, 2);
+        // The method a scene opens in is version 3, written by its CLI name.
+        scene.method = Some(crate::scene::Method::PathTracing);
+        let (table, version) = written(&Preset::Scene(scene.clone()));
+        assert_eq!((table["method"].as_str(), version), (Some("path"), 3));
+        let text = to_toml(&Preset::Scene(scene.clone())).expect("serializable");
+        assert_eq!(parse(&text).expect("reads back"), Preset::Scene(scene));
         // So does a model's crease angle other than the default; the
         // default is not written.
         let mut scene = Scene::default();
@@ -1514,9 +1525,9 @@ mod tests {
             panic!("a material");
         };
         assert_eq!(material.transmission, Vec3::ONE);
-        let message = error(&glass.replace("version = 2", "version = 3"));
+        let message = error(&glass.replace("version = 2", "version = 4"));
         assert!(
-            message.contains("made by a newer shadelab: preset version 3"),
+            message.contains("made by a newer shadelab: preset version 4"),
             "{message}"
         );
         let message = error(&glass.replace("ior = 1.5", "ior = 0"));

@@ -1,0 +1,110 @@
+//! Sampling the area lights: a triangle's area, a uniform point on it,
+//! picking one entry of a table by its weight, and the table of a scene's
+//! emitting triangles that next-event estimation picks from by power.
+
+use glam::DVec3;
+
+use crate::reference::WorldTriangle;
+use crate::scene::Scene;
+
+/// The area of the triangle `[a, b, c]`.
+pub fn triangle_area([a, b, c]: &[DVec3; 3]) -> f64 {
+    0.5 * (*b - *a).cross(*c - *a).length()
+}
+
+/// A point uniform over the triangle `[a, b, c]` from two uniform numbers.
+pub fn point_on_triangle([a, b, c]: &[DVec3; 3], su: f64, sv: f64) -> DVec3 {
+    let su = su.sqrt();
+    *a * (1.0 - su) + *b * (su * (1.0 - sv)) + *c * (su * sv)
+}
+
+/// The entry of a running sum of weights that the uniform `u` picks, each
+/// with chance its weight over the total (the last where rounding reaches
+/// past it); `None` when there is none.
+pub fn pick_from(cumulative: &[f64], u: f64) -> Option<usize> {
+    let total = *cumulative.last()?;
+    Some((cumulative.partition_point(|&c| c <= u * total)).min(cumulative.len() - 1))
+}
+
+/// A scene's emitting triangles (those with a plane whose `Ke` has power;
+/// they emit from the front), each picked with chance its power `ΣKe ·
+/// area` over the total, the point then uniform over it.
+pub(crate) struct Emitters {
+    /// Indices into the scene's world triangles.
+    pub indices: Vec<usize>,
+    cumulative: Vec<f64>,
+    /// Per world triangle: the chance of picking it over its area (0 for
+    /// one that does not emit).
+    pick_per_area: Vec<f64>,
+}
+
+impl Emitters {
+    pub fn new(scene: &Scene, triangles: &[WorldTriangle]) -> Self {
+        let power_per_area = |t: &WorldTriangle| {
+            let ke = scene.objects[t.object].material.emissive.as_dvec3();
+            ke.max(DVec3::ZERO).element_sum()
+        };
+        let mut indices = Vec::new();
+        let mut cumulative = Vec::new();
+        let mut total = 0.0;
+        for (i, t) in triangles.iter().enumerate() {
+            let power = power_per_area(t) * triangle_area(&t.positions);
+            if t.face_normal.is_some() && power > 0.0 {
+                total += power;
+                indices.push(i);
+                cumulative.push(total);
+            }
+        }
+        let mut pick_per_area = vec![0.0; triangles.len()];
+        for &i in &indices {
+            pick_per_area[i] = power_per_area(&triangles[i]) / total;
+        }
+        Self {
+            indices,
+            cumulative,
+            pick_per_area,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+
+    /// A point on an emitter from three uniform numbers: the triangle
+    /// picked by power, the point uniform over it; the triangle's index
+    /// and the point, `None` in a scene without emitters.
+    pub fn point(
+        &self,
+        triangles: &[WorldTriangle],
+        [u, su, sv]: [f64; 3],
+    ) -> Option<(usize, DVec3)> {
+        let index = self.indices[pick_from(&self.cumulative, u)?];
+        Some((
+            index,
+            point_on_triangle(&triangles[index].positions, su, sv),
+        ))
+    }
+
+    /// The density per unit area with which [`Self::point`] picks a point
+    /// of triangle `index`.
+    pub fn pick_per_area(&self, index: usize) -> f64 {
+        self.pick_per_area[index]
+    }
+
+    /// The density per solid angle, seen from `from`, with which
+    /// [`Self::point`] picks the point `q` of triangle `index`.
+    pub fn pdf(&self, triangles: &[WorldTriangle], index: usize, from: DVec3, q: DVec3) -> f64 {
+        let pick = self.pick_per_area[index];
+        let Some(face) = triangles[index].face_normal else {
+            return 0.0;
+        };
+        let to = q - from;
+        let d2 = to.length_squared();
+        let cos = -face.dot(to) / d2.sqrt();
+        if pick == 0.0 || cos <= 0.0 {
+            0.0
+        } else {
+            pick * d2 / cos
+        }
+    }
+}
