@@ -588,3 +588,51 @@ fn a_clean_quit_leaves_nothing_to_recover() {
         "nothing offered"
     );
 }
+
+/// Issue 17 §3: "Saved …" says where the scene as it is went, so it goes
+/// with the first edit (and with File › New); the dialog names its folder
+/// in full, not ".".
+#[test]
+fn the_saved_notice_goes_with_the_next_edit_and_the_dialog_names_its_folder() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("mine.toml");
+    let mut harness = editor();
+    file_dialog(&mut harness, "Save as…", &path, "Save");
+    let saved = format!("Saved {}", path.display());
+    assert!(harness.query_by_label(&saved).is_some(), "{saved}");
+    harness.key_press(Key::Space);
+    harness.run();
+    assert!(
+        harness.query_by_label(&saved).is_none(),
+        "an edit: not saved"
+    );
+    // Put back as saved, the scene is the one saved again, and so says the notice.
+    harness.key_press(Key::Space);
+    harness.key_press(Key::Space);
+    harness.run();
+    assert_eq!(harness.state().scene, Scene::default());
+    assert!(harness.query_by_label(&saved).is_some());
+
+    harness.get_by_label("File").click();
+    harness.run();
+    harness.get_by_label_contains("Open preset").click();
+    harness.run();
+    // It starts where the scene was saved, named in full.
+    assert!(
+        (harness.query_by_label(&format!("In {}:", dir.path().display()))).is_some(),
+        "the folder named in full"
+    );
+    // A bare file name is in the working folder: named, not ".".
+    let field = || by().role(egui::accesskit::Role::TextInput).label("Path");
+    harness.get(field()).click();
+    harness.run();
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    harness.get(field()).type_text("scene.toml");
+    harness.run();
+    let here = std::env::current_dir().expect("a working folder");
+    assert!(
+        (harness.query_by_label(&format!("In {}:", here.display()))).is_some(),
+        "the working folder named"
+    );
+    assert!(harness.query_by_label("In .:").is_none());
+}

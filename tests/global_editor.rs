@@ -278,3 +278,25 @@ fn the_cornell_box_opens_in_path_tracing_and_says_how_it_is_lit() {
         "lit: no note"
     );
 }
+
+/// The energy warning of a material a global method is shown with reads
+/// whole, wrapped in the side panel (it was cut off, and its truncation
+/// added a second tooltip over the first).
+#[test]
+fn the_energy_warning_wraps_whole_in_the_side_panel() {
+    let mut harness = common::editor(Scene::default());
+    harness.state_mut().method = Method::Radiosity;
+    harness.run();
+    let warning = harness
+        .get_by_label_contains("Warning: this material")
+        .rect();
+    let viewport = harness.get_by_label("Viewport").rect();
+    assert!(
+        warning.max.x <= viewport.min.x,
+        "{warning:?} inside the panel"
+    );
+    assert!(
+        warning.height() > 24.0,
+        "wrapped onto more than one line: {warning:?}"
+    );
+}

@@ -244,3 +244,45 @@ fn a_clicked_patch_shows_its_row_of_the_system() {
         "the patch is not named on the plane"
     );
 }
+
+/// Issue 17 §3: a clicked patch is outlined in the composited window, with
+/// its largest contributors, its row's window stands on the viewport's other
+/// side, and (in an 800×600 window too) inside the viewport: clear of the
+/// toolbar and the status bar.
+#[test]
+fn a_clicked_patch_is_outlined_and_its_window_covers_no_bar() {
+    for size in [egui::vec2(1280.0, 800.0), egui::vec2(800.0, 600.0)] {
+        let mut harness = common::editor_sized(Scene::default(), size);
+        harness.state_mut().method = Method::Radiosity;
+        wait_for_radiosity(&mut harness);
+        let viewport = harness.get_by_label("Viewport").rect();
+        // The plane, left of the cube.
+        let at = viewport.center() + egui::vec2(-0.3 * viewport.width(), 0.3 * viewport.height());
+        let before = harness.render().expect("a frame");
+        harness.hover_at(at);
+        harness.step();
+        harness.drag_at(at);
+        harness.step();
+        harness.drop_at(at);
+        harness.run();
+        let (_, contributors) =
+            (harness.state_mut().highlighted_patches()).expect("a patch outlined");
+        assert!(!contributors.is_empty(), "and its largest terms");
+        if size.x > 1000.0 {
+            let after = harness.render().expect("a frame");
+            let pixel = |image: &image::RgbaImage| *image.get_pixel(at.x as u32, at.y as u32);
+            let (was, is) = (pixel(&before), pixel(&after));
+            assert!(
+                (0..3).all(|c| is[c] > was[c]),
+                "the clicked patch is lit white in the window: {was:?} -> {is:?}"
+            );
+        }
+        for label in ["B_i = E_i + ρ_i Σ_j F_ij B_j", "F_ij B_j"] {
+            let rect = harness.get_by_label(label).rect();
+            assert!(
+                rect.min.y >= viewport.min.y && rect.max.y <= viewport.max.y,
+                "{size:?}: {label:?} at {rect:?} is outside the viewport {viewport:?}"
+            );
+        }
+    }
+}

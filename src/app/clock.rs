@@ -36,9 +36,32 @@ impl FrameClock {
     }
 }
 
+impl FrameClock {
+    /// When to draw a frame to keep the rate shown true if nothing else
+    /// draws one: just past the window, the rate of a window gone idle is
+    /// `None` and reads "idle" (that frame alone leaves it so, and asks for
+    /// no other). `None` while the rate already reads idle.
+    pub fn refresh_after(&self) -> Option<std::time::Duration> {
+        self.fps()
+            .map(|_| std::time::Duration::from_secs_f64(RATE_WINDOW * 1.05))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_window_left_alone_draws_one_frame_more_and_reads_idle() {
+        let mut clock = FrameClock::default();
+        for i in 0..10 {
+            clock.tick(f64::from(i) / 10.0);
+        }
+        let after = clock.refresh_after().expect("a rate to refresh");
+        clock.tick(0.9 + after.as_secs_f64());
+        assert_eq!(clock.fps(), None);
+        assert_eq!(clock.refresh_after(), None, "and asks for no more");
+    }
 
     #[test]
     fn steps_follow_the_input_time_and_the_rate_counts_the_last_second() {

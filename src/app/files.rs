@@ -101,7 +101,16 @@ pub(super) struct Guard {
     /// The user agreed to close: the next close request goes through.
     quit_approved: bool,
     /// Where the last save or export went, shown in the menu bar.
-    notice: Option<String>,
+    notice: Option<Notice>,
+}
+
+/// A line in the menu bar, and the scene it speaks of: "Saved …" is no
+/// longer true once the scene changes, and goes then.
+#[derive(Debug)]
+struct Notice {
+    text: String,
+    /// `None`: true of the window whatever the scene.
+    scene: Option<Scene>,
 }
 
 /// The system file dialog (xdg-desktop-portal); `None` when cancelled or
@@ -135,7 +144,26 @@ impl EditorApp {
 
     /// Shows `notice` in the menu bar, in place of the last one.
     pub(super) fn show_notice(&mut self, notice: String) {
-        self.guard.notice = Some(notice);
+        self.guard.notice = Some(Notice {
+            text: notice,
+            scene: None,
+        });
+    }
+
+    /// Shows `notice` in the menu bar while the scene stays as it is now.
+    fn show_scene_notice(&mut self, notice: String) {
+        self.guard.notice = Some(Notice {
+            text: notice,
+            scene: Some(self.scene.clone()),
+        });
+    }
+
+    /// The menu bar's notice, while it is still true.
+    pub fn notice(&self) -> Option<&str> {
+        let notice = self.guard.notice.as_ref()?;
+        (notice.scene.as_ref())
+            .is_none_or(|scene| *scene == self.scene)
+            .then_some(notice.text.as_str())
     }
 
     /// Whether a dialog or question holds the keyboard: the editor's
@@ -285,7 +313,7 @@ impl EditorApp {
             Ok(()) => {
                 self.current_file = Some(path.to_owned());
                 self.saved_scene = Some(self.scene.clone());
-                self.show_notice(format!("Saved {}", path.display()));
+                self.show_scene_notice(format!("Saved {}", path.display()));
                 self.remember(path);
             }
             Err(error) => self.errors.push(error.to_string()),
@@ -355,14 +383,14 @@ impl EditorApp {
                     return;
                 };
                 match save_mtl(path, &object.name, &object.material) {
-                    Ok(()) => self.show_notice(wrote(path, "the material")),
+                    Ok(()) => self.show_scene_notice(wrote(path, "the material")),
                     Err(error) => self.errors.push(error.to_string()),
                 }
             }
             FileAction::ExportPng => match self.viewport_image() {
                 Some(image) => {
                     match save_png_with_preset(path, &image, &Preset::Scene(self.scene.clone())) {
-                        Ok(()) => self.show_notice(wrote(path, "the viewport")),
+                        Ok(()) => self.show_scene_notice(wrote(path, "the viewport")),
                         Err(error) => self.errors.push(error.to_string()),
                     }
                 }
@@ -474,7 +502,7 @@ impl EditorApp {
                     );
                 let marker = if self.unsaved() { " (modified)" } else { "" };
                 ui.label(format!("{name}{marker}"));
-                if let Some(notice) = &self.guard.notice {
+                if let Some(notice) = self.notice() {
                     ui.separator();
                     ui.label(notice);
                 }
@@ -524,7 +552,9 @@ impl EditorApp {
                     .filter(|p| p.is_dir())
                     .map_or_else(|| PathBuf::from("."), Path::to_owned)
             };
-            ui.add(egui::Label::new(format!("In {}:", folder.display())).truncate());
+            // Named in full: "." says nothing of where that is.
+            let shown = std::path::absolute(&folder).unwrap_or_else(|_| folder.clone());
+            ui.add(egui::Label::new(format!("In {}:", shown.display())).truncate());
             egui::ScrollArea::vertical()
                 .min_scrolled_height(LIST_HEIGHT)
                 .max_height(LIST_HEIGHT)

@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Line, Plot, PlotPoint, Points, Text};
 use glam::DVec3;
 
 use super::traced_view::TraceKey;
@@ -74,6 +74,12 @@ pub struct GlobalTeaching {
     residuals: Option<LatestJob<u64, Histories>>,
     /// The probed patch: the pixel clicked, and the patch under it.
     pub probed: Option<(u32, u32)>,
+    /// Where the teaching windows may stand: the viewport's panel, so that
+    /// none covers the toolbar or the status bar.
+    pub area: Option<egui::Rect>,
+    /// The click the Patch window was last placed for: a new one puts it
+    /// on the viewport's other side, off the patch.
+    placed_for: Option<(u32, u32)>,
 }
 
 impl GlobalTeaching {
@@ -202,7 +208,8 @@ impl EditorApp {
             self.teaching.form_factor_texture = Some((id, texture));
         }
         let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
-        egui::Window::new("Form factors")
+        let area = self.teaching.area;
+        kept_in(egui::Window::new("Form factors"), area)
             .id(super::escape::window_id("Form factors"))
             .open(&mut open)
             .default_pos([400.0, 80.0])
@@ -270,7 +277,7 @@ impl EditorApp {
         }
         let current = job.is_current();
         let histories = job.latest().map(|f| f.value.clone());
-        egui::Window::new("Solver residuals")
+        kept_in(egui::Window::new("Solver residuals"), self.teaching.area)
             .id(super::escape::window_id("Solver residuals"))
             .open(&mut open)
             .default_pos([840.0, 80.0])
@@ -298,58 +305,170 @@ impl EditorApp {
                         ));
                     }
                 }
+                // The legend above the plot, off the curves, in their colors.
+                ui.horizontal_wrapped(|ui| {
+                    for (solver, _) in &histories {
+                        let color = solver_color(*solver);
+                        ui.label(egui::RichText::new(format!("— {}", solver.name())).color(color));
+                    }
+                });
                 Plot::new("residual plot")
-                    .legend(Legend::default())
                     .height(240.0)
                     .x_axis_label("sweep")
-                    .y_axis_label("log10 residual")
+                    .y_axis_label("residual")
+                    .y_grid_spacer(egui_plot::uniform_grid_spacer(|_| [1.0, 2.0, 10.0]))
+                    .y_axis_formatter(|mark, _| decade_label(mark.value))
                     .show(ui, |plot| {
                         for (solver, history) in &histories {
-                            let points: PlotPoints = history
+                            let points: Vec<[f64; 2]> = history
                                 .iter()
                                 .filter(|p| p.residual > 0.0)
                                 .map(|p| [p.iteration as f64, p.residual.log10()])
                                 .collect();
-                            plot.line(Line::new(solver.name(), points));
+                            let color = solver_color(*solver);
+                            if let [only] = points.as_slice() {
+                                // A direct solve is one point: marked and named.
+                                plot.points(
+                                    Points::new(solver.name(), vec![*only])
+                                        .radius(5.0)
+                                        .color(color),
+                                );
+                                plot.text(
+                                    Text::new(
+                                        solver.name(),
+                                        PlotPoint::new(only[0], only[1]),
+                                        format!("  {}: one direct solve", solver.name()),
+                                    )
+                                    .anchor(egui::Align2::LEFT_CENTER)
+                                    .color(color),
+                                );
+                            } else {
+                                plot.line(Line::new(solver.name(), points).color(color));
+                            }
                         }
                     });
             });
         self.teaching.show_residuals = open;
     }
 
-    fn patch_window(&mut self, ctx: &egui::Context, solved: &Arc<Solved>) {
-        let Some(pixel) = self.teaching.probed else {
-            return;
-        };
-        let Some(size) = self.views[0]
-            .viewport
-            .as_ref()
-            .map(|v| [v.target.width, v.target.height])
-        else {
-            return;
-        };
+    /// The patch under the clicked pixel: `None` with no click (or no
+    /// image yet), `Some(None)` where the pixel sees the background.
+    fn probed_patch(&self, solved: &Solved) -> Option<Option<usize>> {
+        let pixel = self.teaching.probed?;
+        let size = (self.views[0].viewport.as_ref()).map(|v| [v.target.width, v.target.height])?;
         let rays = crate::reference::PixelRays::new(&self.scene.camera, size[0], size[1]);
         let (origin, dir) = rays.ray(pixel.0.min(size[0] - 1), pixel.1.min(size[1] - 1));
         let hit = solved.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0);
+        Some(hit.map(|hit| hit.triangle as usize))
+    }
+
+    /// The clicked patch and its largest contributors, as the viewport
+    /// outlines them; `None` when no patch is clicked.
+    pub fn highlighted_patches(&mut self) -> Option<(usize, Vec<usize>)> {
+        let solved = self.radiosity.latest()?;
+        let i = self.probed_patch(&solved)??;
+        let contributors = largest_terms(&solved, i).into_iter().take(SHOWN_TERMS);
+        Some((i, contributors.map(|(j, _)| j).collect()))
+    }
+
+    /// Outlines over the viewport `rect`: the clicked patch filled white,
+    /// its largest contributors (the rows of the Patch window) in amber.
+    pub(super) fn paint_patch_highlight(&mut self, ui: &egui::Ui, rect: egui::Rect) {
+        let Some((i, contributors)) = self.highlighted_patches() else {
+            return;
+        };
+        let Some(solved) = self.radiosity.latest() else {
+            return;
+        };
+        let painter = ui.painter_at(rect);
+        let outline = |j: usize, fill: egui::Color32, stroke: egui::Stroke| {
+            let corners = solved.patches[j].corners;
+            let points: Option<Vec<egui::Pos2>> = (corners.iter())
+                .map(|&c| super::viewport::project(&self.scene.camera, rect, c))
+                .collect();
+            if let Some(points) = points {
+                painter.add(egui::Shape::convex_polygon(points, fill, stroke));
+            }
+        };
+        let amber = egui::Color32::from_rgb(255, 190, 40);
+        for &j in contributors.iter().rev() {
+            outline(
+                j,
+                egui::Color32::from_rgba_unmultiplied(255, 190, 40, 70),
+                egui::Stroke::new(1.5, amber),
+            );
+        }
+        outline(
+            i,
+            egui::Color32::from_white_alpha(110),
+            egui::Stroke::new(2.0, egui::Color32::WHITE),
+        );
+    }
+
+    fn patch_window(&mut self, ctx: &egui::Context, solved: &Arc<Solved>) {
+        let Some(hit) = self.probed_patch(solved) else {
+            return;
+        };
         let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
         let mut open = true;
-        egui::Window::new("Patch")
+        let mut window = kept_in(egui::Window::new("Patch"), self.teaching.area)
             .id(super::escape::window_id("Patch"))
             .open(&mut open)
-            .default_pos([840.0, 420.0])
-            .default_width(420.0)
-            .show(ctx, |ui| {
-                let Some(hit) = hit else {
-                    ui.label("This pixel sees the background: no patch.");
-                    return;
-                };
-                let i = hit.triangle as usize;
-                patch_row_ui(ui, solved, i, &names);
-            });
+            .default_width(PATCH_WINDOW_WIDTH);
+        let (probed, area) = (self.teaching.probed, self.teaching.area);
+        if let (Some(pixel), Some(area)) = (probed, area)
+            && self.teaching.placed_for != probed
+        {
+            // The click in points, from the pixel in physical pixels.
+            let x = area.min.x + pixel.0 as f32 / ctx.pixels_per_point();
+            let left = if x < area.center().x {
+                area.max.x - PATCH_WINDOW_WIDTH - 24.0
+            } else {
+                area.min.x + 8.0
+            };
+            window = window.current_pos([left.max(area.min.x), area.min.y + 8.0]);
+            self.teaching.placed_for = probed;
+        }
+        window.show(ctx, |ui| {
+            let Some(i) = hit else {
+                ui.label("This pixel sees the background: no patch.");
+                return;
+            };
+            ui.weak("Outlined in the viewport: white, this patch; amber, its largest terms.");
+            patch_row_ui(ui, solved, i, &names);
+        });
         if !open {
             self.teaching.probed = None;
         }
     }
+}
+
+/// `window` kept inside `area` (the viewport's panel, once drawn): clear of
+/// the toolbar and the status bar.
+pub(super) fn kept_in(window: egui::Window<'_>, area: Option<egui::Rect>) -> egui::Window<'_> {
+    match area {
+        Some(area) => window.constrain_to(area),
+        None => window,
+    }
+}
+
+/// The Patch window's width in points.
+const PATCH_WINDOW_WIDTH: f32 = 420.0;
+
+/// How many of a patch's largest terms the Patch window lists and the
+/// viewport outlines.
+const SHOWN_TERMS: usize = 6;
+
+/// The patches patch `i` sees and `F_ij`, the largest `F_ij B_j` first.
+fn largest_terms(solved: &Solved, i: usize) -> Vec<(usize, f64)> {
+    let b = &solved.solution.radiance;
+    let mut terms: Vec<(usize, f64)> = (solved.factors.row(i).iter().enumerate())
+        .filter(|(_, f)| **f > 0.0)
+        .map(|(j, &f)| (j, f64::from(f)))
+        .collect();
+    let weight = |&(j, f): &(usize, f64)| f * b[j].element_sum();
+    terms.sort_by(|x, y| weight(y).total_cmp(&weight(x)));
+    terms
 }
 
 /// Patch `i`'s row of the system with its numbers, the largest terms first.
@@ -393,16 +512,7 @@ fn patch_row_ui(ui: &mut egui::Ui, solved: &Solved, i: usize, names: &[String]) 
             ui.end_row();
         }
     });
-    let mut terms: Vec<(usize, f64)> = solved
-        .factors
-        .row(i)
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| **f > 0.0)
-        .map(|(j, &f)| (j, f64::from(f)))
-        .collect();
-    let weight = |&(j, f): &(usize, f64)| f * b[j].element_sum();
-    terms.sort_by(|x, y| weight(y).total_cmp(&weight(x)));
+    let terms = largest_terms(solved, i);
     ui.label(format!(
         "Σ_j F_ij = {:.4} over {} patches it sees; the largest terms F_ij B_j:",
         terms.iter().map(|(_, f)| f).sum::<f64>(),
@@ -414,7 +524,7 @@ fn patch_row_ui(ui: &mut egui::Ui, solved: &Solved, i: usize, names: &[String]) 
         ui.strong("F_ij");
         ui.strong("F_ij B_j");
         ui.end_row();
-        for &(j, f) in terms.iter().take(6) {
+        for &(j, f) in terms.iter().take(SHOWN_TERMS) {
             ui.label(j.to_string());
             ui.label(object(&solved.patches[j]));
             ui.monospace(number(f));
@@ -484,4 +594,37 @@ pub fn form_factor_image(solved: &Solved) -> egui::ColorImage {
         })
         .collect();
     egui::ColorImage::new([side, side], pixels)
+}
+
+/// Each solver's color in the residual plot and its legend.
+fn solver_color(solver: Solver) -> egui::Color32 {
+    match solver {
+        Solver::Lu => egui::Color32::from_rgb(250, 200, 60),
+        Solver::Jacobi => egui::Color32::from_rgb(90, 170, 250),
+        Solver::GaussSeidel => egui::Color32::from_rgb(110, 210, 120),
+        Solver::Progressive => egui::Color32::from_rgb(240, 110, 100),
+    }
+}
+
+/// The residual plot's y tick at `log10`: "1e-4" at each decade (the
+/// notation of the solvers' lines above it), nothing between.
+fn decade_label(log10: f64) -> String {
+    if (log10 - log10.round()).abs() > 1e-9 {
+        return String::new();
+    }
+    format!("1e{}", log10.round() as i64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_residual_axis_names_every_decade_and_nothing_between() {
+        assert_eq!(decade_label(-4.0), "1e-4");
+        assert_eq!(decade_label(-12.0), "1e-12");
+        assert_eq!(decade_label(0.0), "1e0");
+        assert_eq!(decade_label(1.0), "1e1");
+        assert_eq!(decade_label(-2.5), "");
+    }
 }

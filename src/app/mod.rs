@@ -728,6 +728,10 @@ impl eframe::App for EditorApp {
         if self.background_work() {
             ctx.request_repaint_after(PROGRESS_REPAINT);
         }
+        // Left alone, the status bar's frame rate turns to "idle".
+        if let Some(after) = self.frame_clock.refresh_after() {
+            ctx.request_repaint_after(after);
+        }
         self.autosave(&ctx);
         self.take_screenshot_when_due(&ctx);
     }

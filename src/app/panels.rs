@@ -319,16 +319,17 @@ fn object_ui(ui: &mut egui::Ui, object: &mut Object, space: ColorSpace, global: 
     // The local model shows any material as it is (the lecture's cube has
     // Kd + Ks = 1.8): the rule is said where a global method is shown.
     if let Some(warning) = object.material.energy_warning().filter(|_| global) {
+        // Wrapped, whole: a truncated label would add its own tooltip of
+        // the full text under this one.
         let text = format!("Warning: this material {warning}");
         ui.add(
-            egui::Label::new(egui::RichText::new(&text).color(ui.visuals().warn_fg_color))
-                .truncate(),
+            egui::Label::new(egui::RichText::new(&text).color(ui.visuals().warn_fg_color)).wrap(),
         )
-        .on_hover_text(format!(
-            "{text}. SPEC.md 8.1: a material conserves energy when Kd + Ks + Km + Kt <= 1 in \
-             every channel. The local modes show it as it is; the global methods would add \
-             light that no emitter gave."
-        ));
+        .on_hover_text(
+            "SPEC.md 8.1: a material conserves energy when Kd + Ks + Km + Kt <= 1 in every \
+             channel. The local modes show it as it is; the global methods would add light \
+             that no emitter gave.",
+        );
     }
 }
 

@@ -274,7 +274,7 @@ fn light_ui(ui: &mut egui::Ui, light: &LightProbe, point: &EvaluationPoint, mode
 pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
     let Some(state) = &app.probe else { return };
     let mut open = true;
-    egui::Window::new("Pixel probe")
+    super::global_teaching::kept_in(egui::Window::new("Pixel probe"), app.teaching.area)
         .id(super::escape::window_id("Pixel probe"))
         .open(&mut open)
         .default_width(420.0)

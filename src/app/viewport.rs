@@ -126,6 +126,7 @@ impl EditorApp {
     pub(super) fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         let points = ui.available_size();
         let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
+        self.teaching.area = Some(rect);
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
         let home = self.home_camera();
         camera_input(&mut self.scene.camera, &home, &response, ui);
@@ -195,6 +196,9 @@ impl EditorApp {
                 super::overlays::paint_banner(ui, *half, note);
             }
             if method == Method::Radiosity {
+                if slot == 0 {
+                    self.paint_patch_highlight(ui, *half);
+                }
                 self.radiosity_status(ui, *half);
             }
             if scenes.len() > 1 {
