@@ -489,3 +489,76 @@ fn every_character_of_the_app_sources_has_a_glyph() {
     });
     harness.run();
 }
+
+/// Issue 17 §3: the side panel keeps its width as sections open and close
+/// and as the method changes (it jumped 387 → 380 → 392), and no control
+/// in it reaches past its edge (the shininess field and Auto were clipped).
+#[test]
+fn the_side_panel_keeps_its_width_and_clips_no_control() {
+    use egui::accesskit::Role;
+    use shadelab::app::Method;
+    let mut harness = editor(Scene::default());
+    let edge = |harness: &Harness<'_, EditorApp>| harness.get_by_label("Viewport").rect().min.x;
+    let width = edge(&harness);
+    let headers = [
+        "Presets",
+        "Plots",
+        "Global illumination",
+        "Camera",
+        "Shading",
+        "Material",
+        "Lights",
+        "View",
+        "Overlays",
+        "Scene",
+        "Animation",
+    ];
+    let mut seen = Vec::new();
+    for header in headers {
+        let at = (harness.get_all_by_label(header).map(|n| n.rect()))
+            .min_by(|a, b| a.min.x.total_cmp(&b.min.x))
+            .expect("a section header")
+            .center();
+        harness.hover_at(at);
+        harness.step();
+        harness.drag_at(at);
+        harness.step();
+        harness.drop_at(at);
+        harness.run();
+        seen.push((header, edge(&harness)));
+    }
+    for method in Method::ALL {
+        harness.state_mut().method = method;
+        for _ in 0..4 {
+            harness.step();
+        }
+        seen.push((method.name(), edge(&harness)));
+        let (top, bottom) = (
+            harness.get_by_label("Undo").rect().min.y,
+            harness.get_by_label("Viewport").rect().max.y,
+        );
+        for role in [
+            Role::Button,
+            Role::TextInput,
+            Role::SpinButton,
+            Role::Slider,
+            Role::CheckBox,
+            Role::ComboBox,
+        ] {
+            for node in harness.query_all(by().role(role)) {
+                let rect = node.rect();
+                if rect.min.x < width && rect.min.y >= top && rect.max.y <= bottom {
+                    assert!(
+                        rect.max.x <= width,
+                        "{}: a {role:?} at {rect:?} reaches past the panel's edge at {width}",
+                        method.name()
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        seen.iter().all(|&(_, x)| x == width),
+        "the panel's edge moved: {width} then {seen:?}"
+    );
+}

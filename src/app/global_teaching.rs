@@ -74,9 +74,11 @@ pub struct GlobalTeaching {
     residuals: Option<LatestJob<u64, Histories>>,
     /// The probed patch: the pixel clicked, and the patch under it.
     pub probed: Option<(u32, u32)>,
-    /// Where the teaching windows may stand: the viewport's panel, so that
-    /// none covers the toolbar or the status bar.
+    /// Where the teaching windows and the probe may stand: between the
+    /// toolbar and the status bar, so that none covers either.
     pub area: Option<egui::Rect>,
+    /// The viewport, where clicked pixels are counted from.
+    pub viewport: Option<egui::Rect>,
     /// The click the Patch window was last placed for: a new one puts it
     /// on the viewport's other side, off the patch.
     placed_for: Option<(u32, u32)>,
@@ -415,19 +417,12 @@ impl EditorApp {
             .id(super::escape::window_id("Patch"))
             .open(&mut open)
             .default_width(PATCH_WINDOW_WIDTH);
-        let (probed, area) = (self.teaching.probed, self.teaching.area);
-        if let (Some(pixel), Some(area)) = (probed, area)
-            && self.teaching.placed_for != probed
+        if self.teaching.placed_for != self.teaching.probed
+            && let Some(pixel) = self.teaching.probed
         {
-            // The click in points, from the pixel in physical pixels.
-            let x = area.min.x + pixel.0 as f32 / ctx.pixels_per_point();
-            let left = if x < area.center().x {
-                area.max.x - PATCH_WINDOW_WIDTH - 24.0
-            } else {
-                area.min.x + 8.0
-            };
-            window = window.current_pos([left.max(area.min.x), area.min.y + 8.0]);
-            self.teaching.placed_for = probed;
+            let places = (self.teaching.area, self.teaching.viewport);
+            window = off_the_click(window, places, ctx, pixel, PATCH_WINDOW_WIDTH);
+            self.teaching.placed_for = self.teaching.probed;
         }
         window.show(ctx, |ui| {
             let Some(i) = hit else {
@@ -443,13 +438,35 @@ impl EditorApp {
     }
 }
 
-/// `window` kept inside `area` (the viewport's panel, once drawn): clear of
-/// the toolbar and the status bar.
+/// `window` kept inside `area` (between the bars, once drawn): clear of the
+/// toolbar and the status bar.
 pub(super) fn kept_in(window: egui::Window<'_>, area: Option<egui::Rect>) -> egui::Window<'_> {
     match area {
         Some(area) => window.constrain_to(area),
         None => window,
     }
+}
+
+/// `window`, `width` points wide, opened for a click at `pixel` (physical
+/// pixels of the viewport, which ends at the right of `area`): at the top
+/// of the other half of the window, off what was clicked.
+pub(super) fn off_the_click<'a>(
+    window: egui::Window<'a>,
+    (area, viewport): (Option<egui::Rect>, Option<egui::Rect>),
+    ctx: &egui::Context,
+    pixel: (u32, u32),
+    width: f32,
+) -> egui::Window<'a> {
+    let (Some(area), Some(viewport)) = (area, viewport) else {
+        return window;
+    };
+    let x = viewport.min.x + pixel.0 as f32 / ctx.pixels_per_point();
+    let left = if x < area.center().x {
+        (area.max.x - width - 24.0).max(area.min.x)
+    } else {
+        area.min.x + 8.0
+    };
+    window.current_pos([left, area.min.y + 8.0])
 }
 
 /// The Patch window's width in points.

@@ -687,6 +687,8 @@ impl eframe::App for EditorApp {
         self.menu_bar(ui);
         self.toolbar(ui);
         self.status_bar(ui);
+        // Between the bars: where the floating windows may stand.
+        self.teaching.area = Some(ui.available_rect_before_wrap());
         panels::side_panel(self, ui);
         // The viewport draws this frame's meshes: a shape or tessellation
         // changed in the panels (or a scene opened) is built first.

@@ -1212,83 +1212,91 @@ fn scene_reach(app: &EditorApp) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The side panel's width in points.
+const PANEL_WIDTH: f32 = 400.0;
+
 pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
+    // The panel keeps its width as sections open and close (the scroll
+    // area does not shrink to its content), wide enough for the widest row.
     egui::Panel::left("controls")
         .resizable(true)
-        .default_size(380.0)
+        .default_size(PANEL_WIDTH)
+        .min_size(PANEL_WIDTH)
         .show(ui, |ui| {
             ui.style_mut().number_formatter = egui::style::NumberFormatter::new(panel_number);
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    if ui
-                        .add_enabled(app.can_undo(), egui::Button::new("Undo"))
-                        .on_hover_text("Ctrl+Z")
-                        .clicked()
-                    {
-                        app.request_undo();
-                    }
-                    if ui
-                        .add_enabled(app.can_redo(), egui::Button::new("Redo"))
-                        .on_hover_text("Ctrl+Shift+Z")
-                        .clicked()
-                    {
-                        app.request_redo();
-                    }
-                });
-                egui::CollapsingHeader::new("Presets").show(ui, |ui| app.presets_ui(ui));
-                egui::CollapsingHeader::new("Shading")
-                    .default_open(true)
-                    .show(ui, |ui| shading_ui(ui, app));
-                egui::CollapsingHeader::new("Material")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        let names: Vec<String> =
-                            app.scene.objects.iter().map(|o| o.name.clone()).collect();
-                        app.selected_object =
-                            app.selected_object.min(names.len().saturating_sub(1));
-                        egui::ComboBox::from_label("Object to edit")
-                            .selected_text(
-                                names.get(app.selected_object).cloned().unwrap_or_default(),
-                            )
-                            .show_ui(ui, |ui| {
-                                for (i, name) in names.iter().enumerate() {
-                                    ui.selectable_value(&mut app.selected_object, i, name);
-                                }
-                            });
-                        let space = color_space(app.scene.encoding);
-                        let global = (0..2).any(|slot| app.slot_method(slot) != Method::Local);
-                        if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                            object_ui(ui, object, space, global);
+            egui::ScrollArea::vertical()
+                .auto_shrink([false, true])
+                .show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        if ui
+                            .add_enabled(app.can_undo(), egui::Button::new("Undo"))
+                            .on_hover_text("Ctrl+Z")
+                            .clicked()
+                        {
+                            app.request_undo();
+                        }
+                        if ui
+                            .add_enabled(app.can_redo(), egui::Button::new("Redo"))
+                            .on_hover_text("Ctrl+Shift+Z")
+                            .clicked()
+                        {
+                            app.request_redo();
                         }
                     });
-                egui::CollapsingHeader::new("Lights")
-                    .default_open(true)
-                    .show(ui, |ui| lights_ui(ui, app));
-                // View, Compare and Plots come before the Scene: in reach
-                // without scrolling at 1280×800.
-                egui::CollapsingHeader::new("View")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        view_ui(ui, &mut app.scene);
-                        compare_ui(ui, app);
-                    });
-                egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
-                egui::CollapsingHeader::new("Global illumination")
-                    .default_open(app.method != Method::Local)
-                    .show(ui, |ui| app.global_panel(ui));
-                egui::CollapsingHeader::new("Overlays")
-                    .default_open(true)
-                    .show(ui, |ui| diagnostics_ui(ui, app));
-                egui::CollapsingHeader::new("Scene")
-                    .default_open(true)
-                    .show(ui, |ui| scene_ui(ui, app));
-                let home = app.home_camera();
-                egui::CollapsingHeader::new("Camera")
-                    .show(ui, |ui| camera_ui(ui, &mut app.scene, home));
-                egui::CollapsingHeader::new("Animation")
-                    .default_open(true)
-                    .show(ui, |ui| animation_ui(ui, app));
-            });
+                    egui::CollapsingHeader::new("Presets").show(ui, |ui| app.presets_ui(ui));
+                    egui::CollapsingHeader::new("Shading")
+                        .default_open(true)
+                        .show(ui, |ui| shading_ui(ui, app));
+                    egui::CollapsingHeader::new("Material")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            let names: Vec<String> =
+                                app.scene.objects.iter().map(|o| o.name.clone()).collect();
+                            app.selected_object =
+                                app.selected_object.min(names.len().saturating_sub(1));
+                            egui::ComboBox::from_label("Object to edit")
+                                .selected_text(
+                                    names.get(app.selected_object).cloned().unwrap_or_default(),
+                                )
+                                .show_ui(ui, |ui| {
+                                    for (i, name) in names.iter().enumerate() {
+                                        ui.selectable_value(&mut app.selected_object, i, name);
+                                    }
+                                });
+                            let space = color_space(app.scene.encoding);
+                            let global = (0..2).any(|slot| app.slot_method(slot) != Method::Local);
+                            if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
+                                object_ui(ui, object, space, global);
+                            }
+                        });
+                    egui::CollapsingHeader::new("Lights")
+                        .default_open(true)
+                        .show(ui, |ui| lights_ui(ui, app));
+                    // View, Compare and Plots come before the Scene: in reach
+                    // without scrolling at 1280×800.
+                    egui::CollapsingHeader::new("View")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            view_ui(ui, &mut app.scene);
+                            compare_ui(ui, app);
+                        });
+                    egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
+                    egui::CollapsingHeader::new("Global illumination")
+                        .default_open(app.method != Method::Local)
+                        .show(ui, |ui| app.global_panel(ui));
+                    egui::CollapsingHeader::new("Overlays")
+                        .default_open(true)
+                        .show(ui, |ui| diagnostics_ui(ui, app));
+                    egui::CollapsingHeader::new("Scene")
+                        .default_open(true)
+                        .show(ui, |ui| scene_ui(ui, app));
+                    let home = app.home_camera();
+                    egui::CollapsingHeader::new("Camera")
+                        .show(ui, |ui| camera_ui(ui, &mut app.scene, home));
+                    egui::CollapsingHeader::new("Animation")
+                        .default_open(true)
+                        .show(ui, |ui| animation_ui(ui, app));
+                });
         });
 }
 

@@ -69,22 +69,29 @@ pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
             .collect::<Vec<_>>(),
     );
     for ((_, _, galley), place) in drawn.into_iter().zip(places) {
+        // On a dark backing: legible over a bright floor or highlight.
+        painter.rect_filled(place.expand(1.0), 2.0, egui::Color32::from_black_alpha(140));
         painter.galley(place.min, galley, egui::Color32::WHITE);
     }
     painter.circle_filled(origin, 3.0, egui::Color32::WHITE);
 }
 
 /// Where each arrow's label goes: just beyond its tip, on the side the
-/// arrow points to, then pushed further out along the arrow until it
-/// overlaps neither a label placed before it nor the point at `origin`
-/// (arrows close in direction, like N and H near a highlight, would
-/// otherwise print their names over each other).
+/// arrow points to, then moved until it overlaps no label placed before
+/// it, no arrow and not the point at `origin` (arrows close in direction,
+/// like L2 and H2 on the lecture's cube, would otherwise print their names
+/// over each other's shafts): further out along its arrow, or to either
+/// side of it, whichever is clear nearest the tip.
 fn place_labels(
     origin: egui::Pos2,
     arrows: &[(egui::Pos2, egui::Vec2, egui::Vec2)],
 ) -> Vec<egui::Rect> {
     let mut placed: Vec<egui::Rect> = Vec::with_capacity(arrows.len());
     let dot = egui::Rect::from_center_size(origin, egui::Vec2::splat(8.0));
+    let shafts: Vec<(egui::Pos2, egui::Pos2)> = arrows
+        .iter()
+        .map(|&(tip, direction, _)| (tip - direction, tip))
+        .collect();
     for &(tip, direction, size) in arrows {
         let outward = direction.normalized();
         let outward = if outward.is_finite() && outward != egui::Vec2::ZERO {
@@ -92,21 +99,38 @@ fn place_labels(
         } else {
             egui::Vec2::X
         };
+        let across = outward.rot90();
         // The label's center sits beyond the tip, far enough that its box
         // clears the tip in the arrow's direction.
         let clearance = (size.x * outward.x.abs() + size.y * outward.y.abs()) * 0.5 + 3.0;
         let step = size.y.max(size.x) * 0.5 + 1.0;
-        let mut rect = egui::Rect::from_center_size(tip + outward * clearance, size);
-        for _ in 0..64 {
-            let clear = !rect.intersects(dot) && placed.iter().all(|p| !p.intersects(rect));
-            if clear {
-                break;
-            }
-            rect = rect.translate(outward * step);
-        }
+        let at = |out: f32, side: f32| {
+            egui::Rect::from_center_size(tip + outward * (clearance + out) + across * side, size)
+        };
+        let clear = |rect: &egui::Rect| {
+            !rect.intersects(dot)
+                && placed.iter().all(|p| !p.intersects(*rect))
+                && shafts.iter().all(|&(a, b)| !crosses(*rect, a, b))
+        };
+        // Nearest the tip first: out along the arrow, then to its sides.
+        let candidates = (0..48).flat_map(|k| {
+            let d = k as f32 * step;
+            [at(d, 0.0), at(d * 0.5, d), at(d * 0.5, -d)]
+        });
+        let rect = candidates
+            .into_iter()
+            .find(|r| clear(r))
+            .unwrap_or_else(|| at(48.0 * step, 0.0));
         placed.push(rect);
     }
     placed
+}
+
+/// Whether the segment from `a` to `b` passes through `rect`.
+fn crosses(rect: egui::Rect, a: egui::Pos2, b: egui::Pos2) -> bool {
+    let length = (b - a).length();
+    let samples = (length / 2.0).ceil().max(1.0) as usize;
+    (0..=samples).any(|k| rect.contains(a + (b - a) * (k as f32 / samples as f32)))
 }
 
 fn v3(v: DVec3) -> String {
@@ -122,6 +146,8 @@ pub struct ProbeState {
     pub gpu: Option<[u8; 3]>,
     /// What the result was computed for, to recompute on change.
     key: Option<(crate::scene::Scene, f32, [u32; 2])>,
+    /// Whether its window was placed off the pixel yet.
+    placed: bool,
 }
 
 impl EditorApp {
@@ -132,6 +158,7 @@ impl EditorApp {
             result: None,
             gpu: None,
             key: None,
+            placed: false,
         });
     }
 
@@ -269,93 +296,106 @@ fn light_ui(ui: &mut egui::Ui, light: &LightProbe, point: &EvaluationPoint, mode
     ));
 }
 
+/// The pixel probe window's width in points.
+const PROBE_WINDOW_WIDTH: f32 = 420.0;
+
 /// The probe's window: the equation at each evaluation point, the sum, and
 /// the GPU's pixel beside it.
 pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
-    let Some(state) = &app.probe else { return };
+    let (area, viewport) = (app.teaching.area, app.teaching.viewport);
+    let Some(state) = &mut app.probe else { return };
     let mut open = true;
-    super::global_teaching::kept_in(egui::Window::new("Pixel probe"), app.teaching.area)
+    let mut window = super::global_teaching::kept_in(egui::Window::new("Pixel probe"), area)
         .id(super::escape::window_id("Pixel probe"))
         .open(&mut open)
-        .default_width(420.0)
-        .show(ctx, |ui| {
-            let (x, y) = state.pixel;
-            let Some(probe) = &state.result else {
-                ui.label(format!("Pixel ({x}, {y}) shows the background."));
-                return;
-            };
-            let name = app
-                .scene
-                .objects
-                .get(probe.object)
-                .map_or("", |o| o.name.as_str());
-            ui.label(format!(
-                "Pixel ({x}, {y}): {name}, {:?} shading",
-                probe.shading
-            ));
-            let where_ = match probe.shading {
-                crate::scene::ShadingMode::Flat => {
-                    "evaluated once at the triangle's centroid with its face normal"
-                }
-                crate::scene::ShadingMode::Gouraud => {
-                    "evaluated at the three corners, clamped, mixed by the barycentric weights"
-                }
-                crate::scene::ShadingMode::Phong => "evaluated here, with the interpolated normal",
-            };
-            ui.label(where_);
-            egui::ScrollArea::vertical()
-                .max_height(420.0)
-                .show(ui, |ui| {
-                    for (k, point) in probe.points.iter().enumerate() {
-                        egui::CollapsingHeader::new(format!(
-                            "Point {} (weight {})",
-                            k + 1,
-                            fixed(point.weight, 4)
-                        ))
-                        .default_open(k == 0)
-                        .show(ui, |ui| {
-                            ui.label(format!("P = {}", v3(point.p)));
-                            ui.label(format!(
-                                "N = {}",
-                                point.n.map_or_else(
-                                    || "degenerate: ambient and emissive only".to_owned(),
-                                    v3
-                                )
-                            ));
-                            ui.label(format!("V = {}", v3(point.v)));
-                            ui.label(format!("emissive  Ke = {}", v3(point.material.ke)));
-                            for light in &point.lights {
-                                ui.separator();
-                                ui.strong(format!("Light {}", light.index + 1));
-                                light_ui(ui, light, point, probe.specular_model);
-                            }
-                            ui.separator();
-                            ui.label(format!(
-                                "sum = Ke + Σ(ambient + diffuse + specular) = {}",
-                                v3(point.terms.sum())
-                            ));
-                            ui.label(format!("clamped = {}", v3(point.color)));
-                            terms_bar(ui, &point.terms);
-                        });
-                    }
-                });
-            ui.separator();
-            let cpu = probe.pixel;
-            let c = cpu * 255.0;
-            ui.label(format!(
-                "pixel (shading.rs) = ({:.1}, {:.1}, {:.1}) / 255",
-                c.x, c.y, c.z
-            ));
-            if let Some(gpu) = state.gpu {
-                let g =
-                    Vec3::new(f32::from(gpu[0]), f32::from(gpu[1]), f32::from(gpu[2])).as_dvec3();
-                let diff = (g - c).abs().max_element();
-                ui.label(format!(
-                    "GPU pixel = ({}, {}, {}) / 255  difference {diff:.2}/255",
-                    gpu[0], gpu[1], gpu[2]
-                ));
+        .default_width(PROBE_WINDOW_WIDTH);
+    if !std::mem::replace(&mut state.placed, true) {
+        window = super::global_teaching::off_the_click(
+            window,
+            (area, viewport),
+            ctx,
+            state.pixel,
+            PROBE_WINDOW_WIDTH,
+        );
+    }
+    let state = &*state;
+    window.show(ctx, |ui| {
+        let (x, y) = state.pixel;
+        let Some(probe) = &state.result else {
+            ui.label(format!("Pixel ({x}, {y}) shows the background."));
+            return;
+        };
+        let name = app
+            .scene
+            .objects
+            .get(probe.object)
+            .map_or("", |o| o.name.as_str());
+        ui.label(format!(
+            "Pixel ({x}, {y}): {name}, {:?} shading",
+            probe.shading
+        ));
+        let where_ = match probe.shading {
+            crate::scene::ShadingMode::Flat => {
+                "evaluated once at the triangle's centroid with its face normal"
             }
-        });
+            crate::scene::ShadingMode::Gouraud => {
+                "evaluated at the three corners, clamped, mixed by the barycentric weights"
+            }
+            crate::scene::ShadingMode::Phong => "evaluated here, with the interpolated normal",
+        };
+        ui.label(where_);
+        egui::ScrollArea::vertical()
+            .max_height(420.0)
+            .show(ui, |ui| {
+                for (k, point) in probe.points.iter().enumerate() {
+                    egui::CollapsingHeader::new(format!(
+                        "Point {} (weight {})",
+                        k + 1,
+                        fixed(point.weight, 4)
+                    ))
+                    .default_open(k == 0)
+                    .show(ui, |ui| {
+                        ui.label(format!("P = {}", v3(point.p)));
+                        ui.label(format!(
+                            "N = {}",
+                            point.n.map_or_else(
+                                || "degenerate: ambient and emissive only".to_owned(),
+                                v3
+                            )
+                        ));
+                        ui.label(format!("V = {}", v3(point.v)));
+                        ui.label(format!("emissive  Ke = {}", v3(point.material.ke)));
+                        for light in &point.lights {
+                            ui.separator();
+                            ui.strong(format!("Light {}", light.index + 1));
+                            light_ui(ui, light, point, probe.specular_model);
+                        }
+                        ui.separator();
+                        ui.label(format!(
+                            "sum = Ke + Σ(ambient + diffuse + specular) = {}",
+                            v3(point.terms.sum())
+                        ));
+                        ui.label(format!("clamped = {}", v3(point.color)));
+                        terms_bar(ui, &point.terms);
+                    });
+                }
+            });
+        ui.separator();
+        let cpu = probe.pixel;
+        let c = cpu * 255.0;
+        ui.label(format!(
+            "pixel (shading.rs) = ({:.1}, {:.1}, {:.1}) / 255",
+            c.x, c.y, c.z
+        ));
+        if let Some(gpu) = state.gpu {
+            let g = Vec3::new(f32::from(gpu[0]), f32::from(gpu[1]), f32::from(gpu[2])).as_dvec3();
+            let diff = (g - c).abs().max_element();
+            ui.label(format!(
+                "GPU pixel = ({}, {}, {}) / 255  difference {diff:.2}/255",
+                gpu[0], gpu[1], gpu[2]
+            ));
+        }
+    });
     if !open {
         app.probe = None;
     }
@@ -364,6 +404,27 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_label_beside_a_longer_arrow_moves_off_its_shaft() {
+        // L2 short, H2 longer and nearly along it (the lecture's cube).
+        let origin = egui::pos2(100.0, 100.0);
+        let size = egui::vec2(16.0, 14.0);
+        let arrows = [
+            (egui::pos2(70.0, 90.0), egui::vec2(-30.0, -10.0), size),
+            (egui::pos2(40.0, 84.0), egui::vec2(-60.0, -16.0), size),
+        ];
+        let places = place_labels(origin, &arrows);
+        for place in &places {
+            for &(tip, direction, _) in &arrows {
+                assert!(
+                    !crosses(*place, tip - direction, tip),
+                    "{place:?} on {tip:?}'s arrow"
+                );
+            }
+        }
+        assert!(!places[0].intersects(places[1]));
+    }
 
     #[test]
     fn labels_of_arrows_that_point_alike_do_not_overlap() {
@@ -383,6 +444,15 @@ mod tests {
                 assert!(!a.intersects(*b), "{a:?} and {b:?} overlap");
             }
             assert!(!a.contains(origin), "{a:?} covers the point");
+        }
+        // No label lies over an arrow.
+        for place in &places {
+            for &(tip, direction, _) in &arrows {
+                assert!(
+                    !crosses(*place, tip - direction, tip),
+                    "{place:?} covers the arrow to {tip:?}"
+                );
+            }
         }
         // Each label stays by its own arrow's tip.
         for ((tip, _, _), place) in arrows.iter().zip(&places) {

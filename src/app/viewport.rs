@@ -126,7 +126,7 @@ impl EditorApp {
     pub(super) fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         let points = ui.available_size();
         let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
-        self.teaching.area = Some(rect);
+        self.teaching.viewport = Some(rect);
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
         let home = self.home_camera();
         camera_input(&mut self.scene.camera, &home, &response, ui);
