@@ -191,8 +191,19 @@ pub fn difference_pane_pixels(
         .count()
 }
 
-/// Resident memory of this process, in KiB.
+/// Resident memory of this process, in KiB, once glibc has handed back the
+/// heap it holds free: what is still in use, not what a thread's arena
+/// happens to keep (which swung a soak by ±7 % between two runs of the
+/// same build).
+#[allow(unsafe_code)]
 pub fn resident_kib() -> u64 {
+    unsafe extern "C" {
+        fn malloc_trim(pad: usize) -> i32;
+    }
+    // SAFETY: malloc_trim only returns free heap pages to the system.
+    unsafe {
+        malloc_trim(0);
+    }
     let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
     status
         .lines()
