@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{jit_code_mappings, resident_kib};
+use common::{jit_code_mappings, resident_kib, trim_heap};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
@@ -100,6 +100,7 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
     for frame in 0..WARM_UP_FRAMES {
         use_for_a_frame(&mut harness, frame, viewport, slider);
     }
+    trim_heap();
     let warm_memory = resident_kib();
     let warm_objects = gpu_objects(&harness);
     let warm_code = jit_code_mappings();
@@ -112,6 +113,7 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
             modes.push(shading);
         }
     }
+    trim_heap();
     let end_memory = resident_kib();
     let end_objects = gpu_objects(&harness);
     let end_code = jit_code_mappings();

@@ -191,12 +191,12 @@ pub fn difference_pane_pixels(
         .count()
 }
 
-/// Resident memory of this process, in KiB, once glibc has handed back the
-/// heap it holds free: what is still in use, not what a thread's arena
-/// happens to keep (which swung a soak by ±7 % between two runs of the
-/// same build).
+/// Hands the heap glibc holds free back to the system, so that the next
+/// [`resident_kib`] counts memory in use, not what a thread's arena happens
+/// to keep (which swung the editor's soak by ±7 % between two runs of one
+/// build).
 #[allow(unsafe_code)]
-pub fn resident_kib() -> u64 {
+pub fn trim_heap() {
     unsafe extern "C" {
         fn malloc_trim(pad: usize) -> i32;
     }
@@ -204,6 +204,10 @@ pub fn resident_kib() -> u64 {
     unsafe {
         malloc_trim(0);
     }
+}
+
+/// Resident memory of this process, in KiB.
+pub fn resident_kib() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
     status
         .lines()
