@@ -519,11 +519,7 @@ fn the_side_panel_keeps_its_width_and_clips_no_control() {
             .min_by(|a, b| a.min.x.total_cmp(&b.min.x))
             .expect("a section header")
             .center();
-        harness.hover_at(at);
-        harness.step();
-        harness.drag_at(at);
-        harness.step();
-        harness.drop_at(at);
+        common::click_at(&mut harness, at);
         harness.run();
         seen.push((header, edge(&harness)));
     }

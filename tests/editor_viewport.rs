@@ -4,9 +4,9 @@
 
 mod common;
 
-use common::{drag, editor, editor_sized};
+use common::{click_at, drag, editor, editor_sized};
 
-use egui::{Key, Pos2};
+use egui::Key;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
 use glam::Vec3;
@@ -22,18 +22,6 @@ fn toolbar_button(harness: &Harness<'_, EditorApp>, label: &str) -> egui::Rect {
         .map(|node| node.rect())
         .find(|r| r.max.y <= viewport.min.y)
         .unwrap_or_else(|| panic!("no toolbar button {label:?}"))
-}
-
-fn click_at(harness: &mut Harness<'_, EditorApp>, at: Pos2) {
-    harness.hover_at(at);
-    harness.step();
-    harness.drag_at(at);
-    harness.step();
-    harness.drop_at(at);
-    // Steps, not run(): a playing animation never settles.
-    for _ in 0..3 {
-        harness.step();
-    }
 }
 
 #[test]

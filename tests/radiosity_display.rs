@@ -259,11 +259,7 @@ fn a_clicked_patch_is_outlined_and_its_window_covers_no_bar() {
         // The plane, left of the cube.
         let at = viewport.center() + egui::vec2(-0.3 * viewport.width(), 0.3 * viewport.height());
         let before = harness.render().expect("a frame");
-        harness.hover_at(at);
-        harness.step();
-        harness.drag_at(at);
-        harness.step();
-        harness.drop_at(at);
+        common::click_at(&mut harness, at);
         harness.run();
         let (_, contributors) =
             (harness.state_mut().highlighted_patches()).expect("a patch outlined");

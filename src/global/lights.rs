@@ -85,6 +85,34 @@ impl Emitters {
         ))
     }
 
+    /// A shadow ray's target seen from `p`: a point picked as by
+    /// [`Self::point`] from three uniform numbers, with the unit direction
+    /// to it, its squared distance and the cosine at the emitter; `None`
+    /// without emitters, on `p` itself, or where the point's front faces
+    /// away from `p` (it emits nothing that way).
+    pub fn sample(
+        &self,
+        triangles: &[WorldTriangle],
+        p: DVec3,
+        u: [f64; 3],
+    ) -> Option<LightSample> {
+        let (index, q) = self.point(triangles, u)?;
+        let to = q - p;
+        let d2 = to.length_squared();
+        if d2 == 0.0 {
+            return None;
+        }
+        let wi = to / d2.sqrt();
+        let cos_light = -triangles[index].face_normal.map_or(0.0, |f| f.dot(wi));
+        (cos_light > 0.0).then_some(LightSample {
+            index,
+            q,
+            wi,
+            d2,
+            cos_light,
+        })
+    }
+
     /// The density per unit area with which [`Self::point`] picks a point
     /// of triangle `index`.
     pub fn pick_per_area(&self, index: usize) -> f64 {
@@ -107,4 +135,16 @@ impl Emitters {
             pick * d2 / cos
         }
     }
+}
+
+/// A point on an emitter and how it is seen from the point that sampled it.
+pub(crate) struct LightSample {
+    /// The emitting world triangle.
+    pub index: usize,
+    pub q: DVec3,
+    /// Unit, from the sampling point to `q`.
+    pub wi: DVec3,
+    pub d2: f64,
+    /// `cos θ_Q` at the emitter, positive.
+    pub cos_light: f64,
 }

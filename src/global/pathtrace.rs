@@ -23,7 +23,7 @@ use glam::DVec3;
 
 use super::brdf::{Brdf, power_heuristic};
 use super::caster::Caster;
-use super::lights::Emitters;
+use super::lights::{Emitters, LightSample};
 use super::random::Rng;
 use super::surface::Surface;
 use super::trace_rows;
@@ -391,21 +391,20 @@ impl<'a> Tracer<'a> {
                 sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
             }
         }
-        let Some((index, q)) =
-            (self.emitters).point(&self.triangles, [rng.next(), rng.next(), rng.next()])
+        let u = [rng.next(), rng.next(), rng.next()];
+        let Some(LightSample {
+            index,
+            q,
+            wi,
+            d2,
+            cos_light,
+        }) = self.emitters.sample(&self.triangles, p, u)
         else {
             return sum;
         };
         let t = &self.triangles[index];
-        let to = q - p;
-        let d2 = to.length_squared();
-        if d2 == 0.0 {
-            return sum;
-        }
-        let wi = to / d2.sqrt();
         let cos = brdf.n.dot(wi);
-        let cos_light = -t.face_normal.map_or(0.0, |f| f.dot(wi));
-        if cos <= 0.0 || cos_light <= 0.0 {
+        if cos <= 0.0 {
             return sum;
         }
         *count += 1;

@@ -17,7 +17,7 @@ use glam::DVec3;
 
 use super::brdf::Brdf;
 use super::caster::Caster;
-use super::lights::Emitters;
+use super::lights::{Emitters, LightSample};
 use super::random::{Rng, split_mix, unit_interval};
 use super::surface::{Side, ray_offset};
 use super::trace_rows;
@@ -437,19 +437,19 @@ impl<'a> Tracer<'a> {
         let (mut diffuse, mut glossy) = (DVec3::ZERO, DVec3::ZERO);
         for _ in 0..self.light_samples {
             let u = [rng.next(), rng.next(), rng.next()];
-            let Some((index, q)) = self.emitters.point(&self.triangles, u) else {
-                break;
+            let Some(LightSample {
+                index,
+                q,
+                wi,
+                d2,
+                cos_light,
+            }) = self.emitters.sample(&self.triangles, p, u)
+            else {
+                continue;
             };
             let t = &self.triangles[index];
-            let to = q - p;
-            let d2 = to.length_squared();
-            if d2 == 0.0 {
-                continue;
-            }
-            let wi = to / d2.sqrt();
             let cos = brdf.n.dot(wi);
-            let cos_light = -t.face_normal.map_or(0.0, |f| f.dot(wi));
-            if cos <= 0.0 || cos_light <= 0.0 {
+            if cos <= 0.0 {
                 continue;
             }
             *count += 1;

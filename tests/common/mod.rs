@@ -101,6 +101,19 @@ pub fn editor(scene: Scene) -> egui_kittest::Harness<'static, shadelab::app::Edi
     editor_sized(scene, egui::vec2(1280.0, 800.0))
 }
 
+/// Presses and releases the pointer at `at`, a click as a hand makes it.
+pub fn click_at(harness: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>, at: egui::Pos2) {
+    harness.hover_at(at);
+    harness.step();
+    harness.drag_at(at);
+    harness.step();
+    harness.drop_at(at);
+    // Steps, not run(): a playing animation never settles.
+    for _ in 0..3 {
+        harness.step();
+    }
+}
+
 /// Drags the pointer from `from` to `to` in several moves, one gesture.
 pub fn drag(
     harness: &mut egui_kittest::Harness<'_, shadelab::app::EditorApp>,
