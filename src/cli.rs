@@ -14,7 +14,8 @@ use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
-use crate::reference::{self, ReferenceError};
+use crate::geometry::InputError;
+use crate::reference;
 use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::preset::{
     Preset, PresetError, builtin_preset, builtin_preset_names, load_preset_or_builtin,
@@ -304,7 +305,7 @@ pub enum CliError {
     #[error(transparent)]
     Render(#[from] RenderError),
     #[error(transparent)]
-    Reference(#[from] ReferenceError),
+    Reference(#[from] InputError),
     #[error(transparent)]
     Radiosity(#[from] radiosity::RadiosityError),
     #[error(transparent)]

@@ -8,6 +8,7 @@ pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod files;
+pub mod geometry;
 pub mod global;
 pub mod jobs;
 pub mod mesh;

@@ -9,7 +9,8 @@
 
 use glam::{DVec3, Vec4};
 
-use crate::reference::{BACKGROUND, ReferenceImage};
+use crate::geometry::BACKGROUND;
+use crate::reference::ReferenceImage;
 
 /// Which pixels of a `width × height` image are measured.
 #[derive(Clone, Debug, PartialEq, Eq)]

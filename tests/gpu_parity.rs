@@ -150,7 +150,7 @@ fn flat_shading_gives_each_triangle_one_color() {
     let mut interior = 0;
     for (x, y, pixel) in gpu.enumerate_pixels() {
         let id = reference.triangle_id(x, y);
-        if id == shadelab::reference::BACKGROUND || reference.on_edge(x, y) {
+        if id == shadelab::geometry::BACKGROUND || reference.on_edge(x, y) {
             continue;
         }
         interior += 1;

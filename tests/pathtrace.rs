@@ -324,7 +324,7 @@ fn on_the_cornell_box_each_wall_agrees_with_radiosity() {
     let traced = path_trace(&scene, settings, size);
     let seconds = started.elapsed().as_secs_f64();
     // Each pixel center's face: its object and its plane's normal.
-    let rays = shadelab::reference::PixelRays::new(&scene.camera, size.0, size.1);
+    let rays = shadelab::geometry::PixelRays::new(&scene.camera, size.0, size.1);
     let keys: Vec<_> = (0..size.0 * size.1)
         .map(|i| {
             let (origin, dir) = rays.ray(i % size.0, i / size.0);

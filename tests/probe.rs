@@ -37,7 +37,7 @@ fn the_probe_agrees_with_both_renderers_and_shading_rs() {
                         let Some(p) = probe(&scene, &meshes, 0.0, (SIZE, SIZE), (x, y)) else {
                             assert_eq!(
                                 reference.triangle_id(x, y),
-                                shadelab::reference::BACKGROUND
+                                shadelab::geometry::BACKGROUND
                             );
                             continue;
                         };

@@ -15,7 +15,7 @@ use shadelab::app::{Compare, EditorApp, Method};
 use shadelab::global::radiosity::{self, Settings};
 use shadelab::jobs::Progress;
 use shadelab::render::TargetFormat;
-use shadelab::render::radiance::{RadianceDisplay, radiance_vertices};
+use shadelab::global::radiosity::{RadianceDisplay, radiance_vertices};
 use shadelab::scene::Scene;
 use shadelab::shading::{encode_output, saturate};
 

@@ -205,7 +205,7 @@ fn a_mirror_shows_what_geometry_says_it_reflects() {
     };
     let size = (120, 90);
     let traced = trace(&scene, Settings::default(), size);
-    let rays = reference::PixelRays::new(&scene.camera, size.0, size.1);
+    let rays = shadelab::geometry::PixelRays::new(&scene.camera, size.0, size.1);
     let (cube_min, cube_max) = (DVec3::new(-0.5, 1.0, -0.5), DVec3::new(0.5, 2.0, 0.5));
     let margin = DVec3::splat(0.02);
     let (mut red_pixels, mut black_pixels) = (0, 0);

@@ -9,7 +9,7 @@ use glam::DVec3;
 use shadelab::global::pathtrace::{self, Settings};
 use shadelab::jobs::Progress;
 use shadelab::mesh::SceneMeshes;
-use shadelab::reference::PixelRays;
+use shadelab::geometry::PixelRays;
 use shadelab::scene::Scene;
 use shadelab::scene::preset::{Preset, load_preset};
 

@@ -358,7 +358,7 @@ impl EditorApp {
     fn probed_patch(&self, solved: &Solved) -> Option<Option<usize>> {
         let pixel = self.teaching.probed?;
         let size = (self.views[0].viewport.as_ref()).map(|v| [v.target.width, v.target.height])?;
-        let rays = crate::reference::PixelRays::new(&self.scene.camera, size[0], size[1]);
+        let rays = crate::geometry::PixelRays::new(&self.scene.camera, size[0], size[1]);
         let (origin, dir) = rays.ray(pixel.0.min(size[0] - 1), pixel.1.min(size[1] - 1));
         let hit = solved.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0);
         Some(hit.map(|hit| hit.triangle as usize))

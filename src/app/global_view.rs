@@ -13,7 +13,7 @@ use std::time::Duration;
 use super::EditorApp;
 use crate::global::radiosity::{self, Settings, Solved, Solver};
 use crate::jobs::{JobStatus, LatestJob};
-use crate::render::radiance::{RadianceDisplay, radiance_vertices};
+use crate::global::radiosity::{RadianceDisplay, radiance_vertices};
 use crate::scene::Scene;
 
 pub use crate::scene::Method;

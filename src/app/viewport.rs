@@ -6,7 +6,8 @@ use std::sync::Arc;
 use egui::epaint::mutex::RwLock;
 
 use super::{EditorApp, Method};
-use crate::render::{MAX_TARGET_SIZE, RenderError, RenderTarget, Renderer, TargetFormat};
+use crate::geometry::MAX_TARGET_SIZE;
+use crate::render::{RenderError, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{Camera, LightKind, Scene};
 use glam::Vec3;
 use std::f32::consts::TAU;

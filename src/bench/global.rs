@@ -386,18 +386,18 @@ pub fn measure(
 }
 
 /// What each pixel center's camera ray meets first: the object
-/// ([`crate::reference::BACKGROUND`] for none) and the normal that shades
+/// ([`crate::geometry::BACKGROUND`] for none) and the normal that shades
 /// there, turned to the ray (zero for none). The tracers' own triangles
 /// and caster, one ray a pixel.
 fn first_hits(scene: &Scene, meshes: &SceneMeshes, (w, h): (u32, u32)) -> (Vec<u32>, Vec<DVec3>) {
     let tracer = pathtrace::Tracer::new(scene, meshes, 0.0);
-    let rays = crate::reference::PixelRays::new(&scene.camera, w, h);
+    let rays = crate::geometry::PixelRays::new(&scene.camera, w, h);
     (0..w * h)
         .map(|i| {
             let (origin, dir) = rays.ray(i % w, i / w);
             // t = 1 is the far plane.
             let Some(hit) = tracer.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0) else {
-                return (crate::reference::BACKGROUND, DVec3::ZERO);
+                return (crate::geometry::BACKGROUND, DVec3::ZERO);
             };
             let triangle = &tracer.triangles[hit.triangle as usize];
             let (u, v) = (f64::from(hit.u), f64::from(hit.v));
@@ -430,7 +430,7 @@ pub fn interior(ids: &[u32], normals: &[DVec3], (w, h): (u32, u32), emitter: &[b
         .map(|i| {
             let (x, y) = ((i as u32 % w) as i64, (i as u32 / w) as i64);
             let id = ids[i];
-            id != crate::reference::BACKGROUND
+            id != crate::geometry::BACKGROUND
                 && !emitter[id as usize]
                 && (-1..=1).all(|dy| {
                     (-1..=1).all(|dx| {
@@ -939,7 +939,7 @@ mod tests {
 
     #[test]
     fn interior_pixels_leave_out_edges_emitters_and_the_background() {
-        const B: u32 = crate::reference::BACKGROUND;
+        const B: u32 = crate::geometry::BACKGROUND;
         // 4 × 3: object 0 left, 1 (an emitter) right, background at (3, 0):
         // every pixel of 0 touches the border or object 1.
         let ids = [0, 0, 1, B, 0, 0, 1, 1, 0, 0, 1, 1];

@@ -14,7 +14,7 @@ use crate::global::radiosity::{self, Patch, Settings, Solver};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::metrics::{self, ErrorMetrics, Mask};
-use crate::reference::PixelRays;
+use crate::geometry::PixelRays;
 use crate::scene::Scene;
 
 /// The patch counts aimed at (halving triangles gives about these).

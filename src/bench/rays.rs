@@ -23,7 +23,7 @@ use crate::global::brdf::around;
 use crate::global::caster::Caster;
 use crate::global::random::Rng;
 use crate::mesh::SceneMeshes;
-use crate::reference::{PixelRays, world_triangles};
+use crate::geometry::{PixelRays, world_triangles};
 use crate::scene::Scene;
 use crate::scene::preset::{Preset, builtin_preset};
 

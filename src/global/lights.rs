@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use crate::reference::WorldTriangle;
+use crate::geometry::WorldTriangle;
 use crate::scene::Scene;
 
 /// The area of the triangle `[a, b, c]`.

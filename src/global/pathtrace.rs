@@ -29,7 +29,7 @@ use super::surface::Surface;
 use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::reference::{PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles};
+use crate::geometry::{InputError, PixelRays, WorldTriangle, check_inputs, world_triangles};
 use crate::scene::Scene;
 use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff};
 
@@ -90,7 +90,7 @@ impl Default for Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum PathtraceError {
     #[error(transparent)]
-    Input(#[from] ReferenceError),
+    Input(#[from] InputError),
     #[error("the depth limit must be 0 to {MAX_DEPTH} bounces, not {0}")]
     Depth(u32),
     #[error("the samples per pixel must be 1 to {MAX_SAMPLES}, not {0}")]

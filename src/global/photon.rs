@@ -57,7 +57,7 @@ use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::reference::{BACKGROUND, PixelRays, ReferenceError, check_inputs};
+use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
 use crate::scene::Scene;
 use crate::shading::{LightGeometry, ShadingLight, light_falloff};
 
@@ -199,7 +199,7 @@ impl std::hash::Hash for Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum PhotonError {
     #[error(transparent)]
-    Input(#[from] ReferenceError),
+    Input(#[from] InputError),
     #[error("the photon count must be 1 to {MAX_PHOTONS}, not {0}")]
     Photons(u32),
     #[error(

@@ -16,6 +16,7 @@
 //! floating block, reciprocity `A_i F_ij = A_j F_ji` holds to 0.5 % and
 //! the rows sum to 1 within 0.1 %.
 
+use std::collections::HashMap;
 use std::f64::consts::FRAC_1_PI;
 use std::time::Instant;
 
@@ -26,6 +27,7 @@ use super::caster::Caster;
 use super::lights::triangle_area;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
+use crate::render::radiance::RadianceVertex;
 use crate::scene::{OutputEncoding, Scene};
 use crate::shading::{ShadingLight, encode_output, light_direction, light_falloff, saturate};
 
@@ -817,7 +819,7 @@ pub fn render(
         &solved.patches,
         &solved.caster,
         &solved.solution.radiance,
-        &crate::reference::PixelRays::new(&scene.camera, width, height),
+        &crate::geometry::PixelRays::new(&scene.camera, width, height),
         scene.background.as_dvec3(),
     );
     Ok(Some(Render {
@@ -844,7 +846,7 @@ pub fn image(
     patches: &[Patch],
     caster: &Caster,
     radiance: &[DVec3],
-    rays: &crate::reference::PixelRays,
+    rays: &crate::geometry::PixelRays,
     background: DVec3,
 ) -> Vec<DVec3> {
     (0..rays.width * rays.height)
@@ -865,6 +867,66 @@ pub fn image(
             }
         })
         .collect()
+}
+
+/// How the solution's one value per patch is shown.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum RadianceDisplay {
+    /// Each patch in its own `B`: the solution as solved.
+    #[default]
+    Flat,
+    /// Each corner the area-weighted mean of the patches around it that
+    /// face the same way, interpolated across the patch.
+    Smooth,
+}
+
+/// The corners to draw `radiance` (one per patch) on `patches`.
+pub fn radiance_vertices(
+    patches: &[Patch],
+    radiance: &[DVec3],
+    display: RadianceDisplay,
+) -> Vec<RadianceVertex> {
+    let vertex = |position: DVec3, b: DVec3| RadianceVertex {
+        position: position.as_vec3().to_array(),
+        radiance: b.as_vec3().to_array(),
+    };
+    match display {
+        RadianceDisplay::Flat => patches
+            .iter()
+            .zip(radiance)
+            .flat_map(|(p, &b)| p.corners.map(|c| vertex(c, b)))
+            .collect(),
+        RadianceDisplay::Smooth => {
+            let size = patches
+                .iter()
+                .flat_map(|p| p.corners)
+                .fold(0.0f64, |m, c| m.max(c.abs().max_element()))
+                .max(f64::MIN_POSITIVE);
+            // Corners meet where they agree to a millionth of the scene;
+            // the normal keeps a wall's light off the floor it stands on.
+            let key = |p: &Patch, c: DVec3| {
+                let q = |v: DVec3, scale: f64| (v * scale).round().as_i64vec3().to_array();
+                (q(c, 1e6 / size), q(p.normal, 1e3))
+            };
+            let mut sums: HashMap<_, (DVec3, f64)> = HashMap::new();
+            for (p, &b) in patches.iter().zip(radiance) {
+                for c in p.corners {
+                    let sum = sums.entry(key(p, c)).or_default();
+                    sum.0 += b * p.area;
+                    sum.1 += p.area;
+                }
+            }
+            patches
+                .iter()
+                .flat_map(|p| {
+                    p.corners.map(|c| {
+                        let (sum, area) = sums[&key(p, c)];
+                        vertex(c, sum / area.max(f64::MIN_POSITIVE))
+                    })
+                })
+                .collect()
+        }
+    }
 }
 
 #[cfg(test)]

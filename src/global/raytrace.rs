@@ -23,8 +23,8 @@ use super::surface::{Side, ray_offset};
 use super::trace_rows;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::reference::{
-    BACKGROUND, PixelRays, ReferenceError, WorldTriangle, check_inputs, world_triangles,
+use crate::geometry::{
+    BACKGROUND, PixelRays, InputError, WorldTriangle, check_inputs, world_triangles,
 };
 use crate::scene::{OutputEncoding, Scene};
 use crate::shading::{
@@ -76,7 +76,7 @@ impl Default for Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum RaytraceError {
     #[error(transparent)]
-    Input(#[from] ReferenceError),
+    Input(#[from] InputError),
     #[error(
         "the depth limit must be 0 to {MAX_DEPTH} bounces, not {0} (a material that mirrors \
          and transmits doubles the rays at every bounce)"

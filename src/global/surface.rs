@@ -7,7 +7,7 @@ use glam::DVec3;
 
 use super::brdf::{Brdf, reflect, refract};
 use super::caster;
-use crate::reference::WorldTriangle;
+use crate::geometry::WorldTriangle;
 use crate::scene::{Material, Scene};
 use crate::shading::ShadingMaterial;
 

@@ -10,29 +10,18 @@ mod bvh;
 pub mod exact;
 pub mod probe;
 
-use glam::{DMat4, DVec3, DVec4, Vec3};
+use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 
+use crate::geometry::{
+    BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs, normal_from_local,
+    world_triangles,
+};
 use crate::mesh::SceneMeshes;
-use crate::render::MAX_TARGET_SIZE;
-use crate::render::gpu_types::normal_from_local;
-use crate::scene::{Material, Scene, ShadingMode, ValidationError};
+use crate::scene::{Material, Scene, ShadingMode};
 use crate::shading::{ShadingLight, ShadingMaterial, encode_output, saturate, shade, unit_normal};
 pub use bvh::{Bvh, Hit};
 use exact::Shape;
-
-#[derive(Debug, thiserror::Error)]
-pub enum ReferenceError {
-    #[error("invalid scene: {0}")]
-    Invalid(#[from] ValidationError),
-    #[error("the scene has {objects} objects but {meshes} meshes")]
-    MeshCount { objects: usize, meshes: usize },
-    #[error("image size {width}×{height} is outside 1 to {MAX_TARGET_SIZE} pixels a side")]
-    Size { width: u32, height: u32 },
-}
-
-/// No triangle covers this pixel.
-pub const BACKGROUND: u32 = u32::MAX;
 
 /// A rendered image: encoded colors in `[0, 1]` and, per pixel, which
 /// triangle and which object it shows ([`BACKGROUND`] for none).
@@ -98,113 +87,15 @@ impl ReferenceImage {
     }
 }
 
-/// One triangle in world space, with what every shading mode needs (the
-/// ray tracer in `crate::global::raytrace` lights the same triangles).
-pub(crate) struct WorldTriangle {
-    pub(crate) positions: [DVec3; 3],
-    /// Unit per-corner normals (the face normal where a vertex's is degenerate).
-    pub(crate) normals: [Option<DVec3>; 3],
-    pub(crate) face_normal: Option<DVec3>,
-    centroid: DVec3,
-    colors: [DVec3; 3],
-    centroid_color: DVec3,
-    pub(crate) object: usize,
-}
-
-/// The triangles of the objects `drawn` selects, in object order.
-pub(crate) fn world_triangles(
-    scene: &Scene,
-    meshes: &SceneMeshes,
-    drawn: impl Fn(usize) -> bool,
-) -> Vec<WorldTriangle> {
-    let mut triangles = Vec::new();
-    for (object_index, (object, mesh)) in scene.objects.iter().zip(&meshes.0).enumerate() {
-        if !drawn(object_index) {
-            continue;
-        }
-        // The same f32 matrices the GPU receives, widened.
-        let world_from_local = object.transform.world_from_local();
-        let normal_matrix = normal_from_local(world_from_local).as_dmat4();
-        let world_from_local = world_from_local.as_dmat4();
-        let point = |p: Vec3| world_from_local.transform_point3(p.as_dvec3());
-        let normal = |n: Vec3| unit_normal(normal_matrix.transform_vector3(n.as_dvec3()));
-        let corners: Vec<_> = mesh.corners().collect();
-        for tri in corners.chunks_exact(3) {
-            let face_normal = normal(tri[0].face_normal);
-            triangles.push(WorldTriangle {
-                positions: [0, 1, 2].map(|k| point(tri[k].position)),
-                normals: [0, 1, 2].map(|k| normal(tri[k].normal).or(face_normal)),
-                face_normal,
-                centroid: point(tri[0].centroid),
-                colors: [0, 1, 2].map(|k| tri[k].color.as_dvec3()),
-                centroid_color: tri[0].centroid_color.as_dvec3(),
-                object: object_index,
-            });
-        }
-    }
-    triangles
-}
-
-impl WorldTriangle {
-    /// What Phong shading lights at barycentric `b`: the point, the
-    /// renormalized interpolated normal (the face normal where that is
-    /// degenerate), and the interpolated vertex color.
-    pub(crate) fn phong_inputs(&self, b: DVec3) -> (DVec3, Option<DVec3>, DVec3) {
-        let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
-        let normals = self.normals.map(|n| n.unwrap_or(DVec3::ZERO));
-        let n = unit_normal(mix(normals)).or(self.face_normal);
-        (mix(self.positions), n, mix(self.colors))
-    }
-}
-
-/// The rays through the pixel centers of a `width × height` image seen by
-/// the scene's camera: the GPU's rasterisation grid, for every CPU renderer.
-#[derive(Clone, Copy, Debug)]
-pub struct PixelRays {
-    world_from_clip: DMat4,
-    pub width: u32,
-    pub height: u32,
-}
-
-impl PixelRays {
-    pub fn new(camera: &crate::scene::Camera, width: u32, height: u32) -> Self {
-        let aspect = width as f32 / height.max(1) as f32;
-        Self {
-            world_from_clip: camera.clip_from_world(aspect).as_dmat4().inverse(),
-            width,
-            height,
-        }
-    }
-
-    /// The ray through the center of pixel `(x, y)`: from its point on the
-    /// near plane to its point on the far plane (so `t = 1` is the far plane).
-    pub fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
-        self.ray_through(f64::from(x) + 0.5, f64::from(y) + 0.5)
-    }
-
-    /// The ray through the point `(x, y)` of the image, in pixels from its
-    /// top left corner (a pixel's center is at `+ 0.5`), as [`Self::ray`].
-    pub fn ray_through(&self, x: f64, y: f64) -> (DVec3, DVec3) {
-        let ndc_x = x / f64::from(self.width) * 2.0 - 1.0;
-        let ndc_y = 1.0 - y / f64::from(self.height) * 2.0;
-        let unproject = |z: f64| {
-            let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
-            p.truncate() / p.w
-        };
-        let near = unproject(0.0);
-        (near, unproject(1.0) - near)
-    }
-}
-
 /// The triangles of a scene in world space, their BVH, and the rays through
 /// the pixel centers of a `width × height` image.
-struct Caster {
+struct PixelCaster {
     triangles: Vec<WorldTriangle>,
     bvh: Bvh,
     rays: PixelRays,
 }
 
-impl Caster {
+impl PixelCaster {
     /// The objects `drawn` selects.
     fn new(
         scene: &Scene,
@@ -300,7 +191,7 @@ pub fn render(
     time: f32,
     width: u32,
     height: u32,
-) -> Result<ReferenceImage, ReferenceError> {
+) -> Result<ReferenceImage, InputError> {
     render_with(scene, meshes, time, width, height, Geometry::Mesh)
 }
 
@@ -315,29 +206,8 @@ pub fn render_exact(
     time: f32,
     width: u32,
     height: u32,
-) -> Result<ReferenceImage, ReferenceError> {
+) -> Result<ReferenceImage, InputError> {
     render_with(scene, meshes, time, width, height, Geometry::Exact)
-}
-
-/// What every CPU renderer of pixels checks first: a valid scene, one mesh
-/// an object, and an image size a target can have.
-pub(crate) fn check_inputs(
-    scene: &Scene,
-    meshes: &SceneMeshes,
-    width: u32,
-    height: u32,
-) -> Result<(), ReferenceError> {
-    scene.validate()?;
-    if meshes.0.len() != scene.objects.len() {
-        return Err(ReferenceError::MeshCount {
-            objects: scene.objects.len(),
-            meshes: meshes.0.len(),
-        });
-    }
-    if !(1..=MAX_TARGET_SIZE).contains(&width) || !(1..=MAX_TARGET_SIZE).contains(&height) {
-        return Err(ReferenceError::Size { width, height });
-    }
-    Ok(())
 }
 
 fn render_with(
@@ -347,7 +217,7 @@ fn render_with(
     width: u32,
     height: u32,
     geometry: Geometry,
-) -> Result<ReferenceImage, ReferenceError> {
+) -> Result<ReferenceImage, InputError> {
     check_inputs(scene, meshes, width, height)?;
     let lights: Vec<ShadingLight> = scene
         .lights
@@ -375,7 +245,7 @@ fn render_with(
             .filter_map(|(i, object)| Some((i, Shape::of(&object.mesh)?)))
             .collect(),
     };
-    let caster = Caster::new(
+    let caster = PixelCaster::new(
         scene,
         meshes,
         |i| shapes.iter().all(|&(s, _)| s != i),

@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::Caster;
+use super::PixelCaster;
 use crate::mesh::SceneMeshes;
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 use crate::shading::{
@@ -81,7 +81,7 @@ pub fn probe(
     {
         return None;
     }
-    let caster = Caster::new(scene, meshes, |_| true, width, height);
+    let caster = PixelCaster::new(scene, meshes, |_| true, width, height);
     let (t, b) = caster.cast(x, y)?;
     let material = &scene.objects[t.object].material;
     let lights: Vec<(usize, ShadingLight)> = scene
@@ -230,7 +230,7 @@ pub fn diagnose(
     {
         return Vec::new();
     }
-    let caster = Caster::new(scene, meshes, |_| true, width, height);
+    let caster = PixelCaster::new(scene, meshes, |_| true, width, height);
     let lights: Vec<ShadingLight> = scene
         .lights
         .iter()

@@ -5,6 +5,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
+use crate::geometry::normal_from_local;
 use crate::mesh::Corner;
 use crate::scene::{MAX_LIGHTS, Material, OutputEncoding, SpecularModel, TermView};
 use crate::shading::{LightGeometry, ShadingLight};
@@ -173,25 +174,6 @@ impl GpuObject {
             light_indices,
         }
     }
-}
-
-/// The matrix that carries normals: the inverse transpose of the linear
-/// part, scaled so that its longest column is unit. A uniform scale factor
-/// does not turn a normal, and without it a large object's normals would
-/// shrink below the zero-length cut-off (a scale of 10⁶ gives 10⁻⁶).
-pub fn normal_from_local(world_from_local: Mat4) -> Mat4 {
-    let normals = glam::Mat3::from_mat4(world_from_local)
-        .inverse()
-        .transpose();
-    let longest = [normals.x_axis, normals.y_axis, normals.z_axis]
-        .iter()
-        .map(|c| c.length())
-        .fold(0.0f32, f32::max);
-    Mat4::from_mat3(if longest > 0.0 && longest.is_finite() {
-        normals * (1.0 / longest)
-    } else {
-        normals
-    })
 }
 
 /// WGSL `VertexIn` (mesh.wgsl): one triangle corner of the unwelded stream.

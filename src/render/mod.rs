@@ -15,13 +15,12 @@ use glam::Vec4;
 use wgpu::util::DeviceExt;
 
 use crate::mesh::{Mesh, SceneMeshes};
+use crate::geometry::MAX_TARGET_SIZE;
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
 use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex};
 use lights::{LightPlan, plan_lights};
 use variants::PipelineKey;
 
-/// Largest target side accepted, in pixels.
-pub const MAX_TARGET_SIZE: u32 = 8192;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 #[derive(Debug, thiserror::Error)]

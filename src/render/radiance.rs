@@ -1,15 +1,14 @@
-//! Radiosity's solution on the GPU (SPEC.md 8.2): the patches, each corner
-//! carrying the radiance `B` leaving it, uploaded once per solution and
+//! Radiosity's solution on the GPU (SPEC.md 8.2): triangles whose corners
+//! carry the radiance `B` leaving them (made by
+//! `global::radiosity::radiance_vertices`), uploaded once per solution and
 //! drawn from any camera. Orbiting the camera recomputes nothing.
 
 use std::collections::HashMap;
 
 use bytemuck::{Pod, Zeroable};
-use glam::DVec3;
 use wgpu::util::DeviceExt;
 
 use super::{RenderError, RenderTarget, Renderer, TargetFormat, gpu_types::encoding_code};
-use crate::global::radiosity::Patch;
 use crate::scene::{OutputEncoding, Scene};
 
 /// WGSL `RadianceIn` (radiance.wgsl): one patch corner.
@@ -25,66 +24,6 @@ pub struct RadianceVertex {
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 struct GpuRadianceView {
     clip_from_world: [[f32; 4]; 4],
-}
-
-/// How the solution's one value per patch is shown.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum RadianceDisplay {
-    /// Each patch in its own `B`: the solution as solved.
-    #[default]
-    Flat,
-    /// Each corner the area-weighted mean of the patches around it that
-    /// face the same way, interpolated across the patch.
-    Smooth,
-}
-
-/// The corners to draw `radiance` (one per patch) on `patches`.
-pub fn radiance_vertices(
-    patches: &[Patch],
-    radiance: &[DVec3],
-    display: RadianceDisplay,
-) -> Vec<RadianceVertex> {
-    let vertex = |position: DVec3, b: DVec3| RadianceVertex {
-        position: position.as_vec3().to_array(),
-        radiance: b.as_vec3().to_array(),
-    };
-    match display {
-        RadianceDisplay::Flat => patches
-            .iter()
-            .zip(radiance)
-            .flat_map(|(p, &b)| p.corners.map(|c| vertex(c, b)))
-            .collect(),
-        RadianceDisplay::Smooth => {
-            let size = patches
-                .iter()
-                .flat_map(|p| p.corners)
-                .fold(0.0f64, |m, c| m.max(c.abs().max_element()))
-                .max(f64::MIN_POSITIVE);
-            // Corners meet where they agree to a millionth of the scene;
-            // the normal keeps a wall's light off the floor it stands on.
-            let key = |p: &Patch, c: DVec3| {
-                let q = |v: DVec3, scale: f64| (v * scale).round().as_i64vec3().to_array();
-                (q(c, 1e6 / size), q(p.normal, 1e3))
-            };
-            let mut sums: HashMap<_, (DVec3, f64)> = HashMap::new();
-            for (p, &b) in patches.iter().zip(radiance) {
-                for c in p.corners {
-                    let sum = sums.entry(key(p, c)).or_default();
-                    sum.0 += b * p.area;
-                    sum.1 += p.area;
-                }
-            }
-            patches
-                .iter()
-                .flat_map(|p| {
-                    p.corners.map(|c| {
-                        let (sum, area) = sums[&key(p, c)];
-                        vertex(c, sum / area.max(f64::MIN_POSITIVE))
-                    })
-                })
-                .collect()
-        }
-    }
 }
 
 /// The pipeline, its view block, and the solution last uploaded.
