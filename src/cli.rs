@@ -20,7 +20,8 @@ use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::preset::{
     Preset, PresetError, builtin_preset, builtin_preset_names, load_preset_or_builtin,
 };
-use crate::scene::subject::{SUBJECT, Subject, place_model, set_subject};
+use crate::mesh::place_model;
+use crate::scene::subject::{SUBJECT, Subject, set_subject};
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 
 #[derive(Debug, Parser)]

@@ -6,7 +6,8 @@
 use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
 
 use crate::mesh::SceneMeshes;
-use crate::scene::{Scene, ValidationError};
+use crate::scene::Scene;
+use crate::scene::validate::ValidationError;
 use crate::shading::unit_normal;
 
 /// The largest image side a render target, and so every renderer, takes.

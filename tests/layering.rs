@@ -14,21 +14,28 @@ use std::path::{Path, PathBuf};
 /// ones below, never one above. Each entry is a module path prefix; the
 /// longest prefix names a file's layer.
 const LAYERS: &[&[&str]] = &[
-    // Plain data and the shared small pieces.
-    &["files", "jobs", "shading", "metrics"],
+    // Plain data and the small shared pieces.
+    &["files", "jobs"],
     &["scene"],
+    // SPEC.md's lighting, in f64, for every CPU renderer.
+    &["shading"],
+    // Meshes built from the scene's sources, OBJ and MTL files.
     &["mesh"],
-    // The world of tracing: world-space triangles, rays, the checks.
+    // The scene as CPU renderers trace it: world triangles, pixel rays.
     &["geometry"],
     &["reference"],
+    &["metrics"],
+    // The GPU renderer: draws what it is given.
+    &["render"],
+    // The global methods: shared layers, then one file per method.
     &["global::caster", "global::random", "global::sampler", "global::kdtree"],
-    &["global::brdf", "global::lights", "global::image"],
+    &["global::brdf", "global::lights", "global::image", "global::rows"],
     &["global::surface", "global::world"],
     &["global::radiosity", "global::raytrace", "global::pathtrace", "global::photon"],
     &["global"],
-    &["render"],
-    &["bench", "cli"],
+    &["bench"],
     &["app"],
+    &["cli"],
 ];
 
 /// `text` with comments, strings and char literals blanked to spaces (line

@@ -4,7 +4,8 @@
 //! of many objects against the triangle budget.
 
 use proptest::prelude::*;
-use shadelab::mesh::{MAX_SCENE_TRIANGLES, SceneMeshes, build_mesh, procedural_triangles};
+use shadelab::mesh::{SceneMeshes, build_mesh};
+use shadelab::scene::validate::{MAX_SCENE_TRIANGLES, procedural_triangles};
 use shadelab::scene::{MeshSource, Object, Scene};
 
 /// The edges of the allowed sizes and radii, values past them, and the

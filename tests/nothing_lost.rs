@@ -9,7 +9,8 @@ use std::process::Command;
 use shadelab::mesh::load_obj;
 use shadelab::scene::Scene;
 use shadelab::scene::preset::{Preset, save_preset};
-use shadelab::scene::subject::{Subject, place_model, set_subject};
+use shadelab::mesh::place_model;
+use shadelab::scene::subject::{Subject, set_subject};
 
 fn text_of(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use proptest::prelude::*;
-use shadelab::scene::mtl::{self, NamedMaterial};
+use shadelab::mesh::mtl::{self, NamedMaterial};
 use shadelab::scene::preset::{
     self, Preset, PresetError, PresetErrorKind, builtin_presets, load_preset, parse_preset_bytes,
     save_png_with_preset, save_preset, to_toml,

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::EditorApp;
 use crate::scene::Scene;
-use crate::scene::mtl::{load_mtl, save_mtl};
+use crate::mesh::mtl::{load_mtl, save_mtl};
 use crate::scene::preset::{
     Preset, builtin_presets, load_preset, load_preset_or_builtin, save_png_with_preset, save_preset,
 };

@@ -26,7 +26,8 @@ use egui::epaint::mutex::RwLock;
 
 use crate::mesh::{Mesh, SceneMeshes, build_mesh, load_obj};
 use crate::render::{RenderStats, Renderer, TargetFormat};
-use crate::scene::subject::{SUBJECT, place_model};
+use crate::mesh::place_model;
+use crate::scene::subject::SUBJECT;
 use crate::scene::{MeshSource, Scene};
 pub use files::FileAction;
 use files::FileDialog;

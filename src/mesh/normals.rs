@@ -16,10 +16,6 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
-use super::doubled_area_vector;
-
-/// The crease angle where a file has no normals and none was asked for.
-pub const DEFAULT_CREASE_DEG: f32 = 30.0;
 
 /// A mesh's vertices split along its creases, each with its normal.
 pub(super) struct Creased {
@@ -155,6 +151,12 @@ impl Groups {
         let (a, b) = (self.root(a), self.root(b));
         self.0[a.max(b)] = a.min(b);
     }
+}
+
+/// `(b - a) × (c - a)`: twice the area, along the outward normal.
+pub(super) fn doubled_area_vector(positions: &[Vec3], [a, b, c]: [u32; 3]) -> Vec3 {
+    let [a, b, c] = [a, b, c].map(|i| positions[i as usize]);
+    (b - a).cross(c - a)
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@
 //!   them: [`MAX_MTL_BYTES`] and [`MAX_LIBRARY_MATERIALS`] together. A file
 //!   reached twice (by another name, or a link to it) is read and counted once.
 //! - A model holds at most the triangles the scene's budget leaves for it
-//!   ([`super::MAX_SCENE_TRIANGLES`]), counted from its faces before tobj
+//!   ([`MAX_SCENE_TRIANGLES`]), counted from its faces before tobj
 //!   builds anything.
 //! - `mtllib` resolves only inside the OBJ's folder: no absolute paths, no
 //!   `..`, no symbolic links that lead out, regular files only.
@@ -41,9 +41,10 @@ use std::path::{Component, Path, PathBuf};
 
 use glam::Vec3;
 
-use super::{DEFAULT_CREASE_DEG, MAX_SCENE_TRIANGLES, Mesh, MeshError, is_degenerate};
+use super::indexed::{Mesh, MeshError, is_degenerate};
 use crate::files::{self, ReadFailure};
-use crate::scene::Normals;
+use crate::scene::validate::MAX_SCENE_TRIANGLES;
+use crate::scene::{DEFAULT_CREASE_DEG, Normals};
 
 /// Largest OBJ file read. tobj needs up to about 15 times this in memory.
 pub const MAX_OBJ_BYTES: u64 = 256 << 20;

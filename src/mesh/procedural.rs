@@ -10,30 +10,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::Vec3;
 
-use super::{Mesh, MeshError};
-use crate::scene::MeshSource;
-
-/// How many triangles the builder below makes for `source` (at most: none
-/// of them is degenerate at the sizes validation accepts, beyond the
-/// sphere's poles counted out here), from its parameters alone; `None` for
-/// an OBJ model, which is counted when read.
-pub fn procedural_triangles(source: &MeshSource) -> Option<u64> {
-    let cells = |u: u32, v: u32| 2 * u64::from(u) * u64::from(v);
-    Some(match *source {
-        MeshSource::Cube { tessellation } => 6 * cells(tessellation.max(1), tessellation.max(1)),
-        MeshSource::Plane { tessellation, .. } => cells(tessellation.max(1), tessellation.max(1)),
-        // One triangle of each cell at the two poles collapses.
-        MeshSource::Sphere { tessellation } => {
-            let n = u64::from(tessellation.max(2));
-            4 * n * n - 4 * n
-        }
-        MeshSource::Torus { tessellation, .. } => {
-            let n = tessellation.max(3);
-            cells(2 * n, n)
-        }
-        MeshSource::Obj { .. } => return None,
-    })
-}
+use super::indexed::{Mesh, MeshError};
 
 /// Builds a grid of `(u_steps + 1) × (v_steps + 1)` vertices from a surface
 /// function `(u, v) in [0, 1]² -> (position, normal)`, two triangles a cell,

@@ -16,7 +16,8 @@ use wgpu::util::DeviceExt;
 
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::geometry::MAX_TARGET_SIZE;
-use crate::scene::{MAX_LIGHTS, Scene, ShadingMode, ValidationError};
+use crate::scene::validate::ValidationError;
+use crate::scene::{MAX_LIGHTS, Scene, ShadingMode};
 use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex};
 use lights::{LightPlan, plan_lights};
 use variants::PipelineKey;

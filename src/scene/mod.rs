@@ -1,20 +1,24 @@
 //! What is drawn: plain data, no GPU objects. Validated against SPEC.md
 //! section 6 before it reaches a renderer.
 
-pub mod mtl;
 pub mod preset;
 pub mod subject;
-mod validate;
+pub mod validate;
 
 use std::path::PathBuf;
 
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-pub use validate::{MAX_IOR, MIN_IOR, ValidationError};
-
 /// The most lights a scene may hold (the GPU's fixed light array).
 pub const MAX_LIGHTS: usize = 16;
+
+/// Indices of refraction: every real dielectric lies from 1 (air) to about
+/// 4 (germanium in the infrared), and a relative index below 1 (a bubble in
+/// water, 0.75) is meaningful too; past these bounds refraction is all but
+/// total internal reflection or a grazing ray, and no material needs them.
+pub const MIN_IOR: f32 = 0.1;
+pub const MAX_IOR: f32 = 10.0;
 
 /// An RGB color: display values in the classic encoding, each channel `>= 0`.
 pub type Color = Vec3;
@@ -471,6 +475,9 @@ pub enum MeshSource {
     },
 }
 
+/// The crease angle where a file has no normals and none was asked for.
+pub const DEFAULT_CREASE_DEG: f32 = 30.0;
+
 /// How a model's vertex normals are generated: smooth, except across an
 /// edge whose two faces meet at more than `crease_deg` (the angle between
 /// their normals), which stays sharp. Used where the file has no normals,
@@ -487,7 +494,7 @@ pub struct Normals {
 impl Default for Normals {
     fn default() -> Self {
         Self {
-            crease_deg: crate::mesh::DEFAULT_CREASE_DEG,
+            crease_deg: DEFAULT_CREASE_DEG,
             recompute: false,
         }
     }

@@ -25,7 +25,8 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue, Deserializer, ValueDeserializer};
 
-use super::{Material, MeshSource, Scene, ValidationError};
+use super::validate::ValidationError;
+use super::{Material, MeshSource, Scene};
 use crate::files::{self, ReadFailure};
 
 /// The newest format version this shadelab reads. It reads every version

@@ -3,21 +3,15 @@
 use glam::Vec3;
 
 use super::{
-    Camera, Color, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, Transform,
+    Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Object,
+    Scene, Transform,
 };
-use crate::mesh::{MAX_SCENE_TRIANGLES, procedural_triangles};
 
 /// Largest accepted color channel and shininess: far past saturation, yet
 /// small enough that no sum of `MAX_LIGHTS` terms overflows `f32`.
 const MAX_COLOR: f32 = 1e6;
 const MAX_SHININESS: f32 = 1e6;
 const MAX_TESSELLATION: u32 = 512;
-/// Indices of refraction: every real dielectric lies from 1 (air) to about
-/// 4 (germanium in the infrared), and a relative index below 1 (a bubble in
-/// water, 0.75) is meaningful too; past these bounds refraction is all but
-/// total internal reflection or a grazing ray, and no material needs them.
-pub const MIN_IOR: f32 = 0.1;
-pub const MAX_IOR: f32 = 10.0;
 /// Object scales: wide enough for scenes from 10⁻³ to 10⁴ units, narrow
 /// enough that normal matrices stay finite in f32.
 const MIN_SCALE: f32 = 1e-6;
@@ -29,6 +23,33 @@ const MIN_SIZE: f32 = 1e-3;
 const MAX_SIZE: f32 = 1e6;
 /// A thinner tube than `major_radius / 1000` rounds into its ring in `f32`.
 const MAX_TORUS_RATIO: f32 = 1e3;
+
+/// Most triangles one scene may hold, procedural shapes and OBJ models
+/// together (about 0.6 GB of meshes), checked before any mesh is built.
+pub const MAX_SCENE_TRIANGLES: u64 = 20_000_000;
+
+
+/// How many triangles `mesh`'s procedural builders make for `source` (at most: none
+/// of them is degenerate at the sizes validation accepts, beyond the
+/// sphere's poles counted out here), from its parameters alone; `None` for
+/// an OBJ model, which is counted when read.
+pub fn procedural_triangles(source: &MeshSource) -> Option<u64> {
+    let cells = |u: u32, v: u32| 2 * u64::from(u) * u64::from(v);
+    Some(match *source {
+        MeshSource::Cube { tessellation } => 6 * cells(tessellation.max(1), tessellation.max(1)),
+        MeshSource::Plane { tessellation, .. } => cells(tessellation.max(1), tessellation.max(1)),
+        // One triangle of each cell at the two poles collapses.
+        MeshSource::Sphere { tessellation } => {
+            let n = u64::from(tessellation.max(2));
+            4 * n * n - 4 * n
+        }
+        MeshSource::Torus { tessellation, .. } => {
+            let n = tessellation.max(3);
+            cells(2 * n, n)
+        }
+        MeshSource::Obj { .. } => return None,
+    })
+}
 
 /// The first invalid value found: which field, and what it must be.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -2,7 +2,7 @@
 //! material moves between shadelab and other tools.
 //!
 //! Reading goes through the OBJ loader's checks and parser
-//! ([`crate::mesh::parse_mtl`]), and [`material_from_obj`] is the one
+//! ([`super::obj::parse_mtl`]), and [`material_from_obj`] is the one
 //! conversion for both a standalone MTL file and an OBJ's `mtllib`.
 //!
 //! - `Ka`, `Kd`, `Ks`, `Ke` and `Ns` map to ambient, diffuse, specular,
@@ -44,9 +44,10 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::preset::{self, Position, PresetError, PresetErrorKind};
-use super::{Material, ValidationError};
-use crate::mesh::{MAX_MTL_BYTES, ObjMaterial};
+use super::obj::{MAX_MTL_BYTES, ObjMaterial};
+use crate::scene::Material;
+use crate::scene::preset::{self, Position, PresetError, PresetErrorKind};
+use crate::scene::validate::ValidationError;
 
 /// One `newmtl` entry of a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -126,7 +127,7 @@ pub fn mtl_loses(material: &Material) -> Option<String> {
 /// Reads every material of an MTL file's text; `origin` names it in errors,
 /// which give the line at fault.
 pub fn parse_mtl(text: &str, origin: &Path) -> Result<Vec<NamedMaterial>, PresetError> {
-    let entries = crate::mesh::parse_mtl(origin, text).map_err(|e| {
+    let entries = super::obj::parse_mtl(origin, text).map_err(|e| {
         PresetError::new(
             origin,
             e.line().map(Position::line),
