@@ -13,15 +13,14 @@ use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
-use crate::mesh::{SceneMeshError, SceneMeshes, load_obj};
+use crate::mesh::{SceneMeshError, SceneMeshes, with_object};
 use crate::geometry::InputError;
 use crate::reference;
 use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::preset::{
     Preset, PresetError, builtin_preset, builtin_preset_names, load_preset_or_builtin,
 };
-use crate::mesh::place_model;
-use crate::scene::subject::{SUBJECT, Subject, set_subject};
+use crate::scene::subject::SUBJECT;
 use crate::scene::{Scene, ShadingMode, SpecularModel};
 
 #[derive(Debug, Parser)]
@@ -639,27 +638,6 @@ fn render_photon(
         image.rays,
         args.out.display()
     ))
-}
-
-/// `scene` with `object` (if given) standing on the plane, framed by the
-/// camera, and its meshes.
-pub fn with_object(
-    mut scene: Scene,
-    object: Option<&str>,
-) -> Result<(Scene, SceneMeshes), SceneMeshError> {
-    if let Some(subject) = object.map(Subject::parse) {
-        set_subject(&mut scene, &subject);
-        if let Subject::Obj(path) = &subject {
-            let loaded = load_obj(path).map_err(|source| SceneMeshError {
-                index: SUBJECT,
-                name: scene.objects[SUBJECT].name.clone(),
-                source: source.into(),
-            })?;
-            place_model(&mut scene, &loaded);
-        }
-    }
-    let meshes = SceneMeshes::build(&scene)?;
-    Ok((scene, meshes))
 }
 
 /// Where the editor keeps its recent files: `$XDG_CONFIG_HOME/shadelab/recent.txt`,

@@ -772,7 +772,7 @@ pub fn csv(runs: &[SceneRun]) -> String {
 pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
     use plotters::prelude::*;
 
-    super::save_plot(
+    super::report::save_plot(
         path,
         (1700u32, 760u32),
         "Relative RMSE of linear radiance against a converged path-traced reference vs wall time",
@@ -812,7 +812,7 @@ pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
                     .configure_mesh()
                     .x_desc("wall time (s)")
                     .y_desc("relative RMSE")
-                    .x_label_formatter(&|v| super::significant(*v))
+                    .x_label_formatter(&|v| super::report::significant(*v))
                     .y_label_formatter(&|v| format!("{:.1} %", v * 100.0))
                     .light_line_style(WHITE)
                     .label_style(("sans-serif", 14))
@@ -834,7 +834,7 @@ pub fn plot(runs: &[SceneRun], path: &Path) -> Result<(), String> {
                         .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
                         .map_err(err)?;
                 }
-                super::draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+                super::report::draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
             }
             Ok(())
         },
@@ -863,7 +863,7 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
          jittered samples a pixel, {} light samples a hit, k = {:?} by 2.3·N^(1/3) or {}, final \
          gather {} rays a hit); ray tracing, radiosity and the local model at pixel centers; \
          {:.0} s in all.\n",
-        super::machine(),
+        super::report::machine(),
         rayon::current_num_threads(),
         plan.size,
         plan.size,

@@ -286,7 +286,7 @@ pub fn table(cases: &[Case]) -> String {
 pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
     use plotters::prelude::*;
 
-    super::save_plot(
+    super::report::save_plot(
         path,
         (1600u32, 700u32),
         "Radiosity on the Cornell box against the patch count",

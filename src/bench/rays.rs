@@ -67,7 +67,7 @@ pub fn builtin_scene(name: &str) -> Result<(Scene, SceneMeshes), String> {
 /// The default scene with the Stanford bunny ([`BUNNY`]) on its plane,
 /// placed as `shadelab render --object` places a model.
 pub fn bunny() -> Result<(Scene, SceneMeshes), String> {
-    crate::cli::with_object(Scene::default(), Some(BUNNY)).map_err(|e| e.to_string())
+    crate::mesh::with_object(Scene::default(), Some(BUNNY)).map_err(|e| e.to_string())
 }
 
 impl Workload {

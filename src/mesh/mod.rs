@@ -22,6 +22,7 @@ pub use procedural::{cube, plane, sphere, torus};
 use obj::load_obj_within;
 
 use crate::scene::validate::{MAX_SCENE_TRIANGLES, ValidationError, procedural_triangles};
+use crate::scene::subject::{SUBJECT, Subject, set_subject};
 use crate::scene::{MeshSource, Scene};
 
 /// Why an object's mesh could not be built.
@@ -137,6 +138,27 @@ impl SceneMeshes {
     pub fn triangle_count(&self) -> usize {
         self.0.iter().map(|m| m.triangle_count()).sum()
     }
+}
+
+/// `scene` with `object` (if given) standing on the plane, framed by the
+/// camera, and its meshes.
+pub fn with_object(
+    mut scene: Scene,
+    object: Option<&str>,
+) -> Result<(Scene, SceneMeshes), SceneMeshError> {
+    if let Some(subject) = object.map(Subject::parse) {
+        set_subject(&mut scene, &subject);
+        if let Subject::Obj(path) = &subject {
+            let loaded = load_obj(path).map_err(|source| SceneMeshError {
+                index: SUBJECT,
+                name: scene.objects[SUBJECT].name.clone(),
+                source: source.into(),
+            })?;
+            place_model(&mut scene, &loaded);
+        }
+    }
+    let meshes = SceneMeshes::build(&scene)?;
+    Ok((scene, meshes))
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ pub mod gpu_types;
 pub mod lights;
 pub mod radiance;
 pub mod shaders;
+mod target;
 pub mod variants;
 
 use std::collections::HashMap;
@@ -14,82 +15,15 @@ use std::sync::{Arc, Mutex};
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
+use crate::geometry::{InputError, MAX_TARGET_SIZE, check_inputs};
 use crate::mesh::{Mesh, SceneMeshes};
-use crate::geometry::MAX_TARGET_SIZE;
-use crate::scene::validate::ValidationError;
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode};
+pub use target::{RenderError, RenderTarget, TargetFormat};
+use target::{DEPTH_FORMAT, begin_scene_pass, block_entry};
 use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex};
 use lights::{LightPlan, plan_lights};
+use radiance::{RadianceLayer, RadianceVertex};
 use variants::PipelineKey;
-
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-#[derive(Debug, thiserror::Error)]
-pub enum RenderError {
-    #[error(
-        "no GPU adapter found ({0}). Install a Vulkan driver (on Debian or Ubuntu: \
-         `apt-get install mesa-vulkan-drivers` for the lavapipe software renderer), \
-         or render on the CPU reference with --cpu"
-    )]
-    NoAdapter(String),
-    #[error("the GPU adapter {adapter:?} refused a device: {reason}")]
-    NoDevice { adapter: String, reason: String },
-    #[error("invalid scene: {0}")]
-    Invalid(#[from] ValidationError),
-    #[error("the scene has {objects} objects but {meshes} meshes")]
-    MeshCount { objects: usize, meshes: usize },
-    #[error("target size {width}×{height} is outside 1 to {MAX_TARGET_SIZE} pixels a side")]
-    TargetSize { width: u32, height: u32 },
-    #[error("the adapter cannot render to {0:?} (float targets need Vulkan, e.g. lavapipe)")]
-    UnsupportedFormat(wgpu::TextureFormat),
-    #[error("reading the image back failed: {0}")]
-    Readback(String),
-    #[error("the GPU reported: {0}")]
-    Gpu(String),
-}
-
-/// The pixel formats a target can have.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum TargetFormat {
-    /// 8 bits a channel, what the viewport and PNGs show.
-    Rgba8,
-    /// 32-bit float a channel, for exact comparisons.
-    Rgba32Float,
-}
-
-impl TargetFormat {
-    /// How much light culling may leave out on this target.
-    fn cull_budget(self) -> f64 {
-        match self {
-            Self::Rgba8 => lights::CULL_BUDGET,
-            Self::Rgba32Float => lights::FLOAT_CULL_BUDGET,
-        }
-    }
-
-    fn texture_format(self) -> wgpu::TextureFormat {
-        match self {
-            Self::Rgba8 => wgpu::TextureFormat::Rgba8Unorm,
-            Self::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
-        }
-    }
-
-    fn bytes_per_pixel(self) -> u32 {
-        match self {
-            Self::Rgba8 => 4,
-            Self::Rgba32Float => 16,
-        }
-    }
-}
-
-/// An offscreen color + depth pair (no MSAA).
-pub struct RenderTarget {
-    pub color: wgpu::Texture,
-    pub color_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
-    pub width: u32,
-    pub height: u32,
-    pub format: TargetFormat,
-}
 
 /// What the renderer may skip. Both on by default; off is the generic path,
 /// kept for comparison and as the fallback.
@@ -153,7 +87,7 @@ pub struct Renderer {
     object_bind_group: wgpu::BindGroup,
     meshes: Vec<GpuMesh>,
     /// Radiosity's display, made on first use.
-    radiance: Option<radiance::RadianceLayer>,
+    radiance: Option<RadianceLayer>,
     /// Validation and out-of-memory errors the device reported, not yet taken.
     gpu_errors: Arc<Mutex<Vec<String>>>,
 }
@@ -342,6 +276,36 @@ impl Renderer {
         (buffer, bind_group)
     }
 
+    fn radiance_layer(&mut self) -> &mut RadianceLayer {
+        let device = &self.device;
+        self.radiance
+            .get_or_insert_with(|| RadianceLayer::new(device))
+    }
+
+    /// Uploads a solution to draw with [`Renderer::render_radiance`],
+    /// replacing the last one; no vertices: nothing to draw.
+    pub fn set_radiance(&mut self, vertices: &[RadianceVertex]) {
+        let device = self.device.clone();
+        self.radiance_layer().set(&device, vertices);
+    }
+
+    /// Whether a solution is uploaded.
+    pub fn has_radiance(&self) -> bool {
+        self.radiance.as_ref().is_some_and(RadianceLayer::has_vertices)
+    }
+
+    /// Draws the uploaded solution from `scene`'s camera, clamped and
+    /// encoded as the scene says, over its background.
+    pub fn render_radiance(
+        &mut self,
+        scene: &Scene,
+        target: &RenderTarget,
+    ) -> Result<(), RenderError> {
+        let (device, queue) = (self.device.clone(), self.queue.clone());
+        self.radiance_layer().draw(&device, &queue, scene, target);
+        self.check_gpu_errors()
+    }
+
     pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
         &self.adapter_info
     }
@@ -364,7 +328,7 @@ impl Renderer {
         format: TargetFormat,
     ) -> Result<RenderTarget, RenderError> {
         if !(1..=MAX_TARGET_SIZE).contains(&width) || !(1..=MAX_TARGET_SIZE).contains(&height) {
-            return Err(RenderError::TargetSize { width, height });
+            return Err(InputError::Size { width, height }.into());
         }
         if format == TargetFormat::Rgba32Float && !self.float_targets {
             return Err(RenderError::UnsupportedFormat(format.texture_format()));
@@ -582,13 +546,7 @@ impl Renderer {
         time: f32,
         target: &RenderTarget,
     ) -> Result<(), RenderError> {
-        scene.validate()?;
-        if meshes.0.len() != scene.objects.len() {
-            return Err(RenderError::MeshCount {
-                objects: scene.objects.len(),
-                meshes: meshes.0.len(),
-            });
-        }
+        check_inputs(scene, meshes, target.width, target.height)?;
         let plan = plan_lights(scene, &meshes.0, time, self.cull_budget(target.format));
         let mut bytes = 0;
         Self::write_uniform(
@@ -735,66 +693,6 @@ impl Renderer {
             .map(|px| Vec4::from_array(bytemuck::pod_read_unaligned(px)))
             .collect())
     }
-}
-
-/// A buffer binding seen by both stages (see [`Renderer::from_device`] for
-/// which blocks are uniform and which storage).
-fn block_entry(
-    binding: u32,
-    ty: wgpu::BufferBindingType,
-    dynamic: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: dynamic,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// A pass on `target` cleared to the scene's background (clamped, as the
-/// CPU reference shows it) and the far depth.
-fn begin_scene_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    target: &RenderTarget,
-    scene: &Scene,
-) -> wgpu::RenderPass<'e> {
-    let bg = scene
-        .background
-        .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
-        .as_dvec3();
-    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("scene pass"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &target.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color {
-                    r: bg.x,
-                    g: bg.y,
-                    b: bg.z,
-                    a: 1.0,
-                }),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &target.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Discard,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    })
 }
 
 /// The per-render uniforms: the camera, and the lights that reach some object.

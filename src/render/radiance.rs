@@ -8,7 +8,8 @@ use std::collections::HashMap;
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use super::{RenderError, RenderTarget, Renderer, TargetFormat, gpu_types::encoding_code};
+use super::gpu_types::encoding_code;
+use super::target::{DEPTH_FORMAT, RenderTarget, TargetFormat, begin_scene_pass, block_entry};
 use crate::scene::{OutputEncoding, Scene};
 
 /// WGSL `RadianceIn` (radiance.wgsl): one patch corner.
@@ -37,7 +38,7 @@ pub(super) struct RadianceLayer {
 }
 
 impl RadianceLayer {
-    fn new(device: &wgpu::Device) -> Self {
+    pub(super) fn new(device: &wgpu::Device) -> Self {
         let source = super::shaders::compose("radiance.wgsl")
             .expect("radiance.wgsl and its uses ship in SOURCES");
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -46,7 +47,7 @@ impl RadianceLayer {
         });
         let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("radiance view layout"),
-            entries: &[super::block_entry(
+            entries: &[block_entry(
                 0,
                 wgpu::BufferBindingType::Uniform,
                 false,
@@ -115,7 +116,7 @@ impl RadianceLayer {
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
-                    format: super::DEPTH_FORMAT,
+                    format: DEPTH_FORMAT,
                     depth_write_enabled: Some(true),
                     depth_compare: Some(wgpu::CompareFunction::Less),
                     stencil: Default::default(),
@@ -135,63 +136,50 @@ impl RadianceLayer {
     }
 }
 
-impl Renderer {
-    fn radiance_layer(&mut self) -> &mut RadianceLayer {
-        let device = &self.device;
-        self.radiance
-            .get_or_insert_with(|| RadianceLayer::new(device))
-    }
-
-    /// Uploads a solution to draw with [`Renderer::render_radiance`],
-    /// replacing the last one; no vertices: nothing to draw.
-    pub fn set_radiance(&mut self, vertices: &[RadianceVertex]) {
-        let buffer = (!vertices.is_empty()).then(|| {
-            let buffer = self
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("radiance corners"),
-                    contents: bytemuck::cast_slice(vertices),
-                    usage: wgpu::BufferUsages::VERTEX,
-                });
+impl RadianceLayer {
+    /// Uploads a solution, replacing the last one; no vertices: nothing to draw.
+    pub(super) fn set(&mut self, device: &wgpu::Device, vertices: &[RadianceVertex]) {
+        self.vertices = (!vertices.is_empty()).then(|| {
+            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("radiance corners"),
+                contents: bytemuck::cast_slice(vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
             (buffer, vertices.len() as u32)
         });
-        self.radiance_layer().vertices = buffer;
     }
 
-    /// Whether a solution is uploaded.
-    pub fn has_radiance(&self) -> bool {
-        self.radiance.as_ref().is_some_and(|l| l.vertices.is_some())
+    pub(super) fn has_vertices(&self) -> bool {
+        self.vertices.is_some()
     }
 
     /// Draws the uploaded solution from `scene`'s camera, clamped and
     /// encoded as the scene says, over its background.
-    pub fn render_radiance(
+    pub(super) fn draw(
         &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
         scene: &Scene,
         target: &RenderTarget,
-    ) -> Result<(), RenderError> {
+    ) {
         let aspect = target.width as f32 / target.height as f32;
         let view = GpuRadianceView {
             clip_from_world: scene.camera.clip_from_world(aspect).to_cols_array_2d(),
         };
-        let queue = self.queue.clone();
-        let device = self.device.clone();
-        let layer = self.radiance_layer();
-        queue.write_buffer(&layer.view_buffer, 0, bytemuck::bytes_of(&view));
-        layer.pipeline(&device, target.format, scene.encoding);
+        queue.write_buffer(&self.view_buffer, 0, bytemuck::bytes_of(&view));
+        self.pipeline(device, target.format, scene.encoding);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("render radiance"),
         });
         {
-            let mut pass = super::begin_scene_pass(&mut encoder, target, scene);
-            if let Some((buffer, count)) = &layer.vertices {
-                pass.set_pipeline(&layer.pipelines[&(target.format, scene.encoding)]);
-                pass.set_bind_group(0, &layer.view_bind_group, &[]);
+            let mut pass = begin_scene_pass(&mut encoder, target, scene);
+            if let Some((buffer, count)) = &self.vertices {
+                pass.set_pipeline(&self.pipelines[&(target.format, scene.encoding)]);
+                pass.set_bind_group(0, &self.view_bind_group, &[]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..*count, 0..1);
             }
         }
         queue.submit([encoder.finish()]);
-        self.check_gpu_errors()
     }
 }

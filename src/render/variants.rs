@@ -10,7 +10,7 @@ use crate::mesh::Mesh;
 use crate::scene::{Material, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView};
 use crate::shading::{LightGeometry, ShadingLight};
 
-use super::TargetFormat;
+use super::target::TargetFormat;
 use super::gpu_types::{encoding_code, specular_model_code, terms_code};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,6 +1,7 @@
-//! The source's import graph, read from the files: no two files of `src/`
-//! import each other (directly or through others), and no module imports
-//! one above it in the layering the README's map describes.
+//! The source's shape, read from the files: no two files of `src/` import
+//! each other (directly or through others), no module imports one above it
+//! in the layering the README's map describes, and no function is longer
+//! than [`MAX_FUNCTION_LINES`].
 //!
 //! An import is any path that names another file's module: `use
 //! crate::a::b`, `super::x`, an inline `crate::a::f()`, or a child module
@@ -37,6 +38,9 @@ const LAYERS: &[&[&str]] = &[
     &["app"],
     &["cli"],
 ];
+
+/// The longest a function of `src/` may be, its signature and body.
+const MAX_FUNCTION_LINES: usize = 120;
 
 /// `text` with comments, strings and char literals blanked to spaces (line
 /// breaks kept), so that braces and paths are the code's own.
@@ -477,6 +481,79 @@ fn the_reader_finds_imports_and_cycles() {
     .map(|(k, v)| (k.to_owned(), v.into_iter().map(str::to_owned).collect()))
     .collect();
     assert_eq!(cycles(&graph), [vec!["a", "b", "c"]]);
+}
+
+/// Each function of `code` (outside test modules) as its name and its
+/// lines, from `fn` to the closing brace.
+fn function_lengths(code: &str) -> Vec<(String, usize)> {
+    let bytes = code.as_bytes();
+    let mut found = Vec::new();
+    let mut from = 0;
+    while let Some(at) = code[from..].find("fn ").map(|k| k + from) {
+        from = at + 3;
+        if at > 0 && (bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_') {
+            continue;
+        }
+        let name: String = code[at + 3..].chars().take_while(|c| is_ident(*c)).collect();
+        if name.is_empty() {
+            continue;
+        }
+        // The body opens at the first `{` outside the signature's parentheses
+        // and angle brackets; a `;` first is a declaration without one.
+        let mut depth = 0i32;
+        let mut open = None;
+        for (k, c) in code[at..].char_indices() {
+            match c {
+                '(' | '[' => depth += 1,
+                ')' | ']' => depth -= 1,
+                ';' if depth == 0 => break,
+                '{' if depth == 0 => {
+                    open = Some(at + k);
+                    break;
+                }
+                _ => {}
+            }
+        }
+        let Some(open) = open else { continue };
+        let mut braces = 0;
+        let close = code[open..].char_indices().find_map(|(k, c)| {
+            match c {
+                '{' => braces += 1,
+                '}' => braces -= 1,
+                _ => {}
+            }
+            (braces == 0).then_some(open + k)
+        });
+        let Some(close) = close else { continue };
+        found.push((name, code[at..=close].lines().count()));
+    }
+    found
+}
+
+#[test]
+fn no_function_is_longer_than_the_limit() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut long = Vec::new();
+    for file in files {
+        let code = without_test_modules(&code_only(&std::fs::read_to_string(&file).expect("read")));
+        for (name, lines) in function_lengths(&code) {
+            if lines > MAX_FUNCTION_LINES {
+                long.push(format!("{}: {name}, {lines} lines", file.display()));
+            }
+        }
+    }
+    assert!(long.is_empty(), "functions over {MAX_FUNCTION_LINES} lines:\n{}", long.join("\n"));
+}
+
+#[test]
+fn the_function_reader_measures_bodies() {
+    let code = "fn a() {\n    if x { y }\n}\nfn b<T: Fn(u8) -> u8>(f: T) -> [u8; 2] {\n}\ntrait T { fn c(); }\n";
+    assert_eq!(
+        function_lengths(code),
+        [("a".to_owned(), 3), ("b".to_owned(), 2)]
+    );
 }
 
 #[test]
