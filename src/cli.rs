@@ -708,17 +708,17 @@ pub fn run_editor(start: EditorStart) -> Result<(), String> {
                 app.open_preset_or_builtin(path);
             }
             if let Some(compare) = start.compare {
-                app.compare = compare;
+                app.shared.compare = compare;
             }
             if let Some(pixel) = start.probe {
                 app.probe_pixel(pixel);
             }
             if let Some(method) = start.method {
-                app.method = method;
+                app.shared.method = method;
             }
-            app.playing = start.play;
-            app.show_heatmap = start.heatmap;
-            app.show_diagnostics = start.diagnostics;
+            app.shared.playing = start.play;
+            app.shared.show_heatmap = start.heatmap;
+            app.shared.show_diagnostics = start.diagnostics;
             app.traced.show_photons = start.show_photons;
             Ok(Box::new(match start.screenshot {
                 Some(request) => app.with_screenshot(request),

@@ -64,12 +64,12 @@ fn bright_pixels(image: &image::RgbaImage) -> usize {
 #[test]
 fn space_cycles_the_shading_modes_and_the_viewport_follows() {
     let mut harness = editor(Scene::default());
-    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    assert_eq!(harness.state().shared.scene.shading, ShadingMode::Gouraud);
     let mut previous = viewport(&harness);
     for expected in [ShadingMode::Phong, ShadingMode::Flat, ShadingMode::Gouraud] {
         harness.key_press(Key::Space);
         harness.run();
-        assert_eq!(harness.state().scene.shading, expected);
+        assert_eq!(harness.state().shared.scene.shading, expected);
         let image = viewport(&harness);
         assert_ne!(image, previous, "{expected:?} must look different");
         previous = image;
@@ -87,7 +87,7 @@ fn space_types_into_a_field_instead_of_cycling() {
     harness.key_press(Key::Space);
     harness.get(field()).type_text("a b");
     harness.run();
-    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    assert_eq!(harness.state().shared.scene.shading, ShadingMode::Gouraud);
     assert_eq!(harness.get(field()).value().as_deref(), Some("a b"));
 }
 
@@ -106,7 +106,7 @@ fn dragging_shininess_shrinks_the_highlight_and_one_undo_restores_it() {
         slider.left_center() + egui::vec2(2.0, 0.0),
         slider.right_center(),
     );
-    let shininess = harness.state().scene.objects[0].material.shininess;
+    let shininess = harness.state().shared.scene.objects[0].material.shininess;
     assert!(shininess > 1000.0, "dragged to the right end: {shininess}");
     let narrow = bright_pixels(&viewport(&harness));
     assert!(
@@ -117,7 +117,7 @@ fn dragging_shininess_shrinks_the_highlight_and_one_undo_restores_it() {
     harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     harness.run();
     assert_eq!(
-        harness.state().scene.objects[0].material.shininess,
+        harness.state().shared.scene.objects[0].material.shininess,
         4.0,
         "one undo undoes the whole drag"
     );
@@ -125,7 +125,7 @@ fn dragging_shininess_shrinks_the_highlight_and_one_undo_restores_it() {
     harness.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     harness.run();
     assert_eq!(
-        harness.state().scene.objects[0].material.shininess,
+        harness.state().shared.scene.objects[0].material.shininess,
         shininess,
         "redo"
     );
@@ -138,7 +138,7 @@ fn adding_lights_stops_at_the_maximum_and_removing_works() {
         harness.get_by_label("Add light").click();
         harness.run();
     }
-    assert_eq!(harness.state().scene.lights.len(), MAX_LIGHTS);
+    assert_eq!(harness.state().shared.scene.lights.len(), MAX_LIGHTS);
     assert!(
         harness
             .get_by_label("Add light")
@@ -146,11 +146,11 @@ fn adding_lights_stops_at_the_maximum_and_removing_works() {
             .is_disabled()
     );
 
-    let second = harness.state().scene.lights[1].clone();
+    let second = harness.state().shared.scene.lights[1].clone();
     harness.get_by_label("Remove light 1").click();
     harness.run();
-    assert_eq!(harness.state().scene.lights.len(), MAX_LIGHTS - 1);
-    assert_eq!(harness.state().scene.lights[0], second);
+    assert_eq!(harness.state().shared.scene.lights.len(), MAX_LIGHTS - 1);
+    assert_eq!(harness.state().shared.scene.lights[0], second);
     assert!(
         !harness
             .get_by_label("Add light")
@@ -183,19 +183,19 @@ fn specular_only_is_black_where_n_dot_l_is_not_positive() {
 #[test]
 fn an_idle_editor_renders_no_frames_and_a_playing_one_does() {
     let mut harness = editor(Scene::default());
-    let settled = harness.state().stats.rendered_frames;
+    let settled = harness.state().shared.stats.rendered_frames;
     assert!(settled >= 1);
     harness.run_steps(30);
     assert_eq!(
-        harness.state().stats.rendered_frames,
+        harness.state().shared.stats.rendered_frames,
         settled,
         "paused, no input: no frames"
     );
 
     harness.key_press(Key::P);
     harness.run_steps(10);
-    assert!(harness.state().playing);
-    let playing = harness.state().stats.rendered_frames - settled;
+    assert!(harness.state().shared.playing);
+    let playing = harness.state().shared.stats.rendered_frames - settled;
     assert!(
         playing >= 9,
         "playing renders every frame ({playing} of 10)"
@@ -227,13 +227,14 @@ fn a_model_that_fails_to_load_is_reported_and_the_scene_kept() {
     harness.get_by_label("Load OBJ").click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.scene, Scene::default(), "the scene is kept");
+    assert_eq!(app.shared.scene, Scene::default(), "the scene is kept");
     assert!(
-        app.errors
+        app.shared
+            .errors
             .iter()
             .any(|e| e.contains("/nonexistent/model.obj") && e.contains("no such file")),
         "{:?}",
-        app.errors
+        app.shared.errors
     );
     harness
         .get_by_label_contains("/nonexistent/model.obj")
@@ -250,7 +251,7 @@ fn a_model_that_fails_to_load_is_reported_and_the_scene_kept() {
     let app = harness.state();
     assert_eq!(app.meshes().expect("meshes").0[1].triangle_count(), 968);
     assert_ne!(
-        app.scene.camera,
+        app.shared.scene.camera,
         Scene::default().camera,
         "framed on the model"
     );
@@ -286,14 +287,14 @@ fn dragging_a_light_gizmo_moves_the_light_and_undo_puts_it_back() {
         ..Scene::default()
     };
     let mut harness = editor(scene);
-    let before = harness.state().scene.clone();
+    let before = harness.state().shared.scene.clone();
     let gizmo = harness.get_by_label("Light 1 gizmo").rect();
     drag(
         &mut harness,
         gizmo.center(),
         gizmo.center() + egui::vec2(80.0, -40.0),
     );
-    let after = harness.state().scene.clone();
+    let after = harness.state().shared.scene.clone();
     let LightKind::Point { position } = after.lights[0].kind else {
         panic!("still a point light")
     };
@@ -317,7 +318,11 @@ fn dragging_a_light_gizmo_moves_the_light_and_undo_puts_it_back() {
         harness.run();
         viewport(&harness)
     });
-    assert_eq!(harness.state().scene, before, "one undo puts it back");
+    assert_eq!(
+        harness.state().shared.scene,
+        before,
+        "one undo puts it back"
+    );
 }
 
 #[test]
@@ -348,6 +353,7 @@ fn the_compare_view_splits_the_viewport_by_shading_mode() {
     let left = viewport(&harness);
     let right = harness
         .state()
+        .shared
         .compared_image()
         .expect("the right half rendered");
     assert_eq!(left.dimensions(), right.dimensions());
@@ -399,19 +405,20 @@ fn clicking_a_pixel_probes_it_and_its_total_matches_the_viewport() {
         );
     }
     let lights: Vec<_> = app
+        .shared
         .scene
         .lights
         .iter()
-        .filter_map(|l| shadelab::shading::ShadingLight::from_light(l, app.time))
+        .filter_map(|l| shadelab::shading::ShadingLight::from_light(l, app.shared.time))
         .collect();
     for point in &probe.points {
         let expected = shadelab::shading::shade(
             point.p,
             point.n,
-            app.scene.camera.eye().as_dvec3(),
+            app.shared.scene.camera.eye().as_dvec3(),
             &point.material,
             &lights,
-            app.scene.specular_model,
+            app.shared.scene.specular_model,
         );
         assert_eq!(
             point.terms, expected,
@@ -428,7 +435,7 @@ fn the_diagnostics_overlay_turns_on_with_its_legend() {
     harness.run();
     harness.get_by_label("Diagnostics overlay").click();
     harness.run();
-    assert!(harness.state().show_diagnostics);
+    assert!(harness.state().shared.show_diagnostics);
     harness
         .get_by_label_contains("N·L <= 0 for every light")
         .rect();
@@ -442,6 +449,6 @@ fn the_error_heatmap_turns_on_with_its_scale() {
     harness.run();
     harness.get_by_label("Error heatmap").click();
     harness.run();
-    assert!(harness.state().show_heatmap);
+    assert!(harness.state().shared.show_heatmap);
     harness.get_by_label_contains("16/255 and more").rect();
 }

@@ -27,7 +27,7 @@ fn file_dialog(harness: &mut Harness<'static, EditorApp>, entry: &str, path: &Pa
     harness.get_by_label_contains(entry).click();
     harness.run();
     assert!(
-        harness.state().file_dialog.is_some(),
+        harness.state().files.dialog.is_some(),
         "{entry} opens a dialog"
     );
     let field = || by().role(egui::accesskit::Role::TextInput).label("Path");
@@ -40,7 +40,7 @@ fn file_dialog(harness: &mut Harness<'static, EditorApp>, entry: &str, path: &Pa
     harness.run();
     harness.get_by_label(verb).click();
     harness.run();
-    assert!(harness.state().file_dialog.is_none(), "the dialog closes");
+    assert!(harness.state().files.dialog.is_none(), "the dialog closes");
 }
 
 fn phong_scene() -> Scene {
@@ -61,9 +61,9 @@ fn a_preset_opens_from_the_file_menu() {
     let mut harness = editor();
     file_dialog(&mut harness, "Open preset…", &path, "Open");
     let app = harness.state();
-    assert_eq!(app.scene, phong_scene());
-    assert_eq!(app.current_file.as_deref(), Some(path.as_path()));
-    assert!(app.errors.is_empty(), "{:?}", app.errors);
+    assert_eq!(app.shared.scene, phong_scene());
+    assert_eq!(app.files.current_file.as_deref(), Some(path.as_path()));
+    assert!(app.shared.errors.is_empty(), "{:?}", app.shared.errors);
 }
 
 #[test]
@@ -75,8 +75,8 @@ fn a_broken_preset_is_reported_with_its_line_and_changes_nothing() {
     let mut harness = editor();
     file_dialog(&mut harness, "Open preset…", &path, "Open");
     let app = harness.state();
-    assert_eq!(app.scene, Scene::default(), "nothing changed");
-    let error = app.errors.first().expect("an error is shown");
+    assert_eq!(app.shared.scene, Scene::default(), "nothing changed");
+    let error = app.shared.errors.first().expect("an error is shown");
     let location = format!("{}:", path.display());
     assert!(
         error.starts_with(&location) && error.contains("shininess"),
@@ -138,9 +138,9 @@ fn a_builtin_material_changes_the_selected_object_and_not_the_lights() {
     else {
         panic!("Gold is built in")
     };
-    assert_eq!(app.scene.objects[1].material, gold);
-    assert_eq!(app.scene.lights, Scene::default().lights);
-    assert_eq!(app.scene.objects[0], Scene::default().objects[0]);
+    assert_eq!(app.shared.scene.objects[1].material, gold);
+    assert_eq!(app.shared.scene.lights, Scene::default().lights);
+    assert_eq!(app.shared.scene.objects[0], Scene::default().objects[0]);
 }
 
 #[derive(Debug)]
@@ -167,7 +167,7 @@ fn dropping_a_preset_and_a_model_on_the_window() {
         .dropped_files
         .push(Arc::new(Dropped(path)));
     harness.run();
-    assert_eq!(harness.state().scene, phong_scene());
+    assert_eq!(harness.state().shared.scene, phong_scene());
 
     let teapot = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -203,13 +203,19 @@ fn a_model_with_materials_stands_as_one_object_per_material() {
         .push(Arc::new(Dropped(model)));
     harness.run();
     let app = harness.state();
-    let names: Vec<&str> = app.scene.objects.iter().map(|o| o.name.as_str()).collect();
+    let names: Vec<&str> = app
+        .shared
+        .scene
+        .objects
+        .iter()
+        .map(|o| o.name.as_str())
+        .collect();
     assert_eq!(
         names,
         ["plane", "two_materials: red", "two_materials: blue"]
     );
     assert_eq!(app.meshes().expect("meshes").0.len(), 3);
-    assert!(app.errors.is_empty(), "{:?}", app.errors);
+    assert!(app.shared.errors.is_empty(), "{:?}", app.shared.errors);
 }
 
 /// The viewport draws the meshes of the scene just opened, not the ones it
@@ -316,12 +322,16 @@ fn the_file_dialog_takes_the_keyboard_when_it_opens() {
     type_keys(&mut harness, &[(Key::P, "p"), (Key::Space, " ")]);
     let app = harness.state();
     assert_eq!(
-        app.file_dialog.as_ref().map(|d| d.path.as_str()),
+        app.files.dialog.as_ref().map(|d| d.path.as_str()),
         Some("p "),
         "the keys went into the path"
     );
-    assert!(!app.playing, "P typed into the path does not play");
-    assert_eq!(app.scene.shading, ShadingMode::Gouraud, "nor Space shade");
+    assert!(!app.shared.playing, "P typed into the path does not play");
+    assert_eq!(
+        app.shared.scene.shading,
+        ShadingMode::Gouraud,
+        "nor Space shade"
+    );
 }
 
 #[test]
@@ -345,7 +355,8 @@ fn the_file_dialog_stays_in_place_and_closes_only_when_asked() {
     assert_eq!(
         harness
             .state()
-            .file_dialog
+            .files
+            .dialog
             .as_ref()
             .map(|d| d.path.as_str()),
         Some(typed.as_str()),
@@ -353,7 +364,7 @@ fn the_file_dialog_stays_in_place_and_closes_only_when_asked() {
     );
     harness.key_press(Key::Escape);
     harness.run();
-    assert!(harness.state().file_dialog.is_none(), "Escape cancels");
+    assert!(harness.state().files.dialog.is_none(), "Escape cancels");
 }
 
 /// A scene from the library has no file: Ctrl+S asks where instead of
@@ -368,7 +379,7 @@ fn ctrl_s_after_a_builtin_scene_asks_where_to_save() {
     harness.run();
     press(&mut harness, "Presets");
     press(&mut harness, "Lecture scene");
-    assert_eq!(harness.state().current_file, None, "untitled");
+    assert_eq!(harness.state().files.current_file, None, "untitled");
     harness.key_press_modifiers(Modifiers::COMMAND, Key::S);
     harness.run();
     assert_eq!(
@@ -376,7 +387,7 @@ fn ctrl_s_after_a_builtin_scene_asks_where_to_save() {
         Preset::Scene(phong_scene())
     );
     assert_eq!(
-        harness.state().file_dialog.as_ref().map(|d| d.action),
+        harness.state().files.dialog.as_ref().map(|d| d.action),
         Some(shadelab::app::FileAction::SavePresetAs)
     );
 }
@@ -411,7 +422,7 @@ fn unsaved_changes_are_asked_about_before_the_scene_is_replaced() {
         }),
     ];
     for (what, trigger) in triggers {
-        harness.state_mut().scene.shading = ShadingMode::Flat;
+        harness.state_mut().shared.scene.shading = ShadingMode::Flat;
         harness.run();
         assert!(harness.state().unsaved(), "{what}: a change");
         trigger(&mut harness, &other);
@@ -426,7 +437,7 @@ fn unsaved_changes_are_asked_about_before_the_scene_is_replaced() {
             "{what}: answered"
         );
         assert_eq!(
-            harness.state().scene.shading,
+            harness.state().shared.scene.shading,
             ShadingMode::Flat,
             "{what}: Cancel and Escape keep the changes"
         );
@@ -434,7 +445,7 @@ fn unsaved_changes_are_asked_about_before_the_scene_is_replaced() {
         harness.get_by_label("Discard").click();
         harness.run();
         assert_ne!(
-            harness.state().scene.shading,
+            harness.state().shared.scene.shading,
             ShadingMode::Flat,
             "{what}: Discard replaces the scene"
         );
@@ -449,7 +460,7 @@ fn closing_the_window_asks_about_unsaved_changes_and_saves_them() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("kept.toml");
     let mut harness = editor();
-    harness.state_mut().scene.shading = ShadingMode::Flat;
+    harness.state_mut().shared.scene.shading = ShadingMode::Flat;
     harness.run();
     let commands = request_close(&mut harness);
     assert!(
@@ -481,7 +492,7 @@ fn closing_the_window_asks_about_unsaved_changes_and_saves_them() {
 #[test]
 fn quit_asks_about_unsaved_changes_and_cancel_keeps_the_window() {
     let mut harness = editor();
-    harness.state_mut().scene.shading = ShadingMode::Flat;
+    harness.state_mut().shared.scene.shading = ShadingMode::Flat;
     harness.run();
     open_menu_entry(&mut harness, "Quit");
     harness.get_by_label("Cancel").click();
@@ -540,20 +551,20 @@ fn after_a_crash_the_next_start_offers_the_unsaved_scene() {
     assert!(store.is_file(), "an offer not answered is made again");
     drop(harness);
     let mut harness = editor_keeping(&store);
-    assert_eq!(harness.state().scene.shading, ShadingMode::Gouraud);
+    assert_eq!(harness.state().shared.scene.shading, ShadingMode::Gouraud);
     harness.key_press(Key::Space);
     harness.run();
     assert_eq!(
-        harness.state().scene.shading,
+        harness.state().shared.scene.shading,
         ShadingMode::Gouraud,
         "the offer holds the keyboard"
     );
     harness.get_by_label("Restore").click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.scene.shading, ShadingMode::Phong, "restored");
+    assert_eq!(app.shared.scene.shading, ShadingMode::Phong, "restored");
     assert!(
-        app.unsaved() && app.current_file.is_none(),
+        app.unsaved() && app.files.current_file.is_none(),
         "untitled, unsaved"
     );
 }
@@ -610,7 +621,7 @@ fn the_saved_notice_goes_with_the_next_edit_and_the_dialog_names_its_folder() {
     harness.key_press(Key::Space);
     harness.key_press(Key::Space);
     harness.run();
-    assert_eq!(harness.state().scene, Scene::default());
+    assert_eq!(harness.state().shared.scene, Scene::default());
     assert!(harness.query_by_label(&saved).is_some());
 
     harness.get_by_label("File").click();

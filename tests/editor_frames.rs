@@ -79,7 +79,7 @@ fn the_diagnostics_overlay_tints_the_saturated_pixels_of_the_window() {
     let mut harness = editor_sized(saturating_scene(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let off = frame(&mut harness);
-    harness.state_mut().show_diagnostics = true;
+    harness.state_mut().shared.show_diagnostics = true;
     wait_for_overlays(&mut harness);
     let on = frame(&mut harness);
     let white: Vec<(u32, u32)> = raw
@@ -131,7 +131,7 @@ fn the_error_heatmap_changes_the_window_where_flat_shading_errs() {
     let mut harness = editor_sized(scene.clone(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let off = frame(&mut harness);
-    harness.state_mut().show_heatmap = true;
+    harness.state_mut().shared.show_heatmap = true;
     wait_for_overlays(&mut harness);
     let on = frame(&mut harness);
     let (w, h) = (raw.width() / 2, raw.height() / 2);
@@ -166,7 +166,7 @@ fn both_default_lights_and_their_orbits_are_drawn_in_the_window() {
     let mut harness = editor_sized(Scene::default(), WINDOW);
     let raw = harness.state().viewport_image().expect("rendered");
     let shown = frame(&mut harness);
-    let scene = harness.state().scene.clone();
+    let scene = harness.state().shared.scene.clone();
     for (i, light) in scene.lights.iter().enumerate() {
         let gizmo = harness
             .get_by_label(&format!("Light {} gizmo", i + 1))
@@ -210,7 +210,7 @@ fn both_default_lights_and_their_orbits_are_drawn_in_the_window() {
 #[test]
 fn the_compare_view_labels_each_half_in_the_window() {
     let mut harness = editor_sized(Scene::default(), WINDOW);
-    harness.state_mut().compare = Compare::Shading(ShadingMode::Phong);
+    harness.state_mut().shared.compare = Compare::Shading(ShadingMode::Phong);
     harness.run();
     let shown = frame(&mut harness);
     let raw = harness.state().viewport_image().expect("rendered");

@@ -90,7 +90,7 @@ fn clicking_a_lights_header_selects_it_for_the_plots() {
     let mut harness = editor(Scene::default());
     harness.get_by_label_contains("Light 2 (").click();
     harness.run();
-    assert_eq!(harness.state().plot_light, 1);
+    assert_eq!(harness.state().panels.plot_light, 1);
     assert!(harness.query_by_label("Remove light 2").is_some());
 }
 
@@ -111,9 +111,11 @@ fn a_new_light_is_in_view_and_does_not_burn_the_floor_white() {
     harness.get_by_label("Add light").click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.scene.lights.len(), 3);
-    assert_eq!(app.plot_light, 2, "the new light is selected");
-    let position = app.scene.lights[2].position_at(0.0).expect("a point light");
+    assert_eq!(app.shared.scene.lights.len(), 3);
+    assert_eq!(app.panels.plot_light, 2, "the new light is selected");
+    let position = app.shared.scene.lights[2]
+        .position_at(0.0)
+        .expect("a point light");
     let view = viewport_rect(&harness);
     let clip = camera.clip_from_world(view.width() / view.height()) * position.extend(1.0);
     assert!(clip.w > 0.0, "in front of the camera: {position}");
@@ -134,9 +136,9 @@ fn a_new_light_is_in_view_and_does_not_burn_the_floor_white() {
 fn saturated_share(harness: &Harness<'_, EditorApp>) -> f64 {
     let app = harness.state();
     let found = shadelab::reference::probe::diagnose(
-        &app.scene,
+        &app.shared.scene,
         app.meshes().expect("meshes"),
-        app.time,
+        app.shared.time,
         (160, 120),
     );
     let saturated = found.iter().flatten().filter(|d| d.saturated).count();
@@ -146,19 +148,19 @@ fn saturated_share(harness: &Harness<'_, EditorApp>) -> f64 {
 #[test]
 fn changing_a_lights_kind_keeps_its_orbit() {
     let mut harness = editor(Scene::default());
-    let orbit = harness.state().scene.lights[0].orbit.clone();
+    let orbit = harness.state().shared.scene.lights[0].orbit.clone();
     assert!(orbit.is_some());
     for kind in ["spot", "directional", "point"] {
         harness.get_by_label(kind).click();
         harness.run();
-        let light = &harness.state().scene.lights[0];
+        let light = &harness.state().shared.scene.lights[0];
         match light.kind {
             LightKind::Directional { .. } => assert_eq!(light.orbit, None),
             _ => assert_eq!(light.orbit, orbit, "as {kind}"),
         }
     }
     assert!(matches!(
-        harness.state().scene.lights[0].kind,
+        harness.state().shared.scene.lights[0].kind,
         LightKind::Point { .. }
     ));
 }
@@ -170,11 +172,11 @@ fn rescaling_shininess_on_a_model_switch_changes_the_selected_object_only() {
         ..Scene::default()
     };
     let mut harness = editor(scene);
-    let before = harness.state().scene.clone();
+    let before = harness.state().shared.scene.clone();
     let kd = harness.get_by_label("Diffuse Kd").rect();
     let blinn_phong = in_panel(&harness, "Blinn-Phong").center();
     click_at(&mut harness, blinn_phong);
-    assert!(harness.state().rescale_offer.is_some());
+    assert!(harness.state().panels.rescale_offer.is_some());
     assert_eq!(
         harness.get_by_label("Diffuse Kd").rect(),
         kd,
@@ -185,19 +187,19 @@ fn rescaling_shininess_on_a_model_switch_changes_the_selected_object_only() {
         .click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.scene.specular_model, SpecularModel::BlinnPhong);
+    assert_eq!(app.shared.scene.specular_model, SpecularModel::BlinnPhong);
     let shininess = |s: &Scene, i: usize| s.objects[i].material.shininess;
     assert_eq!(
-        shininess(&app.scene, 1),
+        shininess(&app.shared.scene, 1),
         shininess(&before, 1) * 4.0,
         "the cube"
     );
     assert_eq!(
-        shininess(&app.scene, 0),
+        shininess(&app.shared.scene, 0),
         shininess(&before, 0),
         "the plane keeps its"
     );
-    assert!(app.rescale_offer.is_none());
+    assert!(app.panels.rescale_offer.is_none());
 }
 
 #[test]
@@ -205,14 +207,16 @@ fn the_object_transform_is_edited_in_the_panel_and_undone_in_one_step() {
     let mut harness = editor(Scene::default());
     harness.get_by_label("Transform").click();
     harness.run();
-    let before = harness.state().scene.clone();
+    let before = harness.state().shared.scene.clone();
     let field = harness.get_by_label("Translation x").rect();
     drag(
         &mut harness,
         field.center(),
         field.center() + egui::vec2(40.0, 0.0),
     );
-    let moved = harness.state().scene.objects[1].transform.translation;
+    let moved = harness.state().shared.scene.objects[1]
+        .transform
+        .translation;
     assert!(moved.x > 0.5, "dragged right: {moved}");
     let was = before.objects[1].transform.translation;
     assert_eq!((moved.y, moved.z), (was.y, was.z));
@@ -221,7 +225,7 @@ fn the_object_transform_is_edited_in_the_panel_and_undone_in_one_step() {
     }
     harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     harness.run();
-    assert_eq!(harness.state().scene, before, "one undo step");
+    assert_eq!(harness.state().shared.scene, before, "one undo step");
 }
 
 #[test]
@@ -242,7 +246,7 @@ fn the_shininess_slider_spans_the_panel_and_gives_1_to_256_most_of_it() {
     );
     // Its middle is 16, geometric middle of 1 and 256.
     click_at(&mut harness, slider.center());
-    let s = harness.state().scene.objects[1].material.shininess;
+    let s = harness.state().shared.scene.objects[1].material.shininess;
     assert!((8.0..=32.0).contains(&s), "middle: {s}");
     // Typing reaches 10⁶.
     let field = || {
@@ -255,7 +259,10 @@ fn the_shininess_slider_spans_the_panel_and_gives_1_to_256_most_of_it() {
     harness.get(field()).type_text("1000000");
     harness.key_press(Key::Enter);
     harness.run();
-    assert_eq!(harness.state().scene.objects[1].material.shininess, 1e6);
+    assert_eq!(
+        harness.state().shared.scene.objects[1].material.shininess,
+        1e6
+    );
 }
 
 /// The 8-bit color the window shows at `at`.
@@ -281,7 +288,7 @@ fn a_swatch_shows_the_color_as_the_viewport_does() {
         "classic: {shown:?}"
     );
     // sRGB encoding: the viewport encodes 0.31 to 151.
-    harness.state_mut().scene.encoding = shadelab::scene::OutputEncoding::Srgb;
+    harness.state_mut().shared.scene.encoding = shadelab::scene::OutputEncoding::Srgb;
     harness.run();
     assert_eq!(
         harness.get_by_label("Diffuse Kd color").value().as_deref(),
@@ -299,12 +306,16 @@ fn opening_a_color_picker_changes_nothing_and_hex_sets_the_color() {
     let mut scene = Scene::default();
     scene.objects[1].material.diffuse = Vec3::new(0.31, 0.57, 0.93);
     let mut harness = editor(scene);
-    let before = harness.state().scene.clone();
+    let before = harness.state().shared.scene.clone();
     harness.get_by_label("Diffuse Kd color").click();
     harness.run();
     // The picker is open (and drew its text: a missing glyph panics here).
     harness.get_by_label("hue").rect();
-    assert_eq!(harness.state().scene, before, "opening is not a change");
+    assert_eq!(
+        harness.state().shared.scene,
+        before,
+        "opening is not a change"
+    );
     assert!(!harness.state().can_undo(), "and no undo step");
 
     let hex = || by().role(egui::accesskit::Role::TextInput).value("#4F91ED");
@@ -316,7 +327,7 @@ fn opening_a_color_picker_changes_nothing_and_hex_sets_the_color() {
         .type_text("#FF8000");
     harness.key_press(Key::Enter);
     harness.run();
-    let kd = harness.state().scene.objects[1].material.diffuse;
+    let kd = harness.state().shared.scene.objects[1].material.diffuse;
     assert!(
         (kd - Vec3::new(1.0, 128.0 / 255.0, 0.0))
             .abs()
@@ -334,7 +345,7 @@ fn number_fields_keep_the_panel_width() {
     });
     let before = viewport_rect(&harness);
     {
-        let scene = &mut harness.state_mut().scene;
+        let scene = &mut harness.state_mut().shared.scene;
         scene.lights[0].kind = LightKind::Point {
             position: Vec3::new(-999_999.9, -123_456.8, -98_765.43),
         };
@@ -524,7 +535,7 @@ fn the_side_panel_keeps_its_width_and_clips_no_control() {
         seen.push((header, edge(&harness)));
     }
     for method in Method::ALL {
-        harness.state_mut().method = method;
+        harness.state_mut().shared.method = method;
         for _ in 0..4 {
             harness.step();
         }

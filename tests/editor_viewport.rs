@@ -29,7 +29,7 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     let mut harness = editor(Scene::default());
     let phong = toolbar_button(&harness, "Phong");
     click_at(&mut harness, phong.center());
-    assert_eq!(harness.state().scene.shading, ShadingMode::Phong);
+    assert_eq!(harness.state().shared.scene.shading, ShadingMode::Phong);
     // The specular model's Phong is the second "Phong" in the toolbar.
     let viewport = harness.get_by_label("Viewport").rect();
     let model = harness
@@ -39,17 +39,20 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
         .max_by(|a, b| a.min.x.total_cmp(&b.min.x))
         .expect("two Phong buttons");
     click_at(&mut harness, model.center());
-    assert_eq!(harness.state().scene.specular_model, SpecularModel::Phong);
+    assert_eq!(
+        harness.state().shared.scene.specular_model,
+        SpecularModel::Phong
+    );
     assert!(
-        harness.state().rescale_offer.is_some(),
+        harness.state().panels.rescale_offer.is_some(),
         "a model switch from the toolbar offers to rescale the shininess too"
     );
     let play = toolbar_button(&harness, "Play");
     click_at(&mut harness, play.center());
-    assert!(harness.state().playing);
+    assert!(harness.state().shared.playing);
     let pause = toolbar_button(&harness, "Pause");
     click_at(&mut harness, pause.center());
-    assert!(!harness.state().playing);
+    assert!(!harness.state().shared.playing);
 
     // Its three menus: the method, the term view, then the compare.
     let combos: Vec<egui::Rect> = harness
@@ -71,23 +74,26 @@ fn the_toolbar_flips_shading_specular_play_view_and_compare() {
     click_at(&mut harness, combos[0].center());
     let radiosity = nearest(&harness, "Radiosity", combos[0]);
     click_at(&mut harness, radiosity.center());
-    assert_eq!(harness.state().method, shadelab::app::Method::Radiosity);
+    assert_eq!(
+        harness.state().shared.method,
+        shadelab::app::Method::Radiosity
+    );
     click_at(&mut harness, combos[0].center());
     let local = nearest(&harness, "Local", combos[0]);
     click_at(&mut harness, local.center());
-    assert_eq!(harness.state().method, shadelab::app::Method::Local);
+    assert_eq!(harness.state().shared.method, shadelab::app::Method::Local);
     click_at(&mut harness, combos[1].center());
     // The popup's entry, not the side panel's button of that name.
     let entry = nearest(&harness, "Specular only", combos[1]);
     click_at(&mut harness, entry.center());
-    assert_eq!(harness.state().scene.view, TermView::Specular);
+    assert_eq!(harness.state().shared.scene.view, TermView::Specular);
     click_at(&mut harness, combos[2].center());
     harness.get_by_label("vs Flat").click();
     for _ in 0..3 {
         harness.step();
     }
     assert_eq!(
-        harness.state().compare,
+        harness.state().shared.compare,
         shadelab::app::Compare::Shading(ShadingMode::Flat)
     );
 }
@@ -102,12 +108,12 @@ fn the_animation_follows_wall_time_when_frames_are_slow() {
         .wgpu()
         .build_eframe(move |cc| EditorApp::new(cc, scene));
     harness.run();
-    harness.state_mut().playing = true;
+    harness.state_mut().shared.playing = true;
     for _ in 0..5 {
         harness.step();
     }
     // The first frame follows the pause; the next four are 0.5 s each.
-    let time = harness.state().time;
+    let time = harness.state().shared.time;
     assert!(
         (time - 2.0).abs() < 1e-3,
         "2 s of wall time moved the lights by {time} s"
@@ -117,7 +123,7 @@ fn the_animation_follows_wall_time_when_frames_are_slow() {
 #[test]
 fn the_status_bar_fits_at_800_by_600_with_time_frame_rate_and_gpu_time() {
     let mut harness = editor_sized(Scene::default(), egui::vec2(800.0, 600.0));
-    harness.state_mut().playing = true;
+    harness.state_mut().shared.playing = true;
     for _ in 0..6 {
         harness.step();
     }
@@ -147,7 +153,7 @@ fn the_toolbar_keeps_to_one_row_at_800_by_600_and_in_every_compare() {
         (egui::vec2(1280.0, 800.0), shadelab::app::Compare::Methods),
     ] {
         let mut harness = editor_sized(Scene::default(), size);
-        harness.state_mut().compare = compare;
+        harness.state_mut().shared.compare = compare;
         harness.run();
         let viewport = harness.get_by_label("Viewport").rect();
         let menu_bottom = harness.get_by_label("File").rect().max.y;
@@ -186,17 +192,17 @@ fn f1_lists_every_key_and_escape_closes_the_list() {
     ] {
         assert!(harness.query_by_label(key).is_some(), "{key} is listed");
     }
-    assert!(harness.state().show_shortcuts);
+    assert!(harness.state().shared.show_shortcuts);
     harness.key_press(Key::Escape);
     harness.run();
-    assert!(!harness.state().show_shortcuts);
+    assert!(!harness.state().shared.show_shortcuts);
     assert!(harness.query_by_label("Ctrl+O").is_none());
     // And from the Help menu.
     harness.get_by_label("Help").click();
     harness.run();
     harness.get_by_label_contains("Keyboard shortcuts").click();
     harness.run();
-    assert!(harness.state().show_shortcuts);
+    assert!(harness.state().shared.show_shortcuts);
 }
 
 #[test]
@@ -250,7 +256,7 @@ fn a_spot_is_aimed_by_dragging_its_tip_and_undo_puts_it_back() {
     let mut harness = editor(one_light_scene(spot));
     let tip = harness.get_by_label("Light 1 aim").rect().center();
     drag(&mut harness, tip, tip + egui::vec2(60.0, 0.0));
-    let LightKind::Spot { direction, .. } = harness.state().scene.lights[0].kind else {
+    let LightKind::Spot { direction, .. } = harness.state().shared.scene.lights[0].kind else {
         panic!("still a spot");
     };
     assert!(
@@ -259,7 +265,7 @@ fn a_spot_is_aimed_by_dragging_its_tip_and_undo_puts_it_back() {
     );
     harness.key_press_modifiers(egui::Modifiers::COMMAND, Key::Z);
     harness.run();
-    let LightKind::Spot { direction, .. } = harness.state().scene.lights[0].kind else {
+    let LightKind::Spot { direction, .. } = harness.state().shared.scene.lights[0].kind else {
         panic!("still a spot");
     };
     assert!(
@@ -274,7 +280,7 @@ fn a_directional_light_has_an_arrow_gizmo_that_turns_it() {
     let mut harness = editor(one_light_scene(sun));
     let gizmo = harness.get_by_label("Light 1 gizmo").rect().center();
     drag(&mut harness, gizmo, gizmo + egui::vec2(-120.0, 40.0));
-    let LightKind::Directional { direction } = harness.state().scene.lights[0].kind else {
+    let LightKind::Directional { direction } = harness.state().shared.scene.lights[0].kind else {
         panic!("still directional");
     };
     let before = Vec3::new(-0.3, -1.0, -0.2).normalize();
@@ -291,6 +297,7 @@ fn an_error_floats_over_the_viewport_and_moves_no_control() {
     let add_light = harness.get_by_label("Add light").rect();
     harness
         .state_mut()
+        .shared
         .errors
         .push("model.obj:3: a face needs three vertices".to_owned());
     harness.run();
@@ -305,5 +312,5 @@ fn an_error_floats_over_the_viewport_and_moves_no_control() {
     assert_eq!(harness.get_by_label("Add light").rect(), add_light);
     harness.get_by_label("Dismiss").click();
     harness.run();
-    assert!(harness.state().errors.is_empty());
+    assert!(harness.state().shared.errors.is_empty());
 }

@@ -16,7 +16,7 @@ use shadelab::scene::{Camera, Light, Scene};
 /// The Cornell box path traced until stopped.
 fn tracing() -> Harness<'static, EditorApp> {
     let mut harness = cornell_box_editor();
-    harness.state_mut().method = Method::PathTracing;
+    harness.state_mut().shared.method = Method::PathTracing;
     harness.state_mut().traced.path.target = None;
     wait_until(&mut harness, "a pass", |app| app.traced_current().is_some());
     harness
@@ -60,7 +60,10 @@ fn escape_closes_a_menu_or_a_window_before_it_stops_the_passes() {
     harness.key_press(egui::Key::Escape);
     harness.step();
     harness.step();
-    assert!(!harness.state().show_shortcuts, "Escape closed the window");
+    assert!(
+        !harness.state().shared.show_shortcuts,
+        "Escape closed the window"
+    );
     assert!(!stopped(&mut harness), "and only the window");
 
     harness.key_press(egui::Key::Escape);
@@ -77,7 +80,7 @@ fn a_running_job_repaints_its_progress_without_input() {
     let mut harness = cornell_box_editor();
     {
         let app = harness.state_mut();
-        app.method = Method::Radiosity;
+        app.shared.method = Method::Radiosity;
         // About 4,000 patches: seconds of form factors.
         app.radiosity.settings.max_patch_area = Some(0.0006);
     }
@@ -138,7 +141,7 @@ fn lit_pixels(harness: &Harness<'_, EditorApp>) -> usize {
 #[test]
 fn the_patch_area_ends_at_the_budget_and_nothing_is_lost_at_its_edge() {
     let mut harness = cornell_box_editor();
-    harness.state_mut().method = Method::Radiosity;
+    harness.state_mut().shared.method = Method::Radiosity;
     harness
         .get_by_label("Global illumination")
         .click_accesskit();
@@ -238,7 +241,7 @@ fn the_cornell_box_opens_in_path_tracing_and_says_how_it_is_lit() {
         .state_mut()
         .open_preset_or_builtin(std::path::Path::new("cornell-box"));
     harness.step();
-    assert_eq!(harness.state().method, Method::PathTracing);
+    assert_eq!(harness.state().shared.method, Method::PathTracing);
     wait_until(&mut harness, "a pass", |app| app.traced_current().is_some());
     harness.step();
     assert!(
@@ -247,27 +250,31 @@ fn the_cornell_box_opens_in_path_tracing_and_says_how_it_is_lit() {
         "the status bar names the method and its samples"
     );
 
-    let own = harness.state().scene.camera.clone();
+    let own = harness.state().shared.scene.camera.clone();
     assert_ne!(own, Camera::default());
     harness.get_by_label("Viewport").hover();
     harness.step();
     harness.key_press(egui::Key::ArrowLeft);
     harness.step();
-    assert_ne!(harness.state().scene.camera, own, "the arrow orbits");
+    assert_ne!(harness.state().shared.scene.camera, own, "the arrow orbits");
     harness.key_press(egui::Key::Home);
     harness.step();
-    assert_eq!(harness.state().scene.camera, own, "Home: the box's camera");
+    assert_eq!(
+        harness.state().shared.scene.camera,
+        own,
+        "Home: the box's camera"
+    );
 
     let why = "lit by its emitting surfaces";
     assert!(harness.query_by_label_contains(why).is_none());
-    harness.state_mut().method = Method::Local;
+    harness.state_mut().shared.method = Method::Local;
     harness.step();
     harness.step();
     assert!(
         harness.query_by_label_contains(why).is_some(),
         "the local model says why"
     );
-    harness.state_mut().scene.lights.push(Light::point(
+    harness.state_mut().shared.scene.lights.push(Light::point(
         glam::Vec3::new(0.28, 0.5, 0.28),
         glam::Vec3::ONE,
     ));
@@ -285,7 +292,7 @@ fn the_cornell_box_opens_in_path_tracing_and_says_how_it_is_lit() {
 #[test]
 fn the_energy_warning_wraps_whole_in_the_side_panel() {
     let mut harness = common::editor(Scene::default());
-    harness.state_mut().method = Method::Radiosity;
+    harness.state_mut().shared.method = Method::Radiosity;
     harness.run();
     let warning = harness
         .get_by_label_contains("Warning: this material")

@@ -114,7 +114,7 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
     };
     let mut harness = common::editor(scene);
     // The rule is said where a global method is shown.
-    harness.state_mut().method = shadelab::app::Method::RayTracing;
+    harness.state_mut().shared.method = shadelab::app::Method::RayTracing;
     harness.run();
     let warned = |h: &egui_kittest::Harness<'_, shadelab::app::EditorApp>| {
         h.query_by_label_contains("reflects more light than it receives")
@@ -139,7 +139,7 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
     type_into(&mut harness, "Mirror Km g", "0.9");
     type_into(&mut harness, "Transmission Kt b", "0.25");
     type_into(&mut harness, "Index of refraction", "1.33");
-    let m = harness.state().scene.objects[1].material.clone();
+    let m = harness.state().shared.scene.objects[1].material.clone();
     assert_eq!(
         (m.mirror, m.transmission, m.ior),
         (Vec3::new(0.0, 0.9, 0.0), Vec3::new(0.0, 0.0, 0.25), 1.33)
@@ -152,12 +152,12 @@ fn the_panel_edits_mirror_glass_and_ior_and_warns_beside_the_material() {
             .is_some()
     );
     // The local model shows any material as it is, without the warning.
-    harness.state_mut().method = shadelab::app::Method::Local;
+    harness.state_mut().shared.method = shadelab::app::Method::Local;
     harness.run();
     assert!(!warned(&harness), "the local model warns of no energy rule");
     // Out of range is held to the range.
     type_into(&mut harness, "Index of refraction", "50");
-    assert_eq!(harness.state().scene.objects[1].material.ior, 10.0);
+    assert_eq!(harness.state().shared.scene.objects[1].material.ior, 10.0);
 }
 
 #[test]
@@ -175,6 +175,7 @@ fn the_crease_angle_is_set_for_every_part_of_a_model_in_the_panel() {
     let mut harness = common::editor_sized(scene, egui::vec2(1280.0, 2000.0));
     let normals = |h: &egui_kittest::Harness<'_, shadelab::app::EditorApp>| -> Vec<Normals> {
         h.state()
+            .shared
             .scene
             .objects
             .iter()

@@ -91,7 +91,7 @@ fn the_editor_lists_and_loads_each_global_preset() {
     for name in GLOBAL {
         harness.get_by_label(name).click();
         harness.run();
-        assert_eq!(harness.state().scene, builtin(name), "{name}");
+        assert_eq!(harness.state().shared.scene, builtin(name), "{name}");
         // The status bar: none of the default's two lights came along.
         harness.get_by_label_contains("0 lights");
     }

@@ -23,7 +23,7 @@ use shadelab::jobs::Progress;
 
 fn cornell_box() -> Harness<'static, EditorApp> {
     let mut harness = cornell_box_editor();
-    harness.state_mut().method = Method::PathTracing;
+    harness.state_mut().shared.method = Method::PathTracing;
     harness
 }
 
@@ -52,7 +52,11 @@ fn the_window_shows_the_mean_of_the_passes_and_it_is_the_path_tracers_image() {
     assert_eq!(latest(app).samples, 4);
     let local = app.viewport_image().expect("the local image under it");
     let (w, h) = (viewport.width() as u32, viewport.height() as u32);
-    let (scene, meshes, time) = (app.scene.clone(), meshes(&app.scene), app.time);
+    let (scene, meshes, time) = (
+        app.shared.scene.clone(),
+        meshes(&app.shared.scene),
+        app.shared.time,
+    );
     // The four passes of one sample are the image of four samples at once.
     let settings = pathtrace::Settings {
         samples: 4,
@@ -177,7 +181,7 @@ fn a_slider_change_restarts_the_count_and_a_higher_target_goes_on() {
     assert_eq!(first, Some(1), "the count starts again");
     let latest = harness.state_mut().traced.latest().expect("an image").0;
     assert!(matches!(
-        latest.3,
+        latest.tracer,
         shadelab::app::Tracer::Path {
             settings: pathtrace::Settings { depth: 4, .. },
             ..
@@ -244,7 +248,7 @@ fn next_event_estimation_off_restarts_and_is_noisier() {
 fn a_camera_move_shows_a_noisy_preview_then_refines() {
     let mut harness = cornell_box();
     wait_until(&mut harness, "a first pass", |app| samples(app).is_some());
-    let size = |app: &mut EditorApp| app.traced.latest().map(|(key, t)| (key.2, t.samples));
+    let size = |app: &mut EditorApp| app.traced.latest().map(|(key, t)| (key.size, t.samples));
     let (full, _) = size(harness.state_mut()).expect("an image");
     let center = harness.get_by_label("Viewport").rect().center();
     harness.drag_at(center);
@@ -313,7 +317,7 @@ fn compare_shows_the_light_the_local_model_misses() {
     let mut harness = cornell_box();
     {
         let app = harness.state_mut();
-        app.compare = Compare::Methods;
+        app.shared.compare = Compare::Methods;
         app.traced.path.target = Some(2);
     }
     wait_until(&mut harness, "2 samples", EditorApp::traced_finished);

@@ -15,7 +15,7 @@ use shadelab::app::{EditorApp, Method};
 
 fn cornell_box() -> Harness<'static, EditorApp> {
     let mut harness = cornell_box_editor();
-    harness.state_mut().method = Method::PathTracing;
+    harness.state_mut().shared.method = Method::PathTracing;
     harness
 }
 

@@ -20,7 +20,7 @@ use shadelab::jobs::Progress;
 fn cornell_box() -> Harness<'static, EditorApp> {
     let mut harness = cornell_box_editor();
     let app = harness.state_mut();
-    app.method = Method::PhotonMapping;
+    app.shared.method = Method::PhotonMapping;
     app.traced.photon.photons = 20_000;
     harness
 }
@@ -46,16 +46,16 @@ fn the_window_shows_the_photon_mappers_image() {
     let app = harness.state();
     let (w, h) = (viewport.width() as u32, viewport.height() as u32);
     let expected = photon::render(
-        &app.scene,
-        &meshes(&app.scene),
-        app.time,
+        &app.shared.scene,
+        &meshes(&app.shared.scene),
+        app.shared.time,
         &app.traced.photon,
         (w, h),
         &Progress::default(),
     )
     .expect("renders")
     .expect("not cancelled");
-    let encoded = expected.encoded(app.scene.encoding);
+    let encoded = expected.encoded(app.shared.scene.encoding);
     let (off, total) = pixels_off(&frame, viewport, &encoded, 0..h - 30);
     println!("{off} of {total} pixels differ from the photon mapper's image");
     assert!(off * 100 < total, "{off} of {total} pixels differ");
@@ -90,7 +90,10 @@ fn the_maps_are_built_for_the_lit_scene_not_for_the_camera_or_k() {
         "k built new maps"
     );
     // A wall's color changes where the photons go: new maps.
-    harness.state_mut().scene.objects[0].material.diffuse.x *= 0.5;
+    harness.state_mut().shared.scene.objects[0]
+        .material
+        .diffuse
+        .x *= 0.5;
     wait_until(
         &mut harness,
         "the image of the new wall",
@@ -144,7 +147,7 @@ fn show_photons_hides_the_photons_behind_an_object() {
     let app = harness.state_mut();
     // The tall block black: no photon lands on it, so a dot inside its
     // silhouette is one on the floor or the back wall behind it.
-    let objects = &mut app.scene.objects;
+    let objects = &mut app.shared.scene.objects;
     let block = (objects.iter())
         .position(|o| o.name == "tall block")
         .expect("the tall block");
@@ -160,9 +163,9 @@ fn show_photons_hides_the_photons_behind_an_object() {
     let app = harness.state_mut();
     let (w, h) = (viewport.width() as u32, viewport.height() as u32);
     let ids = raytrace::coverage(
-        &app.scene,
-        &meshes(&app.scene),
-        app.time,
+        &app.shared.scene,
+        &meshes(&app.shared.scene),
+        app.shared.time,
         (w, h),
         &Progress::default(),
     )

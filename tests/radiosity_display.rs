@@ -131,7 +131,7 @@ fn viewport_center(harness: &Harness<'_, EditorApp>) -> egui::Pos2 {
 fn radiosity_is_drawn_and_a_camera_move_solves_nothing() {
     let mut harness = editor(Scene::default());
     let local = harness.state().viewport_image().expect("local image");
-    harness.state_mut().method = Method::Radiosity;
+    harness.state_mut().shared.method = Method::Radiosity;
     wait_for_radiosity(&mut harness);
     let solved = harness.state_mut().radiosity.latest().expect("a solution");
     let first = harness.state().viewport_image().expect("radiosity image");
@@ -159,7 +159,7 @@ fn radiosity_is_drawn_and_a_camera_move_solves_nothing() {
 #[test]
 fn compare_shows_what_the_local_model_misses() {
     let mut harness = editor(Scene::default());
-    harness.state_mut().compare = Compare::Methods;
+    harness.state_mut().shared.compare = Compare::Methods;
     wait_for_radiosity(&mut harness);
     let image = harness.render().expect("the window renders");
     let viewport = harness.get_by_label("Viewport").rect();
@@ -198,7 +198,7 @@ fn escape_cancels_a_solve_and_it_is_not_asked_again() {
     let mut harness = editor(scene);
     // Many patches: a solve that takes long enough to cancel.
     harness.state_mut().radiosity.settings.max_patch_area = Some(surface / 6000.0);
-    harness.state_mut().method = Method::Radiosity;
+    harness.state_mut().shared.method = Method::Radiosity;
     for _ in 0..5 {
         harness.step();
     }
@@ -222,7 +222,7 @@ fn escape_cancels_a_solve_and_it_is_not_asked_again() {
 #[test]
 fn a_clicked_patch_shows_its_row_of_the_system() {
     let mut harness = editor(Scene::default());
-    harness.state_mut().method = Method::Radiosity;
+    harness.state_mut().shared.method = Method::Radiosity;
     wait_for_radiosity(&mut harness);
     let viewport = harness.get_by_label("Viewport").rect();
     // The plane in front of the cube, below the viewport's middle.
@@ -253,7 +253,7 @@ fn a_clicked_patch_shows_its_row_of_the_system() {
 fn a_clicked_patch_is_outlined_and_its_window_covers_no_bar() {
     for size in [egui::vec2(1280.0, 800.0), egui::vec2(800.0, 600.0)] {
         let mut harness = common::editor_sized(Scene::default(), size);
-        harness.state_mut().method = Method::Radiosity;
+        harness.state_mut().shared.method = Method::Radiosity;
         wait_for_radiosity(&mut harness);
         let viewport = harness.get_by_label("Viewport").rect();
         // The plane, left of the cube.

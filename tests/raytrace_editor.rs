@@ -24,23 +24,23 @@ fn wait_until(harness: &mut Harness<'_, EditorApp>, what: &str, done: fn(&mut Ed
 #[test]
 fn the_window_shows_the_ray_traced_image() {
     let mut harness = editor(Scene::default());
-    harness.state_mut().method = Method::RayTracing;
+    harness.state_mut().shared.method = Method::RayTracing;
     wait_until(&mut harness, "the trace", EditorApp::traced_ready);
     let viewport = harness.get_by_label("Viewport").rect();
     let frame = harness.render().expect("the window renders");
     let app = harness.state();
     let (w, h) = (viewport.width() as u32, viewport.height() as u32);
     let expected = raytrace::render(
-        &app.scene,
-        &meshes(&app.scene),
-        app.time,
+        &app.shared.scene,
+        &meshes(&app.shared.scene),
+        app.shared.time,
         app.traced.settings,
         (w, h),
         &Progress::default(),
     )
     .expect("traces")
     .expect("not cancelled");
-    let encoded = expected.encoded(app.scene.encoding);
+    let encoded = expected.encoded(app.shared.scene.encoding);
     // Inside the viewport, away from the corner notes and the gizmos' rings
     // (drawn over it): the bottom half.
     let (off, total) = pixels_off(&frame, viewport, &encoded, h / 2..h - 30);
@@ -51,9 +51,9 @@ fn the_window_shows_the_ray_traced_image() {
 #[test]
 fn a_camera_move_shows_a_preview_then_the_full_image() {
     let mut harness = editor(Scene::default());
-    harness.state_mut().method = Method::RayTracing;
+    harness.state_mut().shared.method = Method::RayTracing;
     wait_until(&mut harness, "the trace", EditorApp::traced_ready);
-    let size = |app: &mut EditorApp| app.traced.latest().map(|(key, _)| key.2);
+    let size = |app: &mut EditorApp| app.traced.latest().map(|(key, _)| key.size);
     let full = size(harness.state_mut()).expect("an image");
     // Orbit by hand, in steps: nothing settles before the check.
     let center = harness.get_by_label("Viewport").rect().center();
@@ -83,8 +83,8 @@ fn compare_shows_the_shadows_the_local_model_misses() {
     let mut harness = editor(Scene::default());
     {
         let app = harness.state_mut();
-        app.method = Method::RayTracing;
-        app.compare = Compare::Methods;
+        app.shared.method = Method::RayTracing;
+        app.shared.compare = Compare::Methods;
     }
     wait_until(&mut harness, "the trace", EditorApp::traced_ready);
     for _ in 0..3 {

@@ -88,14 +88,14 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
         harness.state().adapter_description().is_some(),
         "the soak test needs a wgpu adapter (apt-get install mesa-vulkan-drivers)"
     );
-    harness.state_mut().playing = true;
+    harness.state_mut().shared.playing = true;
     let viewport = harness.get_by_label("Viewport").rect();
     let slider = harness
         .get_all(by().role(egui::accesskit::Role::Slider))
         .next()
         .expect("a slider in the side panel")
         .rect();
-    let started_at = harness.state().time;
+    let started_at = harness.state().shared.time;
     let clock = std::time::Instant::now();
     for frame in 0..WARM_UP_FRAMES {
         use_for_a_frame(&mut harness, frame, viewport, slider);
@@ -104,11 +104,11 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
     let warm_memory = resident_kib();
     let warm_objects = gpu_objects(&harness);
     let warm_code = jit_code_mappings();
-    let rendered_before = harness.state().stats.rendered_frames;
+    let rendered_before = harness.state().shared.stats.rendered_frames;
     let mut modes = Vec::new();
     for frame in WARM_UP_FRAMES..WARM_UP_FRAMES + SOAK_FRAMES {
         use_for_a_frame(&mut harness, frame, viewport, slider);
-        let shading = harness.state().scene.shading;
+        let shading = harness.state().shared.scene.shading;
         if !modes.contains(&shading) {
             modes.push(shading);
         }
@@ -117,7 +117,7 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
     let end_memory = resident_kib();
     let end_objects = gpu_objects(&harness);
     let end_code = jit_code_mappings();
-    let rendered = harness.state().stats.rendered_frames - rendered_before;
+    let rendered = harness.state().shared.stats.rendered_frames - rendered_before;
     let growth = (end_memory as f64 / warm_memory as f64 - 1.0) * 100.0;
     println!(
         "soak: {SOAK_FRAMES} frames after {WARM_UP_FRAMES} of warm-up ({rendered} viewport renders, \
@@ -132,7 +132,10 @@ fn memory_and_gpu_objects_hold_over_two_thousand_frames_of_use() {
         rendered as usize >= SOAK_FRAMES * 9 / 10,
         "the viewport re-rendered nearly every frame ({rendered})"
     );
-    assert!(harness.state().time > started_at, "the animation played");
+    assert!(
+        harness.state().shared.time > started_at,
+        "the animation played"
+    );
     assert_eq!(modes.len(), 3, "every shading mode was drawn: {modes:?}");
     assert!(
         growth <= 5.0,
@@ -184,9 +187,9 @@ fn radiosity_holds_memory_and_buffers_over_two_thousand_frames() {
     harness.run();
     {
         let app = harness.state_mut();
-        app.method = shadelab::app::Method::Radiosity;
+        app.shared.method = shadelab::app::Method::Radiosity;
         app.radiosity.settings.max_patch_area = Some(2.0);
-        app.playing = true;
+        app.shared.playing = true;
     }
     let viewport = harness.get_by_label("Viewport").rect();
     let slider = harness

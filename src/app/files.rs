@@ -6,7 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::EditorApp;
+use super::recovery::Recovery;
+use super::shared::Shared;
 use crate::scene::Scene;
 use crate::scene::mtl::{load_mtl, save_mtl};
 use crate::scene::preset::{
@@ -57,6 +58,35 @@ impl FileAction {
     }
 }
 
+/// The editor's files: the scene's file and whether it is saved, the
+/// recent files, the file dialog, the question about unsaved changes and
+/// the autosave.
+#[derive(Default)]
+pub struct Files {
+    /// The preset file the scene was opened from or saved to.
+    pub current_file: Option<PathBuf>,
+    /// The scene as that file holds it, to tell unsaved changes.
+    saved_scene: Option<Scene>,
+    /// Recently opened or saved files, newest first, and where they are kept.
+    pub recent: Vec<PathBuf>,
+    recent_store: Option<PathBuf>,
+    pub dialog: Option<FileDialog>,
+    /// The question about unsaved changes, and notices of where files went.
+    guard: Guard,
+    /// The autosave, and the offer to restore the last session's.
+    pub recovery: Recovery,
+}
+
+impl Files {
+    /// A fresh scene's files: nothing is unsaved yet.
+    pub fn new(scene: &Scene) -> Self {
+        Self {
+            saved_scene: Some(scene.clone()),
+            ..Self::default()
+        }
+    }
+}
+
 /// The in-window file dialog: a typed path, the folder's matching files,
 /// and the system's dialog where one is available.
 pub struct FileDialog {
@@ -92,7 +122,7 @@ enum Answer {
 
 /// The question about unsaved changes and what it guards.
 #[derive(Default)]
-pub(super) struct Guard {
+struct Guard {
     /// Asked now: the prompt is on screen.
     asking: Option<Pending>,
     /// Answered "Save" for an untitled scene: runs once the Save-as dialog
@@ -127,7 +157,7 @@ fn native_dialog(action: FileAction, start: &Path) -> Option<PathBuf> {
     }
 }
 
-impl EditorApp {
+impl Files {
     pub fn open_dialog(&mut self, action: FileAction) {
         let path = match (&self.current_file, action) {
             (Some(file), FileAction::OpenPreset | FileAction::SavePresetAs) => {
@@ -135,7 +165,7 @@ impl EditorApp {
             }
             _ => String::new(),
         };
-        self.file_dialog = Some(FileDialog {
+        self.dialog = Some(FileDialog {
             action,
             path,
             focused: false,
@@ -143,7 +173,7 @@ impl EditorApp {
     }
 
     /// Shows `notice` in the menu bar, in place of the last one.
-    pub(super) fn show_notice(&mut self, notice: String) {
+    pub fn show_notice(&mut self, notice: String) {
         self.guard.notice = Some(Notice {
             text: notice,
             scene: None,
@@ -151,44 +181,44 @@ impl EditorApp {
     }
 
     /// Shows `notice` in the menu bar while the scene stays as it is now.
-    fn show_scene_notice(&mut self, notice: String) {
+    fn show_scene_notice(&mut self, shared: &Shared, notice: String) {
         self.guard.notice = Some(Notice {
             text: notice,
-            scene: Some(self.scene.clone()),
+            scene: Some(shared.scene.clone()),
         });
     }
 
     /// The menu bar's notice, while it is still true.
-    pub fn notice(&self) -> Option<&str> {
+    pub fn notice(&self, shared: &Shared) -> Option<&str> {
         let notice = self.guard.notice.as_ref()?;
         (notice.scene.as_ref())
-            .is_none_or(|scene| *scene == self.scene)
+            .is_none_or(|scene| *scene == shared.scene)
             .then_some(notice.text.as_str())
     }
 
     /// Whether a dialog or question holds the keyboard: the editor's
     /// shortcuts wait until it is answered.
     pub fn modal_open(&self) -> bool {
-        self.file_dialog.is_some() || self.guard.asking.is_some() || self.recovery_offered()
+        self.dialog.is_some() || self.guard.asking.is_some() || self.recovery.offered()
     }
 
     /// Opens a preset (TOML, or a PNG made by shadelab): a scene replaces the
     /// scene (once unsaved changes are saved or discarded), a material goes
     /// to the selected object. Errors are shown and change nothing.
-    pub fn open_preset(&mut self, path: &Path) {
+    pub fn open_preset(&mut self, shared: &mut Shared, path: &Path) {
         match load_preset(path) {
-            Ok(Preset::Scene(scene)) => self.replace_scene(scene, Some(path.to_owned())),
+            Ok(Preset::Scene(scene)) => self.replace_scene(shared, scene, Some(path.to_owned())),
             Ok(Preset::Material(material)) => {
-                self.apply_material(material);
+                self.apply_material(shared, material);
                 self.remember(path);
             }
-            Err(error) => self.errors.push(error.to_string()),
+            Err(error) => shared.errors.push(error.to_string()),
         }
     }
 
     /// Puts a material on the selected object, leaving the lights alone.
-    pub fn apply_material(&mut self, material: crate::scene::Material) {
-        if let Some(object) = self.scene.objects.get_mut(self.selected_object) {
+    pub fn apply_material(&mut self, shared: &mut Shared, material: crate::scene::Material) {
+        if let Some(object) = shared.scene.objects.get_mut(shared.selected_object) {
             object.material = material;
         }
     }
@@ -196,18 +226,18 @@ impl EditorApp {
     /// The editor's `--preset`: a file, or where there is none, the
     /// built-in preset of that name, opened untitled as from the Presets
     /// section. Neither: said in words, the scene stays.
-    pub fn open_preset_or_builtin(&mut self, path: &Path) {
+    pub fn open_preset_or_builtin(&mut self, shared: &mut Shared, path: &Path) {
         match load_preset_or_builtin(path) {
             Ok((Preset::Scene(scene), builtin)) => {
-                self.replace_scene(scene, (!builtin).then(|| path.to_owned()));
+                self.replace_scene(shared, scene, (!builtin).then(|| path.to_owned()));
             }
             Ok((Preset::Material(material), builtin)) => {
-                self.apply_material(material);
+                self.apply_material(shared, material);
                 if !builtin {
                     self.remember(path);
                 }
             }
-            Err(error) => self.errors.push(error.to_string()),
+            Err(error) => shared.errors.push(error.to_string()),
         }
     }
 
@@ -221,43 +251,34 @@ impl EditorApp {
     }
 
     /// File › New: the default scene, untitled.
-    pub fn new_scene(&mut self) {
-        self.replace_scene(Scene::default(), None);
+    pub fn new_scene(&mut self, shared: &mut Shared) {
+        self.replace_scene(shared, Scene::default(), None);
     }
 
     /// Puts `scene` in place of the scene, first asking about unsaved changes.
-    fn replace_scene(&mut self, scene: Scene, opened: Option<PathBuf>) {
+    fn replace_scene(&mut self, shared: &mut Shared, scene: Scene, opened: Option<PathBuf>) {
         let replace = Pending::Replace {
             scene: Box::new(scene),
             opened,
         };
-        if self.unsaved() {
+        if self.unsaved(shared) {
             self.guard.asking = Some(replace);
         } else {
-            self.proceed(replace, None);
+            self.proceed(shared, replace, None);
         }
     }
 
-    /// Shows `scene` in place of the scene, as it is: no question asked.
-    pub(super) fn put_scene(&mut self, scene: Scene) {
-        self.scene = scene;
-        self.request_warm_up();
-        self.selected_object = self
-            .selected_object
-            .min(self.scene.objects.len().saturating_sub(1));
-    }
-
     /// File › Quit: closes the window, first asking about unsaved changes.
-    fn quit(&mut self, ctx: &egui::Context) {
-        if self.unsaved() {
+    fn quit(&mut self, shared: &mut Shared, ctx: &egui::Context) {
+        if self.unsaved(shared) {
             self.guard.asking = Some(Pending::Quit);
         } else {
-            self.proceed(Pending::Quit, Some(ctx));
+            self.proceed(shared, Pending::Quit, Some(ctx));
         }
     }
 
     /// Does what waited for the question (or needed none).
-    fn proceed(&mut self, pending: Pending, ctx: Option<&egui::Context>) {
+    fn proceed(&mut self, shared: &mut Shared, pending: Pending, ctx: Option<&egui::Context>) {
         match pending {
             Pending::Quit => {
                 self.guard.quit_approved = true;
@@ -267,16 +288,16 @@ impl EditorApp {
             }
             Pending::Replace { scene, opened } => {
                 if let Some(method) = scene.method {
-                    self.method = method;
+                    shared.method = method;
                 }
-                self.put_scene(*scene);
+                shared.put_scene(*scene);
                 // A scene from a PNG or the library has no file to save to:
                 // Ctrl+S asks where, instead of overwriting the last file.
                 self.current_file = opened
                     .clone()
                     .filter(|p| p.extension().is_some_and(|e| e == "toml"));
                 // Whatever it came from still holds it: nothing is unsaved.
-                self.saved_scene = Some(self.scene.clone());
+                self.saved_scene = Some(shared.scene.clone());
                 if let Some(path) = opened {
                     self.remember(&path);
                 }
@@ -287,12 +308,12 @@ impl EditorApp {
     /// A close request (the window's close button, or Quit): cancelled
     /// while there are unsaved changes, which are asked about; otherwise a
     /// clean exit, which leaves nothing to recover.
-    pub(super) fn close_requests(&mut self, ctx: &egui::Context) {
+    pub fn close_requests(&mut self, shared: &mut Shared, ctx: &egui::Context) {
         if !ctx.input(|i| i.viewport().close_requested()) {
             return;
         }
-        if self.guard.quit_approved || !self.unsaved() {
-            self.discard_autosave();
+        if self.guard.quit_approved || !self.unsaved(shared) {
+            self.recovery.discard();
         } else {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.guard.asking = Some(Pending::Quit);
@@ -300,29 +321,29 @@ impl EditorApp {
     }
 
     /// Saves to the current file, or asks where when there is none.
-    pub fn save(&mut self) {
+    pub fn save(&mut self, shared: &mut Shared) {
         match self.current_file.clone() {
-            Some(path) => self.save_as(&path),
+            Some(path) => self.save_as(shared, &path),
             None => self.open_dialog(FileAction::SavePresetAs),
         }
     }
 
     /// Saves the scene atomically (the previous file is kept as FILE.bak).
-    pub fn save_as(&mut self, path: &Path) {
-        match save_preset(path, &Preset::Scene(self.scene.clone())) {
+    pub fn save_as(&mut self, shared: &mut Shared, path: &Path) {
+        match save_preset(path, &Preset::Scene(shared.scene.clone())) {
             Ok(()) => {
                 self.current_file = Some(path.to_owned());
-                self.saved_scene = Some(self.scene.clone());
-                self.show_scene_notice(format!("Saved {}", path.display()));
+                self.saved_scene = Some(shared.scene.clone());
+                self.show_scene_notice(shared, format!("Saved {}", path.display()));
                 self.remember(path);
             }
-            Err(error) => self.errors.push(error.to_string()),
+            Err(error) => shared.errors.push(error.to_string()),
         }
     }
 
     /// Whether the scene differs from the file it was opened from or saved to.
-    pub fn unsaved(&self) -> bool {
-        self.saved_scene.as_ref() != Some(&self.scene)
+    pub fn unsaved(&self, shared: &Shared) -> bool {
+        self.saved_scene.as_ref() != Some(&shared.scene)
     }
 
     fn remember(&mut self, path: &Path) {
@@ -350,7 +371,7 @@ impl EditorApp {
     }
 
     /// Keeps the recent-files list in `store` (one path a line).
-    pub fn with_recent_files(mut self, store: PathBuf) -> Self {
+    pub fn keep_recent_in(&mut self, store: PathBuf) {
         self.recent = std::fs::read_to_string(&store)
             .map(|text| {
                 text.lines()
@@ -361,40 +382,39 @@ impl EditorApp {
             })
             .unwrap_or_default();
         self.recent_store = Some(store);
-        self
     }
 
-    fn run_file_action(&mut self, action: FileAction, path: &Path) {
+    fn run_file_action(&mut self, shared: &mut Shared, action: FileAction, path: &Path) {
         match action {
-            FileAction::OpenPreset => self.open_preset(path),
-            FileAction::SavePresetAs => self.save_as(path),
+            FileAction::OpenPreset => self.open_preset(shared, path),
+            FileAction::SavePresetAs => self.save_as(shared, path),
             FileAction::ImportMtl => match load_mtl(path) {
                 Ok(materials) => match materials.into_iter().next() {
-                    Some(named) => self.apply_material(named.material),
-                    None => self.errors.push(format!(
+                    Some(named) => self.apply_material(shared, named.material),
+                    None => shared.errors.push(format!(
                         "{}: no newmtl material in the file",
                         path.display()
                     )),
                 },
-                Err(error) => self.errors.push(error.to_string()),
+                Err(error) => shared.errors.push(error.to_string()),
             },
             FileAction::ExportMtl => {
-                let Some(object) = self.scene.objects.get(self.selected_object) else {
+                let Some(object) = shared.scene.objects.get(shared.selected_object) else {
                     return;
                 };
                 match save_mtl(path, &object.name, &object.material) {
-                    Ok(()) => self.show_scene_notice(wrote(path, "the material")),
-                    Err(error) => self.errors.push(error.to_string()),
+                    Ok(()) => self.show_scene_notice(shared, wrote(path, "the material")),
+                    Err(error) => shared.errors.push(error.to_string()),
                 }
             }
-            FileAction::ExportPng => match self.viewport_image() {
+            FileAction::ExportPng => match shared.viewport_image() {
                 Some(image) => {
-                    match save_png_with_preset(path, &image, &Preset::Scene(self.scene.clone())) {
-                        Ok(()) => self.show_scene_notice(wrote(path, "the viewport")),
-                        Err(error) => self.errors.push(error.to_string()),
+                    match save_png_with_preset(path, &image, &Preset::Scene(shared.scene.clone())) {
+                        Ok(()) => self.show_scene_notice(shared, wrote(path, "the viewport")),
+                        Err(error) => shared.errors.push(error.to_string()),
                     }
                 }
-                None => self
+                None => shared
                     .errors
                     .push("the viewport has not rendered yet".to_owned()),
             },
@@ -403,7 +423,7 @@ impl EditorApp {
 
     /// Files dropped on the window: models go on the plane, MTL materials
     /// onto the selected object, anything else is opened as a preset.
-    pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
+    pub fn dropped_files(&mut self, shared: &mut Shared, ctx: &egui::Context) {
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
@@ -418,14 +438,14 @@ impl EditorApp {
                 .map(str::to_ascii_lowercase)
                 .as_deref()
             {
-                Some("obj") => set_subject(&mut self.scene, &Subject::Obj(path)),
-                Some("mtl") => self.run_file_action(FileAction::ImportMtl, &path),
-                _ => self.open_preset(&path),
+                Some("obj") => set_subject(&mut shared.scene, &Subject::Obj(path)),
+                Some("mtl") => self.run_file_action(shared, FileAction::ImportMtl, &path),
+                _ => self.open_preset(shared, &path),
             }
         }
     }
 
-    pub(super) fn file_shortcuts(&mut self, ctx: &egui::Context) {
+    pub fn file_shortcuts(&mut self, shared: &mut Shared, ctx: &egui::Context) {
         if self.modal_open() {
             return;
         }
@@ -441,7 +461,7 @@ impl EditorApp {
             )
         });
         if new {
-            self.new_scene();
+            self.new_scene(shared);
         }
         if open {
             self.open_dialog(FileAction::OpenPreset);
@@ -449,11 +469,18 @@ impl EditorApp {
         if save_as {
             self.open_dialog(FileAction::SavePresetAs);
         } else if save {
-            self.save();
+            self.save(shared);
         }
     }
 
-    pub(super) fn menu_bar(&mut self, ui: &mut egui::Ui) {
+    /// The menu bar: File, then the menus `more_menus` adds, then the
+    /// file's name and the last notice.
+    pub fn menu_bar(
+        &mut self,
+        shared: &mut Shared,
+        ui: &mut egui::Ui,
+        more_menus: impl FnOnce(&mut egui::Ui, &mut Shared),
+    ) {
         egui::Panel::top("menu").show(ui, |ui| {
             egui::MenuBar::new().ui(ui, |ui| {
                 ui.menu_button("File", |ui| {
@@ -469,13 +496,13 @@ impl EditorApp {
                         .on_hover_text("The default scene, untitled")
                         .clicked()
                     {
-                        self.new_scene();
+                        self.new_scene(shared);
                     }
                     if ui
                         .add(egui::Button::new("Save").shortcut_text("Ctrl+S"))
                         .clicked()
                     {
-                        self.save();
+                        self.save(shared);
                     }
                     for (label, shortcut, action) in entries {
                         if ui
@@ -488,10 +515,10 @@ impl EditorApp {
                     }
                     ui.separator();
                     if ui.button("Quit").clicked() {
-                        self.quit(ui.ctx());
+                        self.quit(shared, ui.ctx());
                     }
                 });
-                self.view_and_help_menus(ui);
+                more_menus(ui, shared);
                 let name = self
                     .current_file
                     .as_ref()
@@ -500,9 +527,13 @@ impl EditorApp {
                         || "unsaved scene".to_owned(),
                         |n| n.to_string_lossy().into_owned(),
                     );
-                let marker = if self.unsaved() { " (modified)" } else { "" };
+                let marker = if self.unsaved(shared) {
+                    " (modified)"
+                } else {
+                    ""
+                };
                 ui.label(format!("{name}{marker}"));
-                if let Some(notice) = self.notice() {
+                if let Some(notice) = self.notice(shared) {
                     ui.separator();
                     ui.label(notice);
                 }
@@ -512,16 +543,21 @@ impl EditorApp {
 
     /// The dialogs and questions of files, top one last: the file dialog,
     /// the question about unsaved changes, the offer to recover.
-    pub(super) fn file_modals(&mut self, ctx: &egui::Context) {
-        self.file_dialog_ui(ctx);
-        self.unsaved_prompt_ui(ctx);
-        self.recovery_offer_ui(ctx);
+    pub fn file_modals(&mut self, shared: &mut Shared, ctx: &egui::Context) {
+        self.file_dialog_ui(shared, ctx);
+        self.unsaved_prompt_ui(shared, ctx);
+        if let Some(scene) = self.recovery.offer_ui(ctx) {
+            shared.put_scene(scene);
+            self.current_file = None;
+            // Unsaved: saved nowhere but in the autosave.
+            self.saved_scene = None;
+        }
     }
 
-    fn file_dialog_ui(&mut self, ctx: &egui::Context) {
+    fn file_dialog_ui(&mut self, shared: &mut Shared, ctx: &egui::Context) {
         // Escape answers the question above the dialog, when one is asked.
-        let on_top = self.guard.asking.is_none() && !self.recovery_offered();
-        let Some(dialog) = &mut self.file_dialog else {
+        let on_top = self.guard.asking.is_none() && !self.recovery.offered();
+        let Some(dialog) = &mut self.dialog else {
             return;
         };
         let action = dialog.action;
@@ -615,22 +651,22 @@ impl EditorApp {
             close = true;
         }
         if let Some(path) = chosen {
-            self.file_dialog = None;
-            self.run_file_action(action, &path);
-            let saved = action == FileAction::SavePresetAs && !self.unsaved();
+            self.dialog = None;
+            self.run_file_action(shared, action, &path);
+            let saved = action == FileAction::SavePresetAs && !self.unsaved(shared);
             if let Some(pending) = self.guard.after_save.take()
                 && saved
             {
-                self.proceed(pending, Some(ctx));
+                self.proceed(shared, pending, Some(ctx));
             }
         } else if close {
-            self.file_dialog = None;
+            self.dialog = None;
             self.guard.after_save = None;
         }
     }
 
     /// Save / Discard / Cancel, before unsaved changes would be lost.
-    fn unsaved_prompt_ui(&mut self, ctx: &egui::Context) {
+    fn unsaved_prompt_ui(&mut self, shared: &mut Shared, ctx: &egui::Context) {
         let Some(pending) = &self.guard.asking else {
             return;
         };
@@ -683,12 +719,12 @@ impl EditorApp {
         };
         match answer {
             Answer::Cancel => {}
-            Answer::Discard => self.proceed(pending, Some(ctx)),
+            Answer::Discard => self.proceed(shared, pending, Some(ctx)),
             Answer::Save => match self.current_file.clone() {
                 Some(path) => {
-                    self.save_as(&path);
-                    if !self.unsaved() {
-                        self.proceed(pending, Some(ctx));
+                    self.save_as(shared, &path);
+                    if !self.unsaved(shared) {
+                        self.proceed(shared, pending, Some(ctx));
                     }
                 }
                 None => {
@@ -699,11 +735,11 @@ impl EditorApp {
         }
     }
 
-    pub(super) fn presets_ui(&mut self, ui: &mut egui::Ui) {
-        let target = self
+    pub fn presets_ui(&mut self, shared: &mut Shared, ui: &mut egui::Ui) {
+        let target = shared
             .scene
             .objects
-            .get(self.selected_object)
+            .get(shared.selected_object)
             .map(|o| o.name.clone())
             .unwrap_or_default();
         ui.label("Built-in").on_hover_text(
@@ -721,8 +757,8 @@ impl EditorApp {
                 };
                 if ui.button(name).on_hover_text(tooltip).clicked() {
                     match preset {
-                        Preset::Scene(scene) => self.replace_scene(scene, None),
-                        Preset::Material(material) => self.apply_material(material),
+                        Preset::Scene(scene) => self.replace_scene(shared, scene, None),
+                        Preset::Material(material) => self.apply_material(shared, material),
                     }
                 }
             }
@@ -744,7 +780,7 @@ impl EditorApp {
                 }
             }
             if let Some(path) = open {
-                self.open_preset(&path);
+                self.open_preset(shared, &path);
             }
         }
         if ui
@@ -752,7 +788,7 @@ impl EditorApp {
             .on_hover_text("Back to the lecture's scene, untitled (Ctrl+Z undoes it)")
             .clicked()
         {
-            self.new_scene();
+            self.new_scene(shared);
         }
     }
 }

@@ -8,10 +8,13 @@ use std::sync::Arc;
 use egui_plot::{Line, Plot, PlotPoint, Points, Text};
 use glam::DVec3;
 
-use super::traced_view::TraceKey;
-use super::{EditorApp, ViewKey};
+use super::global_view::RadiosityView;
+use super::shared::{Shared, ViewKey};
+use super::traced_view::Traced;
+use super::tracing::TraceKey;
 use crate::global::radiosity::{self, ResidualPoint, Solved, Solver};
 use crate::jobs::LatestJob;
+use crate::scene::Method;
 
 /// Differences of this size (in displayed values, 0 to 1) and above take
 /// the full color.
@@ -74,11 +77,6 @@ pub struct GlobalTeaching {
     residuals: Option<LatestJob<u64, Histories>>,
     /// The probed patch: the pixel clicked, and the patch under it.
     pub probed: Option<(u32, u32)>,
-    /// Where the teaching windows and the probe may stand: between the
-    /// toolbar and the status bar, so that none covers either.
-    pub area: Option<egui::Rect>,
-    /// The viewport, where clicked pixels are counted from.
-    pub viewport: Option<egui::Rect>,
     /// The click the Patch window was last placed for: a new one puts it
     /// on the viewport's other side, off the patch.
     placed_for: Option<(u32, u32)>,
@@ -86,55 +84,53 @@ pub struct GlobalTeaching {
 
 impl GlobalTeaching {
     /// Whether the solver residuals are being computed.
-    pub(super) fn is_running(&mut self) -> bool {
+    pub fn is_running(&mut self) -> bool {
         self.residuals.as_mut().is_some_and(LatestJob::is_running)
     }
 }
 
-impl EditorApp {
+impl GlobalTeaching {
     /// The third pane of Compare › Local and a global method.
-    pub(super) fn difference_pane(&mut self, ui: &egui::Ui, rect: egui::Rect) {
+    pub fn difference_pane(
+        &mut self,
+        ui: &egui::Ui,
+        rect: egui::Rect,
+        shared: &Shared,
+        traced: Option<(TraceKey, Arc<Traced>)>,
+    ) {
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
-        let global = self.slot_method(1);
-        let traced = match global {
-            super::Method::Local | super::Method::Radiosity => None,
-            _ => self.traced_current(),
-        };
+        let global = shared.slot_method(1);
         if let (Some(local), Some(right)) = (
-            self.views[0].last_rendered.clone(),
-            self.views[1].last_rendered.clone(),
+            shared.views[0].last_rendered.clone(),
+            shared.views[1].last_rendered.clone(),
         ) {
             // The right view is drawn by its method (radiosity's upload, or
             // the finished ray-traced image), not the local stand-in.
-            let drawn = right.3 == super::Method::Radiosity || traced.is_some();
+            let drawn = right.3 == Method::Radiosity || traced.is_some();
             let key = (
                 local,
                 right,
                 traced.as_ref().map(|(k, t)| (k.clone(), t.samples)),
             );
-            let stale = self
-                .teaching
-                .difference
-                .as_ref()
-                .is_none_or(|(k, _)| *k != key);
+            let stale = self.difference.as_ref().is_none_or(|(k, _)| *k != key);
             let right_image = match &traced {
                 Some((_, traced)) => Some(rgba(&traced.display)),
-                None => self.compared_image(),
+                None => shared.compared_image(),
             };
             if drawn
                 && stale
-                && let (Some(a), Some(b)) = (self.viewport_image(), right_image)
+                && let (Some(a), Some(b)) = (shared.viewport_image(), right_image)
             {
                 let texture = ui.ctx().load_texture(
                     "local and global difference",
                     difference_image(&a, &b),
                     egui::TextureOptions::NEAREST,
                 );
-                self.teaching.difference = Some((key, texture));
+                self.difference = Some((key, texture));
             }
         }
-        if let Some((_, texture)) = &self.teaching.difference {
+        if let Some((_, texture)) = &self.difference {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
         }
         painter.text(
@@ -186,31 +182,36 @@ impl EditorApp {
     }
 
     /// The radiosity windows: form factors, residuals, the probed patch.
-    pub(super) fn radiosity_windows(&mut self, ctx: &egui::Context) {
-        let Some(solved) = self.radiosity.latest() else {
+    pub fn windows(&mut self, ctx: &egui::Context, shared: &Shared, radiosity: &mut RadiosityView) {
+        let Some(solved) = radiosity.latest() else {
             return;
         };
-        self.form_factor_window(ctx, &solved);
-        self.residual_window(ctx, &solved);
-        self.patch_window(ctx, &solved);
+        self.form_factor_window(ctx, shared, &solved);
+        self.residual_window(ctx, shared, &solved, radiosity.settings.tolerance);
+        self.patch_window(ctx, shared, &solved);
     }
 
-    fn form_factor_window(&mut self, ctx: &egui::Context, solved: &Arc<Solved>) {
-        let mut open = self.teaching.show_form_factors;
+    fn form_factor_window(&mut self, ctx: &egui::Context, shared: &Shared, solved: &Arc<Solved>) {
+        let mut open = self.show_form_factors;
         if !open {
             return;
         }
         let id = solved.id;
-        if self.teaching.form_factor_texture.as_ref().map(|(k, _)| *k) != Some(id) {
+        if self.form_factor_texture.as_ref().map(|(k, _)| *k) != Some(id) {
             let texture = ctx.load_texture(
                 "form factors",
                 form_factor_image(solved),
                 egui::TextureOptions::NEAREST,
             );
-            self.teaching.form_factor_texture = Some((id, texture));
+            self.form_factor_texture = Some((id, texture));
         }
-        let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
-        let area = self.teaching.area;
+        let names: Vec<String> = shared
+            .scene
+            .objects
+            .iter()
+            .map(|o| o.name.clone())
+            .collect();
+        let area = shared.window_area;
         kept_in(egui::Window::new("Form factors"), area)
             .id(super::escape::window_id("Form factors"))
             .open(&mut open)
@@ -222,7 +223,7 @@ impl EditorApp {
                      from 1e-6 (black) to 1 (red); patches ordered by object.",
                     solved.patches.len()
                 ));
-                if let Some((_, texture)) = &self.teaching.form_factor_texture {
+                if let Some((_, texture)) = &self.form_factor_texture {
                     let side = ui.available_width().min(400.0);
                     ui.image((texture.id(), egui::vec2(side, side)));
                 }
@@ -244,24 +245,30 @@ impl EditorApp {
                      other patches, less where light escapes."
                 ));
             });
-        self.teaching.show_form_factors = open;
+        self.show_form_factors = open;
     }
 
-    fn residual_window(&mut self, ctx: &egui::Context, solved: &Arc<Solved>) {
-        let mut open = self.teaching.show_residuals;
+    fn residual_window(
+        &mut self,
+        ctx: &egui::Context,
+        shared: &Shared,
+        solved: &Arc<Solved>,
+        tolerance: f64,
+    ) {
+        let mut open = self.show_residuals;
         if !open {
             return;
         }
         let id = solved.id;
-        let job = self.teaching.residuals.get_or_insert_with(|| {
+        let job = self.residuals.get_or_insert_with(|| {
             let ctx = ctx.clone();
             LatestJob::new("solver residuals", move || ctx.request_repaint())
         });
         if job.wants(&id) {
             let solved = Arc::clone(solved);
-            let tolerance = self.radiosity.settings.tolerance.min(1e-6);
+            let tolerance = tolerance.min(1e-6);
             job.request(id, move |progress| {
-                let out = super::global_view::in_background(|| {
+                let out = super::background::in_background(|| {
                     Solver::ALL.map(|solver| {
                         let solution = radiosity::solve(
                             &solved.patches,
@@ -279,7 +286,7 @@ impl EditorApp {
         }
         let current = job.is_current();
         let histories = job.latest().map(|f| f.value.clone());
-        kept_in(egui::Window::new("Solver residuals"), self.teaching.area)
+        kept_in(egui::Window::new("Solver residuals"), shared.window_area)
             .id(super::escape::window_id("Solver residuals"))
             .open(&mut open)
             .default_pos([840.0, 80.0])
@@ -350,15 +357,15 @@ impl EditorApp {
                         }
                     });
             });
-        self.teaching.show_residuals = open;
+        self.show_residuals = open;
     }
 
     /// The patch under the clicked pixel: `None` with no click (or no
     /// image yet), `Some(None)` where the pixel sees the background.
-    fn probed_patch(&self, solved: &Solved) -> Option<Option<usize>> {
-        let pixel = self.teaching.probed?;
-        let size = (self.views[0].viewport.as_ref()).map(|v| [v.target.width, v.target.height])?;
-        let rays = crate::reference::PixelRays::new(&self.scene.camera, size[0], size[1]);
+    fn probed_patch(&self, shared: &Shared, solved: &Solved) -> Option<Option<usize>> {
+        let pixel = self.probed?;
+        let size = shared.view_size(0)?;
+        let rays = crate::reference::PixelRays::new(&shared.scene.camera, size[0], size[1]);
         let (origin, dir) = rays.ray(pixel.0.min(size[0] - 1), pixel.1.min(size[1] - 1));
         let hit = solved.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0);
         Some(hit.map(|hit| hit.triangle as usize))
@@ -366,27 +373,37 @@ impl EditorApp {
 
     /// The clicked patch and its largest contributors, as the viewport
     /// outlines them; `None` when no patch is clicked.
-    pub fn highlighted_patches(&mut self) -> Option<(usize, Vec<usize>)> {
-        let solved = self.radiosity.latest()?;
-        let i = self.probed_patch(&solved)??;
+    pub fn highlighted_patches(
+        &self,
+        shared: &Shared,
+        radiosity: &mut RadiosityView,
+    ) -> Option<(usize, Vec<usize>)> {
+        let solved = radiosity.latest()?;
+        let i = self.probed_patch(shared, &solved)??;
         let contributors = largest_terms(&solved, i).into_iter().take(SHOWN_TERMS);
         Some((i, contributors.map(|(j, _)| j).collect()))
     }
 
     /// Outlines over the viewport `rect`: the clicked patch filled white,
     /// its largest contributors (the rows of the Patch window) in amber.
-    pub(super) fn paint_patch_highlight(&mut self, ui: &egui::Ui, rect: egui::Rect) {
-        let Some((i, contributors)) = self.highlighted_patches() else {
+    pub fn paint_patch_highlight(
+        &self,
+        ui: &egui::Ui,
+        rect: egui::Rect,
+        shared: &Shared,
+        radiosity: &mut RadiosityView,
+    ) {
+        let Some((i, contributors)) = self.highlighted_patches(shared, radiosity) else {
             return;
         };
-        let Some(solved) = self.radiosity.latest() else {
+        let Some(solved) = radiosity.latest() else {
             return;
         };
         let painter = ui.painter_at(rect);
         let outline = |j: usize, fill: egui::Color32, stroke: egui::Stroke| {
             let corners = solved.patches[j].corners;
             let points: Option<Vec<egui::Pos2>> = (corners.iter())
-                .map(|&c| super::viewport::project(&self.scene.camera, rect, c))
+                .map(|&c| super::viewport::project(&shared.scene.camera, rect, c))
                 .collect();
             if let Some(points) = points {
                 painter.add(egui::Shape::convex_polygon(points, fill, stroke));
@@ -407,22 +424,27 @@ impl EditorApp {
         );
     }
 
-    fn patch_window(&mut self, ctx: &egui::Context, solved: &Arc<Solved>) {
-        let Some(hit) = self.probed_patch(solved) else {
+    fn patch_window(&mut self, ctx: &egui::Context, shared: &Shared, solved: &Arc<Solved>) {
+        let Some(hit) = self.probed_patch(shared, solved) else {
             return;
         };
-        let names: Vec<String> = self.scene.objects.iter().map(|o| o.name.clone()).collect();
+        let names: Vec<String> = shared
+            .scene
+            .objects
+            .iter()
+            .map(|o| o.name.clone())
+            .collect();
         let mut open = true;
-        let mut window = kept_in(egui::Window::new("Patch"), self.teaching.area)
+        let mut window = kept_in(egui::Window::new("Patch"), shared.window_area)
             .id(super::escape::window_id("Patch"))
             .open(&mut open)
             .default_width(PATCH_WINDOW_WIDTH);
-        if self.teaching.placed_for != self.teaching.probed
-            && let Some(pixel) = self.teaching.probed
+        if self.placed_for != self.probed
+            && let Some(pixel) = self.probed
         {
-            let places = (self.teaching.area, self.teaching.viewport);
+            let places = (shared.window_area, shared.viewport_rect);
             window = off_the_click(window, places, ctx, pixel, PATCH_WINDOW_WIDTH);
-            self.teaching.placed_for = self.teaching.probed;
+            self.placed_for = self.probed;
         }
         window.show(ctx, |ui| {
             let Some(i) = hit else {
@@ -433,14 +455,14 @@ impl EditorApp {
             patch_row_ui(ui, solved, i, &names);
         });
         if !open {
-            self.teaching.probed = None;
+            self.probed = None;
         }
     }
 }
 
 /// `window` kept inside `area` (between the bars, once drawn): clear of the
 /// toolbar and the status bar.
-pub(super) fn kept_in(window: egui::Window<'_>, area: Option<egui::Rect>) -> egui::Window<'_> {
+pub fn kept_in(window: egui::Window<'_>, area: Option<egui::Rect>) -> egui::Window<'_> {
     match area {
         Some(area) => window.constrain_to(area),
         None => window,
@@ -450,7 +472,7 @@ pub(super) fn kept_in(window: egui::Window<'_>, area: Option<egui::Rect>) -> egu
 /// `window`, `width` points wide, opened for a click at `pixel` (physical
 /// pixels of the viewport, which ends at the right of `area`): at the top
 /// of the other half of the window, off what was clicked.
-pub(super) fn off_the_click<'a>(
+pub fn off_the_click<'a>(
     window: egui::Window<'a>,
     (area, viewport): (Option<egui::Rect>, Option<egui::Rect>),
     ctx: &egui::Context,

@@ -7,10 +7,11 @@
 //! solution stays on screen, marked as computing, with the progress, the
 //! time so far, an estimate of the time left, and Cancel (Escape).
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::Duration;
 
-use super::EditorApp;
+use super::background::in_background;
+use super::shared::Shared;
 use crate::global::radiosity::{self, Settings, Solved, Solver};
 use crate::jobs::{JobStatus, LatestJob};
 use crate::render::radiance::{RadianceDisplay, radiance_vertices};
@@ -57,7 +58,7 @@ impl Method {
 type SolveKey = (Scene, f32, Settings, u64);
 
 /// The scene as the solve sees it (and the photon maps).
-pub(super) fn lit_scene(scene: &Scene) -> Scene {
+pub fn lit_scene(scene: &Scene) -> Scene {
     let defaults = Scene::default();
     Scene {
         camera: defaults.camera,
@@ -132,41 +133,31 @@ impl RadiosityView {
     }
 }
 
-impl EditorApp {
-    /// The method each view slot shows: comparing methods puts the local
-    /// model on the left and radiosity on the right.
-    pub(super) fn slot_method(&self, slot: usize) -> Method {
-        match (self.compare, slot, self.method) {
-            (super::Compare::Methods, 0, _) => Method::Local,
-            (super::Compare::Methods, _, Method::Local) => Method::Radiosity,
-            _ => self.method,
-        }
+impl RadiosityView {
+    fn shown(&self, shared: &Shared) -> bool {
+        (0..2).any(|slot| shared.slot_method(slot) == Method::Radiosity)
     }
 
-    fn radiosity_shown(&self) -> bool {
-        (0..2).any(|slot| self.slot_method(slot) == Method::Radiosity)
-    }
-
-    fn solve_key(&self) -> SolveKey {
+    fn solve_key(&self, shared: &Shared) -> SolveKey {
         (
-            lit_scene(&self.scene),
-            self.time,
-            self.radiosity.settings,
-            self.mesh_generation,
+            lit_scene(&shared.scene),
+            shared.time,
+            self.settings,
+            shared.mesh_generation,
         )
     }
 
     /// Asks for the solution of the scene as it is, takes in a finished
     /// one and uploads it. Runs every frame a radiosity view is shown.
-    pub(super) fn update_radiosity(&mut self, ctx: &egui::Context) {
-        if !self.radiosity_shown() {
+    pub fn update(&mut self, shared: &mut Shared, ctx: &egui::Context) {
+        if !self.shown(shared) {
             return;
         }
-        let key = self.solve_key();
-        let (Some(meshes), playing) = (self.meshes.clone(), self.playing) else {
+        let key = self.solve_key(shared);
+        let (Some(meshes), playing) = (shared.meshes.clone(), shared.playing) else {
             return;
         };
-        let view = &mut self.radiosity;
+        let view = self;
         let job = view.job.get_or_insert_with(|| {
             let ctx = ctx.clone();
             LatestJob::new("radiosity", move || ctx.request_repaint())
@@ -200,7 +191,7 @@ impl EditorApp {
             // the status over the viewport says why.
             Err(_) => return,
         };
-        if let Some(renderer) = self.renderer.as_mut() {
+        if let Some(renderer) = shared.renderer.as_mut() {
             renderer.set_radiance(&vertices);
             view.uploaded = Some(wanted);
             view.generation += 1;
@@ -209,34 +200,33 @@ impl EditorApp {
 
     /// Stops the solve in flight; it is not asked again until the scene or
     /// the settings change.
-    pub fn cancel_radiosity(&mut self) {
-        let key = self.solve_key();
-        if let Some(job) = self.radiosity.job.as_mut() {
+    pub fn cancel(&mut self, shared: &Shared) {
+        let key = self.solve_key(shared);
+        if let Some(job) = self.job.as_mut() {
             job.cancel();
         }
-        self.radiosity.cancelled = Some(key);
+        self.cancelled = Some(key);
     }
 
     /// Whether the radiosity view is on the GPU for the current scene (for
     /// any scene while playing, when none is current for long), or not shown.
-    pub fn radiosity_ready(&self) -> bool {
-        if !self.radiosity_shown() {
+    pub fn ready(&self, shared: &Shared) -> bool {
+        if !self.shown(shared) {
             return true;
         }
-        let key = self.solve_key();
-        self.radiosity
-            .uploaded
+        let key = self.solve_key(shared);
+        self.uploaded
             .as_ref()
-            .is_some_and(|(k, _)| self.playing || *k == key)
+            .is_some_and(|(k, _)| shared.playing || *k == key)
     }
 
     /// The solve's state over the viewport's top left corner: progress,
     /// time so far and left, Cancel; or the error that stopped it.
     /// The status bar's words for radiosity: solving, or what is shown.
-    pub(super) fn radiosity_state(&mut self) -> String {
+    pub fn state(&mut self, shared: &Shared) -> String {
         let name = Method::Radiosity.name();
-        let wanted = self.solve_key();
-        let Some(job) = self.radiosity.job.as_mut() else {
+        let wanted = self.solve_key(shared);
+        let Some(job) = self.job.as_mut() else {
             return format!("{name} · waiting");
         };
         if let JobStatus::Running { fraction, .. } = job.status() {
@@ -252,10 +242,10 @@ impl EditorApp {
         }
     }
 
-    pub(super) fn radiosity_status(&mut self, ui: &egui::Ui, rect: egui::Rect) {
+    pub fn status(&mut self, shared: &Shared, ui: &egui::Ui, rect: egui::Rect) {
         let ctx = ui.ctx().clone();
-        let cancelled = self.radiosity.cancelled.as_ref() == Some(&self.solve_key());
-        let Some(job) = self.radiosity.job.as_mut() else {
+        let cancelled = self.cancelled.as_ref() == Some(&self.solve_key(shared));
+        let Some(job) = self.job.as_mut() else {
             return;
         };
         let status = job.status();
@@ -310,35 +300,35 @@ impl EditorApp {
                 });
             });
         let running = matches!(status, JobStatus::Running { .. });
-        let escape = running && self.free_escape();
+        let escape = running && shared.free_escape();
         if cancel || escape {
-            self.cancel_radiosity();
+            self.cancel(shared);
         }
         if restart {
-            self.radiosity.cancelled = None;
+            self.cancelled = None;
             ctx.request_repaint();
         }
     }
 
     /// What the scene allows and the patch count of the current settings.
-    fn patch_count(&mut self) -> Result<PatchBudget, String> {
-        let setting = self.radiosity.settings.max_patch_area;
-        let key = (lit_scene(&self.scene), setting, self.mesh_generation);
-        if let Some(count) = &self.radiosity.patch_count
+    fn patch_count(&mut self, shared: &Shared) -> Result<PatchBudget, String> {
+        let setting = self.settings.max_patch_area;
+        let key = (lit_scene(&shared.scene), setting, shared.mesh_generation);
+        if let Some(count) = &self.patch_count
             && count.key == key
         {
             return count.result.clone();
         }
         // The range's end depends on the geometry only: kept across settings.
-        let smallest = self.radiosity.patch_count.as_ref().and_then(|old| {
+        let smallest = self.patch_count.as_ref().and_then(|old| {
             let (scene, _, generation) = &old.key;
             let same = *scene == key.0 && *generation == key.2;
             same.then(|| old.result.as_ref().ok().map(|b| b.smallest))
                 .flatten()
         });
-        let result = match &self.meshes {
+        let result = match &shared.meshes {
             None => Err("the scene's meshes did not build".to_owned()),
-            Some(meshes) => radiosity::surfaces(&self.scene, meshes)
+            Some(meshes) => radiosity::surfaces(&shared.scene, meshes)
                 .map(|surfaces| {
                     let area: f64 = surfaces.iter().map(radiosity::Surface::area).sum();
                     let max = setting.unwrap_or(area / 1000.0);
@@ -354,42 +344,16 @@ impl EditorApp {
                 })
                 .map_err(|e| e.to_string()),
         };
-        self.radiosity.patch_count = Some(PatchCount {
+        self.patch_count = Some(PatchCount {
             key,
             result: result.clone(),
         });
         result
     }
 
-    /// The Global illumination section of the side panel: the method, and
-    /// each global method's settings.
-    pub fn global_panel(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            ui.label("Method");
-            for method in Method::ALL {
-                ui.selectable_value(&mut self.method, method, method.name())
-                    .on_hover_text(method.tooltip());
-            }
-        });
-        for (method, panel) in [
-            (
-                Method::Radiosity,
-                Self::radiosity_panel as fn(&mut Self, &mut egui::Ui),
-            ),
-            (Method::RayTracing, Self::traced_panel),
-            (Method::PathTracing, Self::path_panel),
-            (Method::PhotonMapping, Self::photon_panel),
-        ] {
-            egui::CollapsingHeader::new(method.name())
-                .id_salt(("global settings", method))
-                .open(self.method.eq(&method).then_some(true))
-                .show(ui, |ui| panel(self, ui));
-        }
-    }
-
-    fn radiosity_panel(&mut self, ui: &mut egui::Ui) {
-        let counted = self.patch_count();
-        let settings = &mut self.radiosity.settings;
+    pub fn panel(&mut self, shared: &Shared, ui: &mut egui::Ui) {
+        let counted = self.patch_count(shared);
+        let settings = &mut self.settings;
         match &counted {
             Ok(budget) => patch_area_ui(ui, settings, budget),
             Err(error) => {
@@ -445,18 +409,18 @@ impl EditorApp {
                     "Each corner the area-weighted mean of the patches around it, interpolated",
                 ),
             ] {
-                ui.selectable_value(&mut self.radiosity.display, display, name)
+                ui.selectable_value(&mut self.display, display, name)
                     .on_hover_text(tip);
             }
         });
-        if let Some(solved) = self.radiosity.latest() {
+        if let Some(solved) = self.latest() {
             let last = solved.solution.history.last();
             ui.label(format!(
                 "Last solve: {} patches, form factors {:.2} s ({} rays), {} {:.2} s to residual {:.1e}",
                 solved.patches.len(),
                 solved.form_factor_seconds,
                 solved.factors.rays,
-                self.radiosity.settings.solver.name(),
+                self.settings.solver.name(),
                 solved.solve_seconds,
                 last.map_or(f64::NAN, |p| p.residual),
             ));
@@ -465,26 +429,6 @@ impl EditorApp {
             }
         }
         ui.weak("Radiosity is Lambertian: Ks, mirror and transmission are ignored.");
-    }
-}
-
-/// Runs `work` (and the parallel loops in it) on the global methods'
-/// threads: one fewer than the machine's cores, so that the window keeps
-/// one to draw with while a solve runs.
-pub(super) fn in_background<R: Send>(work: impl FnOnce() -> R + Send) -> R {
-    static POOL: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
-    let pool = POOL.get_or_init(|| {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(cores.saturating_sub(1).max(1))
-            .thread_name(|i| format!("global method {i}"))
-            .build()
-            .map_err(|e| log::error!("no threads for the global methods: {e}"))
-            .ok()
-    });
-    match pool {
-        Some(pool) => pool.install(work),
-        None => work(),
     }
 }
 

@@ -2,40 +2,48 @@
 //! every scene parameter. The viewport is the [`Renderer`]'s offscreen
 //! target, shown as an egui image: the pixels `shadelab render` writes.
 
+mod background;
 mod clock;
 mod escape;
 mod files;
+mod gizmos;
 mod global_teaching;
 mod global_view;
 pub mod history;
+mod number;
 mod overlays;
 mod panels;
 mod photon_view;
 mod probe_panel;
 mod recovery;
+mod shared;
 mod teaching;
 mod toolbar;
 mod traced_view;
+mod tracing;
 mod viewport;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
-
-use egui::epaint::mutex::RwLock;
 
 use crate::mesh::{Mesh, SceneMeshes, build_mesh, load_obj};
 use crate::render::{RenderStats, Renderer, TargetFormat};
 use crate::scene::subject::{SUBJECT, place_model};
 use crate::scene::{MeshSource, Scene};
-pub use files::FileAction;
-use files::FileDialog;
+use escape::Escape;
+pub use files::{FileAction, Files};
+pub use global_teaching::GlobalTeaching;
 pub use global_view::{Method, RadiosityView};
 use history::History;
-pub use overlays::HEATMAP_SCALE;
+pub use overlays::{HEATMAP_SCALE, Overlays};
+pub use panels::Panels;
 pub use photon_view::{Dots, Maps};
-pub use traced_view::{PathSettings, Traced, TracedView, Tracer};
-use viewport::Viewport;
+pub use probe_panel::ProbeState;
+pub use shared::{Compare, Shared, Stats};
+pub use traced_view::{PathSettings, Traced, TracedView};
+pub use tracing::{TraceKey, Tracer};
+use viewport::{Viewport, camera_input, physical_size, unlit_note};
 
 /// How many built meshes are kept for reuse (switching shapes back and forth).
 const MESH_CACHE: usize = 64;
@@ -44,75 +52,14 @@ const MESH_CACHE: usize = 64;
 /// or without input: a few times a second, and no more.
 pub const PROGRESS_REPAINT: std::time::Duration = std::time::Duration::from_millis(250);
 
+/// The side panel's width in points.
+const PANEL_WIDTH: f32 = 400.0;
+
 /// A request to save the window as a PNG after some frames, then close.
 #[derive(Debug)]
 pub struct ScreenshotRequest {
     pub path: PathBuf,
     pub frames: u32,
-}
-
-/// Counters for the status bar and the tests.
-#[derive(Clone, Debug, Default)]
-pub struct Stats {
-    /// Viewport images rendered since start.
-    pub rendered_frames: u64,
-    /// GPU time of the last viewport render, submit to completion.
-    pub last_render_ms: f32,
-}
-
-/// One rendered image in the viewport.
-#[derive(Default)]
-struct View {
-    viewport: Option<Viewport>,
-    /// What was last rendered: rendering happens only when it changed.
-    last_rendered: Option<ViewKey>,
-}
-
-/// The scene, the time, the target size, the method, and the generation
-/// of what the method draws from (the meshes, or radiosity's upload).
-type ViewKey = (Scene, f32, [u32; 2], Method, u64);
-
-/// A split viewport: the scene on the left, a variant of it on the right,
-/// from the same camera.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Compare {
-    Off,
-    /// The right half in this shading mode.
-    Shading(crate::scene::ShadingMode),
-    /// The right half with the other specular model.
-    SpecularModels,
-    /// The local model on the left, radiosity on the right, and their
-    /// difference: what the local model misses.
-    Methods,
-}
-
-impl Compare {
-    pub const ALL: [Self; 6] = [
-        Self::Off,
-        Self::Shading(crate::scene::ShadingMode::Flat),
-        Self::Shading(crate::scene::ShadingMode::Gouraud),
-        Self::Shading(crate::scene::ShadingMode::Phong),
-        Self::SpecularModels,
-        Self::Methods,
-    ];
-
-    /// The right half's scene, or `None` when not comparing.
-    pub fn variant(self, scene: &Scene) -> Option<Scene> {
-        use crate::scene::SpecularModel;
-        let mut other = scene.clone();
-        match self {
-            Self::Off => return None,
-            Self::Methods => {}
-            Self::Shading(mode) => other.shading = mode,
-            Self::SpecularModels => {
-                other.specular_model = match scene.specular_model {
-                    SpecularModel::BlinnPhong => SpecularModel::Phong,
-                    SpecularModel::Phong => SpecularModel::BlinnPhong,
-                }
-            }
-        }
-        Some(other)
-    }
 }
 
 /// What undo and redo step through: the scene, the method that lights it
@@ -140,74 +87,29 @@ enum HistoryRequest {
 }
 
 pub struct EditorApp {
-    pub scene: Scene,
+    /// What the parts share: the scene, how it is shown, what draws it.
+    pub shared: Shared,
     history_request: Option<HistoryRequest>,
-    /// The mesh sources `meshes` was built from.
+    /// The mesh sources `shared.meshes` was built from.
     synced_sources: Vec<MeshSource>,
-    /// Counts rebuilds of `meshes`, so that views drawn with older ones redraw.
-    mesh_generation: u64,
-    meshes: Option<SceneMeshes>,
     mesh_cache: Vec<(MeshSource, Arc<Mesh>)>,
-    renderer: Option<Renderer>,
-    /// egui's renderer, where the viewport's texture is registered.
-    egui_renderer: Option<Arc<RwLock<egui_wgpu::Renderer>>>,
-    /// The viewport, and the second half of a comparison.
-    views: [View; 2],
-    /// What the viewport compares, side by side.
-    pub compare: Compare,
     history: History<Edit>,
-    /// Messages shown in the window until dismissed, newest last.
-    pub errors: Vec<String>,
-    pub playing: bool,
     /// Whether the last frame played: its step belongs to the animation.
     was_playing: bool,
     frame_clock: clock::FrameClock,
-    /// Animation time in seconds.
-    pub time: f32,
-    pub stats: Stats,
-    /// Which object the material panel edits.
-    pub selected_object: usize,
-    /// The OBJ path typed in the scene panel.
-    obj_path: String,
     screenshot: Option<ScreenshotRequest>,
     /// When the screenshot's frames were done (it then waits for the overlays).
     screenshot_due: Option<Instant>,
-    /// The preset file the scene was opened from or saved to.
-    pub current_file: Option<PathBuf>,
-    /// The scene as that file holds it, to tell unsaved changes.
-    saved_scene: Option<Scene>,
-    /// Recently opened or saved files, newest first, and where they are kept.
-    pub recent: Vec<PathBuf>,
-    recent_store: Option<PathBuf>,
-    pub file_dialog: Option<FileDialog>,
-    /// The question about unsaved changes, and notices of where files went.
-    guard: files::Guard,
-    /// The autosave, and the offer to restore the last session's.
-    recovery: recovery::Recovery,
-    /// Build the pipelines of every shading mode before the next render.
-    warm_up_pending: bool,
-    /// The specular model just changed (from, to): offer to rescale shininess.
-    pub rescale_offer: Option<(crate::scene::SpecularModel, crate::scene::SpecularModel)>,
-    /// Which light the plots show.
-    pub plot_light: usize,
+    pub files: Files,
+    pub panels: Panels,
     /// The pixel probe, once a pixel was clicked.
-    pub probe: Option<probe_panel::ProbeState>,
-    /// Mark the pixels that are black or white for a reason.
-    pub show_diagnostics: bool,
-    /// Show |this mode's image - the exact image| in false color.
-    pub show_heatmap: bool,
-    /// The keyboard shortcuts window (F1) is open.
-    pub show_shortcuts: bool,
-    /// This frame's Escape is taken by nothing else: it stops the job in view.
-    escape_free: bool,
+    pub probe: Option<ProbeState>,
     /// The heatmap and diagnostics images, computed in the background.
-    overlays: overlays::Overlays,
-    /// How the viewport lights the scene.
-    pub method: Method,
+    pub overlays: Overlays,
     pub radiosity: RadiosityView,
     /// Radiosity's teaching views: the difference, F, residuals, patches.
-    pub teaching: global_teaching::GlobalTeaching,
-    pub traced: traced_view::TracedView,
+    pub teaching: GlobalTeaching,
+    pub traced: TracedView,
 }
 
 impl EditorApp {
@@ -237,52 +139,24 @@ impl EditorApp {
                 None
             }
         };
+        let egui_renderer = (cc.wgpu_render_state.as_ref()).map(|s| Arc::clone(&s.renderer));
         let mut app = Self {
-            scene: scene.clone(),
+            shared: Shared::new(scene.clone(), renderer, egui_renderer, errors),
             history_request: None,
             synced_sources: Vec::new(),
-            mesh_generation: 0,
-            meshes: None,
             mesh_cache: Vec::new(),
-            renderer,
-            egui_renderer: cc
-                .wgpu_render_state
-                .as_ref()
-                .map(|s| Arc::clone(&s.renderer)),
-            views: Default::default(),
-            compare: Compare::Off,
             history: History::default(),
-            errors,
-            playing: false,
             was_playing: false,
             frame_clock: clock::FrameClock::default(),
-            time: 0.0,
-            stats: Stats::default(),
-            selected_object: SUBJECT,
-            obj_path: String::new(),
             screenshot: None,
             screenshot_due: None,
-            current_file: None,
-            // A fresh scene has nothing unsaved yet.
-            saved_scene: Some(scene.clone()),
-            recent: Vec::new(),
-            recent_store: None,
-            file_dialog: None,
-            guard: files::Guard::default(),
-            recovery: recovery::Recovery::default(),
-            warm_up_pending: true,
-            rescale_offer: None,
-            plot_light: 0,
+            files: Files::new(&scene),
+            panels: Panels::default(),
             probe: None,
-            show_diagnostics: false,
-            show_heatmap: false,
-            show_shortcuts: false,
-            escape_free: false,
-            overlays: overlays::Overlays::default(),
-            method: Method::Local,
+            overlays: Overlays::default(),
             radiosity: RadiosityView::default(),
-            teaching: global_teaching::GlobalTeaching::default(),
-            traced: traced_view::TracedView::default(),
+            teaching: GlobalTeaching::default(),
+            traced: TracedView::default(),
         };
         app.sync_meshes(&Scene::default());
         app
@@ -296,39 +170,108 @@ impl EditorApp {
 
     /// What the renderer's last render did (lights drawn, pipelines built).
     pub fn render_stats(&self) -> Option<&RenderStats> {
-        self.renderer.as_ref().map(Renderer::last_stats)
+        self.shared.render_stats()
     }
 
     /// Builds the pipelines of every shading mode before the next render.
     pub fn request_warm_up(&mut self) {
-        self.warm_up_pending = true;
+        self.shared.warm_up_pending = true;
+    }
+
+    /// Keeps the recent-files list in `store` (one path a line).
+    pub fn with_recent_files(mut self, store: PathBuf) -> Self {
+        self.files.keep_recent_in(store);
+        self
+    }
+
+    /// Keeps an autosave of the scene at `store` (a preset), and offers the
+    /// one a session that did not close cleanly left there.
+    pub fn with_recovery(mut self, store: PathBuf) -> Self {
+        if let Some(notice) = (self.files.recovery).keep_at(store, &mut self.shared.errors) {
+            self.files.show_notice(notice);
+        }
+        self
+    }
+
+    /// Opens a preset (TOML, or a PNG made by shadelab): see [`Files::open_preset`].
+    pub fn open_preset(&mut self, path: &Path) {
+        self.files.open_preset(&mut self.shared, path);
+    }
+
+    /// The editor's `--preset`: see [`Files::open_preset_or_builtin`].
+    pub fn open_preset_or_builtin(&mut self, path: &Path) {
+        self.files.open_preset_or_builtin(&mut self.shared, path);
+    }
+
+    /// Whether the scene differs from the file it was opened from or saved to.
+    pub fn unsaved(&self) -> bool {
+        self.files.unsaved(&self.shared)
+    }
+
+    /// Starts probing the pixel at `pixel` of the viewport's target.
+    pub fn probe_pixel(&mut self, pixel: (u32, u32)) {
+        self.probe = Some(ProbeState::at(pixel));
+    }
+
+    /// Stops the radiosity solve in flight: see [`RadiosityView::cancel`].
+    pub fn cancel_radiosity(&mut self) {
+        self.radiosity.cancel(&self.shared);
+    }
+
+    /// Whether the radiosity view is on the GPU for the current scene, or not shown.
+    pub fn radiosity_ready(&self) -> bool {
+        self.radiosity.ready(&self.shared)
+    }
+
+    /// The full traced image of the current scene, if one is finished.
+    pub fn traced_current(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
+        self.traced.current(&self.shared)
+    }
+
+    /// Whether the traced view shows the full image of the scene as it is now.
+    pub fn traced_ready(&mut self) -> bool {
+        self.traced.ready(&self.shared)
+    }
+
+    /// Whether the traced view is done (a screenshot waits for this).
+    pub fn traced_finished(&mut self) -> bool {
+        self.traced.finished(&self.shared)
+    }
+
+    /// Whether every overlay that is on shows the image of the current scene.
+    pub fn overlays_current(&mut self) -> bool {
+        self.overlays.current(&self.shared)
+    }
+
+    /// The clicked patch and its largest contributors, as the viewport outlines them.
+    pub fn highlighted_patches(&mut self) -> Option<(usize, Vec<usize>)> {
+        (self.teaching).highlighted_patches(&self.shared, &mut self.radiosity)
+    }
+
+    /// Whether a dialog or question holds the keyboard.
+    pub fn modal_open(&self) -> bool {
+        self.files.modal_open()
     }
 
     /// Live object counts of the editor's wgpu device (shared with egui).
     pub fn gpu_counters(&self) -> Option<wgpu::InternalCounters> {
-        self.renderer
+        self.shared
+            .renderer
             .as_ref()
             .map(|r| r.device().get_internal_counters())
     }
 
     pub fn adapter_description(&self) -> Option<String> {
-        self.renderer.as_ref().map(Renderer::adapter_description)
-    }
-
-    /// The right half of a comparison, read back from the GPU.
-    pub fn compared_image(&self) -> Option<image::RgbaImage> {
-        let (renderer, viewport) = (self.renderer.as_ref()?, self.views[1].viewport.as_ref()?);
-        renderer.read_rgba8(&viewport.target).ok()
+        self.shared.adapter_description()
     }
 
     /// The viewport's last image (the left half when comparing), read back from the GPU.
     pub fn viewport_image(&self) -> Option<image::RgbaImage> {
-        let (renderer, viewport) = (self.renderer.as_ref()?, self.views[0].viewport.as_ref()?);
-        renderer.read_rgba8(&viewport.target).ok()
+        self.shared.viewport_image()
     }
 
     pub fn meshes(&self) -> Option<&SceneMeshes> {
-        self.meshes.as_ref()
+        self.shared.meshes.as_ref()
     }
 
     fn mesh_for(&mut self, source: &MeshSource) -> Result<Arc<Mesh>, String> {
@@ -352,7 +295,7 @@ impl EditorApp {
     /// its MTL, set on the plane and framed. A model that does not load is
     /// reported and the objects stay as they were in `before`.
     fn place_new_model(&mut self, before: &Scene) {
-        let Some(object) = self.scene.objects.get(SUBJECT) else {
+        let Some(object) = self.shared.scene.objects.get(SUBJECT) else {
             return;
         };
         let MeshSource::Obj {
@@ -373,11 +316,11 @@ impl EditorApp {
                 }
                 let whole = MeshSource::obj(path, None);
                 self.cache_mesh(whole, loaded.mesh.clone());
-                place_model(&mut self.scene, &loaded);
+                place_model(&mut self.shared.scene, &loaded);
             }
             Err(error) => {
-                self.errors.push(error.to_string());
-                self.scene.objects = before.objects.clone();
+                self.shared.errors.push(error.to_string());
+                self.shared.scene.objects = before.objects.clone();
             }
         }
     }
@@ -388,18 +331,18 @@ impl EditorApp {
     fn sync_meshes(&mut self, before: &Scene) {
         self.place_new_model(before);
         let mut sources = self.mesh_sources();
-        if sources == self.synced_sources && self.meshes.is_some() {
+        if sources == self.synced_sources && self.shared.meshes.is_some() {
             return;
         }
         // Before any mesh is built: a change (a tessellation slider) that
         // would take the scene over its triangle budget is undone.
-        let over_budget = self.scene.check_triangle_budget(|source| {
+        let over_budget = self.shared.scene.check_triangle_budget(|source| {
             let cached = self.mesh_cache.iter().find(|(s, _)| s == source);
             cached.map_or(0, |(_, mesh)| mesh.triangle_count() as u64)
         });
         if let Err((_, error)) = over_budget {
-            self.errors.push(error.to_string());
-            self.scene.objects = before.objects.clone();
+            self.shared.errors.push(error.to_string());
+            self.shared.scene.objects = before.objects.clone();
             sources = self.mesh_sources();
         }
         let mut meshes = Vec::with_capacity(sources.len());
@@ -407,23 +350,23 @@ impl EditorApp {
             match self.mesh_for(source) {
                 Ok(mesh) => meshes.push(mesh),
                 Err(error) => {
-                    self.errors.push(error);
+                    self.shared.errors.push(error);
                     let fallback = before.objects.get(index).cloned();
                     match fallback.and_then(|o| self.mesh_for(&o.mesh).ok().map(|m| (o, m))) {
                         Some((object, mesh)) => {
-                            self.scene.objects[index] = object;
+                            self.shared.scene.objects[index] = object;
                             meshes.push(mesh);
                         }
                         None => {
-                            self.meshes = None;
+                            self.shared.meshes = None;
                             return;
                         }
                     }
                 }
             }
         }
-        self.meshes = Some(SceneMeshes(meshes));
-        self.mesh_generation += 1;
+        self.shared.meshes = Some(SceneMeshes(meshes));
+        self.shared.mesh_generation += 1;
         self.synced_sources = self.mesh_sources();
     }
 
@@ -437,7 +380,12 @@ impl EditorApp {
     }
 
     fn mesh_sources(&self) -> Vec<MeshSource> {
-        self.scene.objects.iter().map(|o| o.mesh.clone()).collect()
+        self.shared
+            .scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.clone())
+            .collect()
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
@@ -460,10 +408,10 @@ impl EditorApp {
             )
         });
         if method {
-            self.method = self.method.next();
+            self.shared.method = self.shared.method.next();
         }
         if space {
-            self.scene.shading = self.scene.shading.next();
+            self.shared.scene.shading = self.shared.scene.shading.next();
         }
         if undo {
             self.request_undo();
@@ -472,7 +420,7 @@ impl EditorApp {
             self.request_redo();
         }
         if play {
-            self.playing = !self.playing;
+            self.shared.playing = !self.shared.playing;
         }
     }
 
@@ -492,8 +440,8 @@ impl EditorApp {
 
     fn edit(&self) -> Edit {
         Edit {
-            scene: self.scene.clone(),
-            method: self.method,
+            scene: self.shared.scene.clone(),
+            method: self.shared.method,
             radiosity: self.radiosity.settings,
             raytrace: self.traced.settings,
             path: self.traced.path,
@@ -502,8 +450,8 @@ impl EditorApp {
     }
 
     fn set_edit(&mut self, edit: Edit) {
-        self.scene = edit.scene;
-        self.method = edit.method;
+        self.shared.scene = edit.scene;
+        self.shared.method = edit.method;
         self.radiosity.settings = edit.radiosity;
         self.traced.settings = edit.raytrace;
         self.traced.path = edit.path;
@@ -529,7 +477,7 @@ impl EditorApp {
     /// Errors float over the viewport's lower right corner, above the
     /// status bar: they push no control down, and stay until dismissed.
     fn error_notes(&mut self, ctx: &egui::Context) {
-        if self.errors.is_empty() {
+        if self.shared.errors.is_empty() {
             return;
         }
         let mut dismiss = None;
@@ -539,7 +487,7 @@ impl EditorApp {
             .show(ctx, |ui| {
                 egui::Frame::popup(ui.style()).show(ui, |ui| {
                     ui.set_max_width(560.0);
-                    for (i, error) in self.errors.iter().enumerate() {
+                    for (i, error) in self.shared.errors.iter().enumerate() {
                         ui.horizontal(|ui| {
                             if ui.small_button("Dismiss").clicked() {
                                 dismiss = Some(i);
@@ -555,17 +503,17 @@ impl EditorApp {
                 });
             });
         if let Some(i) = dismiss {
-            self.errors.remove(i);
+            self.shared.errors.remove(i);
         }
     }
 
     /// What is shown and how fast, most important first: at 800 points
     /// wide everything but the adapter's name fits, and that is shortened.
     fn status_bar(&mut self, ui: &mut egui::Ui) {
-        let method = match self.slot_method(0) {
+        let method = match self.shared.slot_method(0) {
             Method::Local => None,
-            Method::Radiosity => Some(self.radiosity_state()),
-            traced => Some(self.traced_state(traced)),
+            Method::Radiosity => Some(self.radiosity.state(&self.shared)),
+            traced => Some(self.traced.state(&self.shared, traced)),
         };
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
@@ -585,15 +533,15 @@ impl EditorApp {
                         );
                     }
                     None => {
-                        ui.label(self.scene.shading.name())
+                        ui.label(self.shared.scene.shading.name())
                             .on_hover_text("Shading mode (Space: next)");
                         ui.separator();
-                        ui.label(self.scene.specular_model.name())
+                        ui.label(self.shared.scene.specular_model.name())
                             .on_hover_text("Specular model");
                     }
                 }
                 ui.separator();
-                fixed(ui, 74.0, format!("t = {:.2} s", self.time))
+                fixed(ui, 74.0, format!("t = {:.2} s", self.shared.time))
                     .on_hover_text("Animation time: the orbiting lights follow wall time");
                 ui.separator();
                 let fps = self
@@ -605,15 +553,29 @@ impl EditorApp {
                      idle: it renders only on input or animation",
                 );
                 ui.separator();
-                fixed(ui, 84.0, format!("GPU {:.1} ms", self.stats.last_render_ms))
-                    .on_hover_text("GPU time of the last viewport render, submit to completion");
+                fixed(
+                    ui,
+                    84.0,
+                    format!("GPU {:.1} ms", self.shared.stats.last_render_ms),
+                )
+                .on_hover_text("GPU time of the last viewport render, submit to completion");
                 ui.separator();
-                let triangles = self.meshes.as_ref().map_or(0, SceneMeshes::triangle_count);
+                let triangles = self
+                    .shared
+                    .meshes
+                    .as_ref()
+                    .map_or(0, SceneMeshes::triangle_count);
                 ui.label(format!("{triangles} tris"))
                     .on_hover_text("Triangles in the scene");
                 ui.separator();
-                let lights = self.scene.lights.iter().filter(|l| l.enabled).count();
-                let drawn = self.render_stats().map_or(0, |s| s.lights_uploaded);
+                let lights = self
+                    .shared
+                    .scene
+                    .lights
+                    .iter()
+                    .filter(|l| l.enabled)
+                    .count();
+                let drawn = self.shared.render_stats().map_or(0, |s| s.lights_uploaded);
                 ui.label(format!("{lights} lights, {drawn} drawn"))
                     .on_hover_text(
                         "Lights enabled, and those drawn: a light whose contribution cannot \
@@ -641,7 +603,8 @@ impl EditorApp {
         // The overlays are computed in the background: the picture waits
         // for them (for any image while playing), up to a minute.
         let started = *self.screenshot_due.get_or_insert_with(Instant::now);
-        let overlays_ready = self.slot_method(0) != Method::Local || self.overlays_ready();
+        let overlays_ready =
+            self.shared.slot_method(0) != Method::Local || self.overlays.ready(&self.shared);
         if !(overlays_ready && self.radiosity_ready() && self.traced_finished())
             && started.elapsed().as_secs() < 60
         {
@@ -672,7 +635,7 @@ impl eframe::App for EditorApp {
     /// Runs even while the window is minimised: closing it from the task
     /// bar still asks about unsaved changes.
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        self.close_requests(ctx);
+        self.files.close_requests(&mut self.shared, ctx);
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
@@ -680,30 +643,38 @@ impl eframe::App for EditorApp {
         self.route_escape(&ctx);
         self.shortcuts(&ctx);
         self.apply_history();
-        let before = self.scene.clone();
+        let before = self.shared.scene.clone();
         let before_edit = self.edit();
-        self.file_shortcuts(&ctx);
-        self.dropped_files(&ctx);
-        self.menu_bar(ui);
-        self.toolbar(ui);
+        self.files.file_shortcuts(&mut self.shared, &ctx);
+        self.files.dropped_files(&mut self.shared, &ctx);
+        let switches = [
+            &mut self.teaching.show_form_factors,
+            &mut self.teaching.show_residuals,
+            &mut self.traced.show_photons,
+        ];
+        (self.files).menu_bar(&mut self.shared, ui, |ui, shared| {
+            toolbar::view_and_help_menus(ui, shared, switches);
+        });
+        toolbar::toolbar(ui, &mut self.shared);
         self.status_bar(ui);
         // Between the bars: where the floating windows may stand.
-        self.teaching.area = Some(ui.available_rect_before_wrap());
-        panels::side_panel(self, ui);
+        self.shared.window_area = Some(ui.available_rect_before_wrap());
+        self.side_panel(ui);
         // The viewport draws this frame's meshes: a shape or tessellation
         // changed in the panels (or a scene opened) is built first.
         self.sync_meshes(&before);
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
-        self.file_modals(&ctx);
-        self.shortcuts_window(&ctx);
+        self.files.file_modals(&mut self.shared, &ctx);
+        toolbar::shortcuts_window(&ctx, &mut self.shared);
         self.error_notes(&ctx);
-        probe_panel::probe_window(&ctx, self);
-        self.radiosity_windows(&ctx);
+        probe_panel::probe_window(&ctx, &mut self.probe, &self.shared);
+        (self.teaching).windows(&ctx, &self.shared, &mut self.radiosity);
 
         self.sync_meshes(&before);
-        if self.scene.specular_model != before.specular_model {
+        if self.shared.scene.specular_model != before.specular_model {
             // From the panel or the toolbar: offer to keep the highlight's size.
-            self.rescale_offer = Some((before.specular_model, self.scene.specular_model));
+            self.panels.rescale_offer =
+                Some((before.specular_model, self.shared.scene.specular_model));
         }
         let gesture = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
         self.history.track(&before_edit, &self.edit(), gesture);
@@ -714,19 +685,19 @@ impl eframe::App for EditorApp {
             ctx.request_repaint();
         }
         let since_last_frame = self.frame_clock.tick(ctx.input(|i| i.time));
-        if self.playing {
+        if self.shared.playing {
             // Wall time, not frame time: a slow frame drops frames, it
             // does not slow the lights. The frame that starts playing
             // follows a pause and adds nothing.
             if self.was_playing {
-                self.time += since_last_frame;
+                self.shared.time += since_last_frame;
             }
             ctx.request_repaint();
-        } else if self.scene != before {
+        } else if self.shared.scene != before {
             // The change shows in the next frame.
             ctx.request_repaint();
         }
-        self.was_playing = self.playing;
+        self.was_playing = self.shared.playing;
         if self.background_work() {
             ctx.request_repaint_after(PROGRESS_REPAINT);
         }
@@ -734,7 +705,8 @@ impl eframe::App for EditorApp {
         if let Some(after) = self.frame_clock.refresh_after() {
             ctx.request_repaint_after(after);
         }
-        self.autosave(&ctx);
+        let unsaved = self.unsaved();
+        (self.files.recovery).autosave(&ctx, &mut self.shared, unsaved);
         self.take_screenshot_when_due(&ctx);
     }
 }
@@ -742,11 +714,11 @@ impl eframe::App for EditorApp {
 impl EditorApp {
     /// Renders view `slot` of `scene` when it, the time or its size changed.
     fn render_if_changed(&mut self, slot: usize, scene: &Scene, size: [u32; 2]) {
-        let wanted = self.slot_method(slot);
+        let wanted = self.shared.slot_method(slot);
         let (Some(renderer), Some(egui_renderer), Some(meshes)) = (
-            self.renderer.as_mut(),
-            self.egui_renderer.as_ref(),
-            self.meshes.as_ref(),
+            self.shared.renderer.as_mut(),
+            self.shared.egui_renderer.as_ref(),
+            self.shared.meshes.as_ref(),
         ) else {
             return;
         };
@@ -756,10 +728,16 @@ impl EditorApp {
             Method::Radiosity if renderer.has_radiance() => Method::Radiosity,
             _ => Method::Local,
         };
-        let view = &mut self.views[slot];
+        let view = &mut self.shared.views[slot];
         let key = match method {
             Method::Radiosity => (scene.clone(), 0.0, size, method, self.radiosity.generation),
-            _ => (scene.clone(), self.time, size, method, self.mesh_generation),
+            _ => (
+                scene.clone(),
+                self.shared.time,
+                size,
+                method,
+                self.shared.mesh_generation,
+            ),
         };
         if view.last_rendered.as_ref() == Some(&key) {
             return;
@@ -767,35 +745,301 @@ impl EditorApp {
         let viewport = match Viewport::ensure(view.viewport.take(), renderer, egui_renderer, size) {
             Ok(viewport) => viewport,
             Err(e) => {
-                self.errors.push(e.to_string());
+                self.shared.errors.push(e.to_string());
                 return;
             }
         };
-        if std::mem::take(&mut self.warm_up_pending) {
+        if std::mem::take(&mut self.shared.warm_up_pending) {
             // Build every shading mode's pipelines now: a later switch
             // (the space bar) then costs no frame.
-            renderer.warm_up(scene, meshes, self.time, TargetFormat::Rgba8);
+            renderer.warm_up(scene, meshes, self.shared.time, TargetFormat::Rgba8);
         }
         let started = Instant::now();
         let result = match method {
             Method::Radiosity => renderer.render_radiance(scene, &viewport.target),
-            _ => renderer.render(scene, meshes, self.time, &viewport.target),
+            _ => renderer.render(scene, meshes, self.shared.time, &viewport.target),
         }
         .and_then(|()| renderer.wait_idle());
         view.viewport = Some(viewport);
         view.last_rendered = Some(key);
         match result {
             Ok(()) => {
-                self.stats.rendered_frames += 1;
-                self.stats.last_render_ms = started.elapsed().as_secs_f32() * 1e3;
+                self.shared.stats.rendered_frames += 1;
+                self.shared.stats.last_render_ms = started.elapsed().as_secs_f32() * 1e3;
                 renderer.retain_meshes(meshes);
             }
             Err(e) => {
                 let message = e.to_string();
-                if !self.errors.contains(&message) {
-                    self.errors.push(message);
+                if !self.shared.errors.contains(&message) {
+                    self.shared.errors.push(message);
                 }
             }
         }
+    }
+}
+
+impl EditorApp {
+    /// What this frame's Escape is for, decided before anything is drawn:
+    /// it closes the topmost window here, or it is left free for a job.
+    fn route_escape(&mut self, ctx: &egui::Context) {
+        self.shared.escape_free = false;
+        match escape::route(ctx, self.modal_open(), |title| self.window_open(title)) {
+            Escape::Taken => {}
+            Escape::Close(title) => self.close_window(title),
+            Escape::Free => self.shared.escape_free = true,
+        }
+    }
+
+    fn window_open(&self, title: &str) -> bool {
+        match title {
+            "Keyboard shortcuts" => self.shared.show_shortcuts,
+            "Pixel probe" => self.probe.is_some(),
+            "Form factors" => self.teaching.show_form_factors,
+            "Solver residuals" => self.teaching.show_residuals,
+            "Patch" => self.teaching.probed.is_some(),
+            _ => false,
+        }
+    }
+
+    fn close_window(&mut self, title: &str) {
+        match title {
+            "Keyboard shortcuts" => self.shared.show_shortcuts = false,
+            "Pixel probe" => self.probe = None,
+            "Form factors" => self.teaching.show_form_factors = false,
+            "Solver residuals" => self.teaching.show_residuals = false,
+            "Patch" => self.teaching.probed = None,
+            _ => {}
+        }
+    }
+
+    /// The Global illumination section of the side panel: the method, and
+    /// each global method's settings.
+    fn global_panel(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Method");
+            for method in Method::ALL {
+                ui.selectable_value(&mut self.shared.method, method, method.name())
+                    .on_hover_text(method.tooltip());
+            }
+        });
+        for method in [
+            Method::Radiosity,
+            Method::RayTracing,
+            Method::PathTracing,
+            Method::PhotonMapping,
+        ] {
+            egui::CollapsingHeader::new(method.name())
+                .id_salt(("global settings", method))
+                .open(self.shared.method.eq(&method).then_some(true))
+                .show(ui, |ui| match method {
+                    Method::Radiosity => self.radiosity.panel(&self.shared, ui),
+                    Method::RayTracing => self.traced.ray_panel(ui),
+                    Method::PathTracing => self.traced.path_panel(ui, &self.shared),
+                    _ => {
+                        let maps = self.traced.maps_in_view(&self.shared);
+                        let traced = &mut self.traced;
+                        let settings = (&mut traced.photon, &mut traced.show_photons);
+                        photon_view::photon_panel(ui, settings.0, settings.1, maps);
+                    }
+                });
+        }
+    }
+
+    /// The viewport: its image or images, what is painted over them, and
+    /// the camera input and clicks on it.
+    fn viewport_ui(&mut self, ui: &mut egui::Ui) {
+        let points = ui.available_size();
+        let (rect, response) = ui.allocate_exact_size(points, egui::Sense::click_and_drag());
+        self.shared.viewport_rect = Some(rect);
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "Viewport"));
+        let home = self.files.home_camera();
+        camera_input(&mut self.shared.scene.camera, &home, &response, ui);
+        self.radiosity.update(&mut self.shared, ui.ctx());
+        let variant = self.shared.compare.variant(&self.shared.scene);
+        // Two halves side by side (three panes when comparing methods: the
+        // difference on the right), or the whole panel.
+        let panes = match (&variant, self.shared.compare) {
+            (None, _) => 1,
+            (Some(_), Compare::Methods) => 3,
+            (Some(_), _) => 2,
+        };
+        let halves: Vec<egui::Rect> = (0..panes)
+            .map(|k| {
+                let width = rect.width() / panes as f32;
+                let pane = egui::Rect::from_min_size(
+                    rect.min + egui::vec2(width * k as f32, 0.0),
+                    egui::vec2(width, rect.height()),
+                );
+                if panes > 1 {
+                    pane.shrink2(egui::vec2(1.0, 0.0))
+                } else {
+                    pane
+                }
+            })
+            .collect();
+        let scenes: Vec<Scene> = std::iter::once(self.shared.scene.clone())
+            .chain(variant)
+            .collect();
+        for (slot, (half, scene)) in halves.iter().zip(&scenes).enumerate() {
+            let Some(size) = physical_size(half.size(), ui.ctx().pixels_per_point()) else {
+                return;
+            };
+            self.render_if_changed(slot, scene, size);
+            if slot == 0 {
+                if response.clicked()
+                    && let Some(pos) = response.interact_pointer_pos()
+                    && half.contains(pos)
+                {
+                    let ppp = ui.ctx().pixels_per_point();
+                    let at = (pos - half.min) * ppp;
+                    let pixel = (at.x as u32, at.y as u32);
+                    match self.shared.slot_method(0) {
+                        Method::Local => self.probe_pixel(pixel),
+                        Method::Radiosity => self.teaching.probed = Some(pixel),
+                        // The traced images have no probe yet.
+                        Method::RayTracing | Method::PathTracing | Method::PhotonMapping => {}
+                    }
+                }
+                if let Some(probe) = &mut self.probe {
+                    probe.update(&self.shared, size);
+                }
+            }
+            if let Some(viewport) = &self.shared.views[slot].viewport {
+                egui::Image::new((viewport.texture, half.size())).paint_at(ui, *half);
+            }
+            let method = self.shared.slot_method(slot);
+            if matches!(
+                method,
+                Method::RayTracing | Method::PathTracing | Method::PhotonMapping
+            ) {
+                (self.traced).paint(&self.shared, ui, *half, method, size);
+            }
+            if slot == 0 && method == Method::Local {
+                // Over the image: painted before it, they were covered.
+                self.overlays.paint(ui, *half, size, &self.shared);
+            }
+            if method == Method::Local
+                && let Some(note) = unlit_note(scene)
+            {
+                overlays::paint_banner(ui, *half, note);
+            }
+            if method == Method::Radiosity {
+                if slot == 0 {
+                    (self.teaching).paint_patch_highlight(
+                        ui,
+                        *half,
+                        &self.shared,
+                        &mut self.radiosity,
+                    );
+                }
+                self.radiosity.status(&self.shared, ui, *half);
+            }
+            if scenes.len() > 1 {
+                let label = match method {
+                    Method::Local => format!(
+                        "{:?} shading, {}",
+                        scene.shading,
+                        scene.specular_model.name()
+                    ),
+                    _ => method.name().to_owned(),
+                };
+                ui.painter().text(
+                    half.left_top() + egui::vec2(8.0, 6.0),
+                    egui::Align2::LEFT_TOP,
+                    label,
+                    egui::FontId::proportional(14.0),
+                    egui::Color32::WHITE,
+                );
+            }
+        }
+        if let Some(&pane) = halves.get(2) {
+            let traced = match self.shared.slot_method(1) {
+                Method::Local | Method::Radiosity => None,
+                _ => self.traced.current(&self.shared),
+            };
+            (self.teaching).difference_pane(ui, pane, &self.shared, traced);
+        }
+        gizmos::light_gizmos(ui, halves[0], &mut self.shared.scene, self.shared.time);
+        let camera = &self.shared.scene.camera;
+        probe_panel::vector_glyphs(self.probe.as_ref(), camera, ui, halves[0]);
+    }
+
+    /// The side panel: every section of the scene's parameters.
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        // The panel keeps its width as sections open and close (the scroll
+        // area does not shrink to its content), wide enough for the widest row.
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(PANEL_WIDTH)
+            .min_size(PANEL_WIDTH)
+            .show(ui, |ui| {
+                ui.style_mut().number_formatter = panels::number_formatter();
+                egui::ScrollArea::vertical()
+                    .auto_shrink([false, true])
+                    .show(ui, |ui| {
+                        ui.horizontal(|ui| {
+                            if ui
+                                .add_enabled(self.can_undo(), egui::Button::new("Undo"))
+                                .on_hover_text("Ctrl+Z")
+                                .clicked()
+                            {
+                                self.request_undo();
+                            }
+                            if ui
+                                .add_enabled(self.can_redo(), egui::Button::new("Redo"))
+                                .on_hover_text("Ctrl+Shift+Z")
+                                .clicked()
+                            {
+                                self.request_redo();
+                            }
+                        });
+                        egui::CollapsingHeader::new("Presets")
+                            .show(ui, |ui| self.files.presets_ui(&mut self.shared, ui));
+                        egui::CollapsingHeader::new("Shading")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::shading_ui(ui, &mut self.shared, &mut self.panels)
+                            });
+                        egui::CollapsingHeader::new("Material")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::material_section(ui, &mut self.shared);
+                            });
+                        egui::CollapsingHeader::new("Lights")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::lights_ui(ui, &mut self.shared, &mut self.panels)
+                            });
+                        // View, Compare and Plots come before the Scene: in reach
+                        // without scrolling at 1280×800.
+                        egui::CollapsingHeader::new("View")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::view_ui(ui, &mut self.shared.scene);
+                                panels::compare_ui(ui, &mut self.shared);
+                            });
+                        egui::CollapsingHeader::new("Plots").show(ui, |ui| {
+                            let probe = self.probe.as_ref();
+                            panels::plots_panel(ui, &self.shared, &mut self.panels, probe);
+                        });
+                        egui::CollapsingHeader::new("Global illumination")
+                            .default_open(self.shared.method != Method::Local)
+                            .show(ui, |ui| self.global_panel(ui));
+                        egui::CollapsingHeader::new("Overlays")
+                            .default_open(true)
+                            .show(ui, |ui| panels::diagnostics_ui(ui, &mut self.shared));
+                        egui::CollapsingHeader::new("Scene")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::scene_ui(ui, &mut self.shared, &mut self.panels)
+                            });
+                        let home = self.files.home_camera();
+                        egui::CollapsingHeader::new("Camera")
+                            .show(ui, |ui| panels::camera_ui(ui, &mut self.shared.scene, home));
+                        egui::CollapsingHeader::new("Animation")
+                            .default_open(true)
+                            .show(ui, |ui| panels::animation_ui(ui, &mut self.shared));
+                    });
+            });
     }
 }

@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use super::EditorApp;
+use super::shared::Shared;
 use crate::jobs::{JobStatus, LatestJob, Progress};
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -46,7 +46,7 @@ pub fn false_color(t: f64) -> egui::Color32 {
 
 /// A line of white text on a dark box at the foot of `rect`, `row` lines
 /// up: what background work is doing, over the image it will replace.
-pub(super) fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: String) {
+pub fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: String) {
     let painter = ui.painter_at(rect);
     let at = rect.left_bottom() + egui::vec2(8.0, -8.0 - 20.0 * row as f32);
     let galley =
@@ -64,7 +64,7 @@ pub(super) fn paint_note(ui: &egui::Ui, rect: egui::Rect, row: usize, text: Stri
 /// A paragraph of white text on a dark box at the top of `rect`, wrapped
 /// to its width: why the image looks as it does. A label in an area of its
 /// own, so that a screen reader reads it, that lets the pointer through.
-pub(super) fn paint_banner(ui: &egui::Ui, rect: egui::Rect, text: &str) {
+pub fn paint_banner(ui: &egui::Ui, rect: egui::Rect, text: &str) {
     egui::Area::new(egui::Id::unique(("banner", rect.min.x as i32)))
         .fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0))
         .interactable(false)
@@ -250,42 +250,40 @@ fn diagnostics_image(
     ))
 }
 
-impl EditorApp {
+impl Overlays {
     /// Asks for the overlays that are on at the viewport's current image and
     /// paints the latest of each over `rect`. Called after the viewport's
     /// image is painted, so that they lie on top of it.
-    pub(super) fn overlays(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
+    pub fn paint(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2], shared: &Shared) {
         let ctx = ui.ctx().clone();
-        let Some(meshes) = self.meshes.clone() else {
+        let Some(meshes) = shared.meshes.clone() else {
             return;
         };
-        if self.show_heatmap {
+        if shared.show_heatmap {
             // Exactly half, so that each exact pixel covers 2×2 shown ones.
             let half = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
-            let key = (self.scene.clone(), self.time, half);
+            let key = (shared.scene.clone(), shared.time, half);
             let layer = self
-                .overlays
                 .heatmap
                 .get_or_insert_with(|| OverlayLayer::new("error heatmap", &ctx));
             let wanted = layer.wants(&key);
             // The image the user sees, read back once per change.
             if wanted
-                && let Some(shown) = self.viewport_image()
-                && let Some(layer) = &mut self.overlays.heatmap
+                && let Some(shown) = shared.viewport_image()
+                && let Some(layer) = &mut self.heatmap
             {
                 let (scene, time, meshes) = (key.0.clone(), key.1, meshes.clone());
                 layer.job.request(key, move |progress| {
                     heatmap_image(&scene, &meshes, time, half, &shown, progress).map(Arc::new)
                 });
             }
-        } else if let Some(layer) = &mut self.overlays.heatmap {
+        } else if let Some(layer) = &mut self.heatmap {
             layer.clear();
         }
-        if self.show_diagnostics {
+        if shared.show_diagnostics {
             let half = [size[0].div_ceil(2).max(1), size[1].div_ceil(2).max(1)];
-            let key = (self.scene.clone(), self.time, half);
+            let key = (shared.scene.clone(), shared.time, half);
             let layer = self
-                .overlays
                 .diagnostics
                 .get_or_insert_with(|| OverlayLayer::new("diagnostics", &ctx));
             if layer.wants(&key) {
@@ -294,13 +292,13 @@ impl EditorApp {
                     diagnostics_image(&scene, &meshes, time, half).map(Arc::new)
                 });
             }
-        } else if let Some(layer) = &mut self.overlays.diagnostics {
+        } else if let Some(layer) = &mut self.diagnostics {
             layer.clear();
         }
         let mut row = 0;
         for (on, layer) in [
-            (self.show_heatmap, &mut self.overlays.heatmap),
-            (self.show_diagnostics, &mut self.overlays.diagnostics),
+            (shared.show_heatmap, &mut self.heatmap),
+            (shared.show_diagnostics, &mut self.diagnostics),
         ] {
             if let (true, Some(layer)) = (on, layer) {
                 layer.paint(ui, rect, row);
@@ -311,30 +309,36 @@ impl EditorApp {
 
     /// Whether every overlay that is on shows the image of the current
     /// scene (not a stale one while the next is computed).
-    pub fn overlays_current(&mut self) -> bool {
-        self.every_overlay_on(OverlayLayer::is_current)
+    pub fn current(&mut self, shared: &Shared) -> bool {
+        self.every_overlay_on(shared, OverlayLayer::is_current)
     }
 
     /// Whether every overlay that is on shows some image: while the lights
     /// orbit none is ever current, but each finished one is shown.
-    fn overlays_shown(&mut self) -> bool {
-        self.every_overlay_on(|layer| layer.texture.is_some() || layer.job.latest().is_some())
+    fn shown(&mut self, shared: &Shared) -> bool {
+        self.every_overlay_on(shared, |layer| {
+            layer.texture.is_some() || layer.job.latest().is_some()
+        })
     }
 
     /// The screenshot's wait: for the current images, or while playing for
     /// any.
-    pub(super) fn overlays_ready(&mut self) -> bool {
-        if self.playing {
-            self.overlays_shown()
+    pub fn ready(&mut self, shared: &Shared) -> bool {
+        if shared.playing {
+            self.shown(shared)
         } else {
-            self.overlays_current()
+            self.current(shared)
         }
     }
 
-    fn every_overlay_on(&mut self, mut holds: impl FnMut(&mut OverlayLayer) -> bool) -> bool {
+    fn every_overlay_on(
+        &mut self,
+        shared: &Shared,
+        mut holds: impl FnMut(&mut OverlayLayer) -> bool,
+    ) -> bool {
         [
-            (self.show_heatmap, &mut self.overlays.heatmap),
-            (self.show_diagnostics, &mut self.overlays.diagnostics),
+            (shared.show_heatmap, &mut self.heatmap),
+            (shared.show_diagnostics, &mut self.diagnostics),
         ]
         .into_iter()
         .all(|(on, layer)| !on || layer.as_mut().is_some_and(&mut holds))

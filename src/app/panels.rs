@@ -3,9 +3,12 @@
 
 use glam::Vec3;
 
+use super::number::no_negative_zero;
 use super::overlays::{DIAGNOSIS_COLORS, HEATMAP_SCALE, false_color};
+use super::probe_panel::ProbeState;
+use super::shared::{Compare, Shared};
 use super::teaching::{BLINN_PHONG_PER_PHONG, plots_ui, rescaled_shininess};
-use super::{Compare, EditorApp, Method};
+use crate::scene::Method;
 use crate::scene::subject::{Subject, set_subject};
 use crate::scene::{
     Camera, Color, Light, LightKind, MAX_IOR, MAX_LIGHTS, MIN_IOR, Material, MeshSource, Normals,
@@ -22,7 +25,7 @@ pub const MAX_SHININESS_SLIDER: f32 = 1e4;
 /// in files; at 0 the object would vanish and the scene be invalid.
 const MIN_FIELD_SCALE: f32 = 1e-3;
 
-pub(super) fn shading_tooltip(mode: ShadingMode) -> &'static str {
+pub fn shading_tooltip(mode: ShadingMode) -> &'static str {
     match mode {
         ShadingMode::Flat => {
             "Flat — one color per triangle, lit at its centroid with its face normal"
@@ -34,7 +37,7 @@ pub(super) fn shading_tooltip(mode: ShadingMode) -> &'static str {
     }
 }
 
-pub(super) fn term_tooltip(view: TermView) -> &'static str {
+pub fn term_tooltip(view: TermView) -> &'static str {
     match view {
         TermView::Full => "Ke + Σ [Ka×A + att·spot·(Kd×C·max(0,N·L) + Ks×C·spec)]",
         TermView::Emissive => "Ke — added once, not per light",
@@ -49,19 +52,6 @@ const LABEL_WIDTH: f32 = 84.0;
 /// Width of every number field: `panel_number` writes at most seven
 /// characters, so that typing a large value widens nothing.
 const FIELD_WIDTH: f32 = 62.0;
-
-/// `text` without the sign of a negative zero: `-0.000` is `0.000`.
-pub(super) fn no_negative_zero(text: String) -> String {
-    match text.strip_prefix('-') {
-        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
-        _ => text,
-    }
-}
-
-/// `x` with `decimals` decimals, never `-0.000`.
-pub(super) fn fixed(x: f64, decimals: usize) -> String {
-    no_negative_zero(format!("{x:.decimals$}"))
-}
 
 /// The panel's number format: egui's, without `-0`, with at most five
 /// significant digits (exponent notation from 10⁵), so that a field's width
@@ -687,9 +677,53 @@ pub fn new_light(camera: &Camera) -> Light {
     light
 }
 
-fn lights_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
-    let space = color_space(app.scene.encoding);
-    let scene = &mut app.scene;
+/// The panel's number format ([`panel_number`]).
+pub fn number_formatter() -> egui::style::NumberFormatter {
+    egui::style::NumberFormatter::new(panel_number)
+}
+
+/// The Material section: which object, and its material.
+pub fn material_section(ui: &mut egui::Ui, shared: &mut Shared) {
+    let names: Vec<String> = shared
+        .scene
+        .objects
+        .iter()
+        .map(|o| o.name.clone())
+        .collect();
+    shared.selected_object = shared.selected_object.min(names.len().saturating_sub(1));
+    egui::ComboBox::from_label("Object to edit")
+        .selected_text(
+            names
+                .get(shared.selected_object)
+                .cloned()
+                .unwrap_or_default(),
+        )
+        .show_ui(ui, |ui| {
+            for (i, name) in names.iter().enumerate() {
+                ui.selectable_value(&mut shared.selected_object, i, name);
+            }
+        });
+    let space = color_space(shared.scene.encoding);
+    let global = (0..2).any(|slot| shared.slot_method(slot) != Method::Local);
+    if let Some(object) = shared.scene.objects.get_mut(shared.selected_object) {
+        object_ui(ui, object, space, global);
+    }
+}
+
+/// The side panel's own state: what its sections show and offer.
+#[derive(Default)]
+pub struct Panels {
+    /// The specular model just changed (from, to): offer to rescale shininess.
+    pub rescale_offer: Option<(SpecularModel, SpecularModel)>,
+    /// Which light the plots show.
+    pub plot_light: usize,
+    /// The OBJ path typed in the scene panel.
+    obj_path: String,
+}
+
+pub fn lights_ui(ui: &mut egui::Ui, shared: &mut Shared, panels: &mut Panels) {
+    let space = color_space(shared.scene.encoding);
+    let scene = &mut shared.scene;
     ui.horizontal(|ui| {
         let room = scene.lights.len() < MAX_LIGHTS;
         if ui
@@ -704,7 +738,7 @@ fn lights_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             .clicked()
         {
             scene.lights.push(new_light(&scene.camera));
-            app.plot_light = scene.lights.len() - 1;
+            panels.plot_light = scene.lights.len() - 1;
         }
         ui.label(format!("{} of {MAX_LIGHTS}", scene.lights.len()));
     });
@@ -719,7 +753,7 @@ fn lights_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         // Only the selected light starts open: the sections below stay in reach.
         let section = egui::CollapsingHeader::new(title)
             .id_salt(("light", i))
-            .default_open(i == app.plot_light)
+            .default_open(i == panels.plot_light)
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
                     ui.checkbox(&mut light.enabled, "Enabled")
@@ -743,7 +777,7 @@ fn lights_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             });
         ui.data_mut(|d| d.insert_temp(parked_id, parked));
         if section.header_response.clicked() {
-            app.plot_light = i;
+            panels.plot_light = i;
         }
     }
     if let Some(i) = duplicate
@@ -775,8 +809,8 @@ fn subject_name(subject: &Option<Subject>) -> &'static str {
     }
 }
 
-fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
-    let current = Subject::of(&app.scene);
+pub fn scene_ui(ui: &mut egui::Ui, shared: &mut Shared, panels: &mut Panels) {
+    let current = Subject::of(&shared.scene);
     ui.horizontal(|ui| {
         ui.label("Object").on_hover_text("What stands on the plane");
         for subject in [Subject::Cube, Subject::Sphere, Subject::Torus] {
@@ -786,14 +820,14 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
                 .clicked()
                 && !selected
             {
-                set_subject(&mut app.scene, &subject);
+                set_subject(&mut shared.scene, &subject);
             }
         }
     });
     ui.horizontal(|ui| {
         let field = ui
             .add(
-                egui::TextEdit::singleline(&mut app.obj_path)
+                egui::TextEdit::singleline(&mut panels.obj_path)
                     .hint_text("path/to/model.obj")
                     .desired_width(180.0),
             )
@@ -806,12 +840,15 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             .on_hover_text("Loads the model typed on the left")
             .clicked()
             || entered)
-            && !app.obj_path.trim().is_empty()
+            && !panels.obj_path.trim().is_empty()
         {
-            set_subject(&mut app.scene, &Subject::Obj(app.obj_path.trim().into()));
+            set_subject(
+                &mut shared.scene,
+                &Subject::Obj(panels.obj_path.trim().into()),
+            );
         }
     });
-    for object in &mut app.scene.objects {
+    for object in &mut shared.scene.objects {
         let tooltip = "Subdivisions: more triangles approximate the surface better, and cost more";
         match &mut object.mesh {
             MeshSource::Cube { tessellation } | MeshSource::Plane { tessellation, .. } => {
@@ -840,7 +877,7 @@ fn scene_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             }
         }
     }
-    normals_ui(ui, &mut app.scene);
+    normals_ui(ui, &mut shared.scene);
 }
 
 /// One crease-angle control per model file, for all the objects cut from
@@ -892,7 +929,7 @@ fn normals_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     }
 }
 
-fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
+pub fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     ui.horizontal_wrapped(|ui| {
         for view in TermView::ALL {
             ui.selectable_value(&mut scene.view, view, view.name())
@@ -919,7 +956,7 @@ fn view_ui(ui: &mut egui::Ui, scene: &mut Scene) {
     );
 }
 
-fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene, home: Camera) {
+pub fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene, home: Camera) {
     let camera = &mut scene.camera;
     number(
         ui,
@@ -962,19 +999,19 @@ fn camera_ui(ui: &mut egui::Ui, scene: &mut Scene, home: Camera) {
     }
 }
 
-fn animation_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+pub fn animation_ui(ui: &mut egui::Ui, shared: &mut Shared) {
     ui.horizontal(|ui| {
-        let label = if app.playing { "Pause" } else { "Play" };
+        let label = if shared.playing { "Pause" } else { "Play" };
         if ui
             .button(label)
             .on_hover_text("Moves the orbiting lights (P)")
             .clicked()
         {
-            app.playing = !app.playing;
+            shared.playing = !shared.playing;
         }
-        let end = app.time.max(60.0);
+        let end = shared.time.max(60.0);
         ui.add(
-            egui::Slider::new(&mut app.time, 0.0..=end)
+            egui::Slider::new(&mut shared.time, 0.0..=end)
                 .suffix(" s")
                 .text("Time"),
         )
@@ -986,18 +1023,18 @@ fn animation_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
 /// object's shininess (or every object's) so that its highlight keeps its
 /// size. The offer floats below `anchor`, the specular row, so that the
 /// controls under it do not move.
-fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
-    let Some((from, to)) = app.rescale_offer else {
+fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, shared: &mut Shared, panels: &mut Panels) {
+    let Some((from, to)) = panels.rescale_offer else {
         return;
     };
     let factor = match to {
         SpecularModel::BlinnPhong => format!("×{BLINN_PHONG_PER_PHONG}"),
         SpecularModel::Phong => format!("÷{BLINN_PHONG_PER_PHONG}"),
     };
-    let selected = app
+    let selected = shared
         .selected_object
-        .min(app.scene.objects.len().saturating_sub(1));
-    let name = app
+        .min(shared.scene.objects.len().saturating_sub(1));
+    let name = shared
         .scene
         .objects
         .get(selected)
@@ -1027,7 +1064,7 @@ fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
                         .on_hover_text(format!("{why}; the other objects keep theirs"))
                         .clicked()
                     {
-                        if let Some(object) = app.scene.objects.get_mut(selected) {
+                        if let Some(object) = shared.scene.objects.get_mut(selected) {
                             let m = &mut object.material;
                             m.shininess = rescaled_shininess(m.shininess, from, to);
                         }
@@ -1038,7 +1075,7 @@ fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
                         .on_hover_text(why)
                         .clicked()
                     {
-                        for object in &mut app.scene.objects {
+                        for object in &mut shared.scene.objects {
                             let m = &mut object.material;
                             m.shininess = rescaled_shininess(m.shininess, from, to);
                         }
@@ -1049,33 +1086,33 @@ fn rescale_offer_ui(ui: &egui::Ui, anchor: egui::Rect, app: &mut EditorApp) {
             });
         });
     if answered {
-        app.rescale_offer = None;
+        panels.rescale_offer = None;
     }
 }
 
 /// The split viewport: off, against another shading mode, or against the
 /// other specular model.
-fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+pub fn compare_ui(ui: &mut egui::Ui, shared: &mut Shared) {
     ui.horizontal_wrapped(|ui| {
         ui.label("Compare").on_hover_text(
             "Split the viewport: the scene on the left, a variant on the right, one camera",
         );
-        ui.selectable_value(&mut app.compare, Compare::Off, "Off");
+        ui.selectable_value(&mut shared.compare, Compare::Off, "Off");
         for mode in ShadingMode::ALL {
             ui.selectable_value(
-                &mut app.compare,
+                &mut shared.compare,
                 Compare::Shading(mode),
                 format!("with {}", mode.name()),
             )
             .on_hover_text(format!("The right half in {} shading", mode.name()));
         }
         ui.selectable_value(
-            &mut app.compare,
+            &mut shared.compare,
             Compare::SpecularModels,
             "Phong vs Blinn-Phong",
         )
         .on_hover_text("The right half with the other specular model");
-        ui.selectable_value(&mut app.compare, Compare::Methods, "Local vs global")
+        ui.selectable_value(&mut shared.compare, Compare::Methods, "Local vs global")
             .on_hover_text(
                 "Three panes: the local model, the global method (radiosity when the method \
                  is Local), and their difference: what the local model misses",
@@ -1084,12 +1121,12 @@ fn compare_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
 }
 
 /// The overlay that answers "why is it black, why is it white", and its legend.
-fn diagnostics_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
-    ui.checkbox(&mut app.show_heatmap, "Error heatmap").on_hover_text(
+pub fn diagnostics_ui(ui: &mut egui::Ui, shared: &mut Shared) {
+    ui.checkbox(&mut shared.show_heatmap, "Error heatmap").on_hover_text(
         "|this shading mode's image - the exact image| in false color, the exact image lit with the \
          true surface of each procedural shape (models have none and stay clear)",
     );
-    if app.show_heatmap {
+    if shared.show_heatmap {
         ui.horizontal(|ui| {
             ui.label("0");
             let (rect, _) = ui.allocate_exact_size(egui::vec2(160.0, 12.0), egui::Sense::hover());
@@ -1105,10 +1142,10 @@ fn diagnostics_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
             ui.label(format!("{:.0}/255 and more", HEATMAP_SCALE * 255.0));
         });
     }
-    ui.checkbox(&mut app.show_diagnostics, "Diagnostics overlay").on_hover_text(
+    ui.checkbox(&mut shared.show_diagnostics, "Diagnostics overlay").on_hover_text(
         "Marks, at each pixel's surface point with the interpolated normal, why it is dark or clamped",
     );
-    if app.show_diagnostics {
+    if shared.show_diagnostics {
         for (meaning, [r, g, b, _]) in DIAGNOSIS_COLORS {
             ui.horizontal(|ui| {
                 let (rect, _) =
@@ -1121,47 +1158,50 @@ fn diagnostics_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
     }
 }
 
-fn plots_panel(ui: &mut egui::Ui, app: &mut EditorApp) {
-    let count = app.scene.lights.len();
+pub fn plots_panel(
+    ui: &mut egui::Ui,
+    shared: &Shared,
+    panels: &mut Panels,
+    probe: Option<&ProbeState>,
+) {
+    let count = shared.scene.lights.len();
     if count > 0 {
-        app.plot_light = app.plot_light.min(count - 1);
+        panels.plot_light = panels.plot_light.min(count - 1);
         egui::ComboBox::from_label("Light to plot")
-            .selected_text(format!("Light {}", app.plot_light + 1))
+            .selected_text(format!("Light {}", panels.plot_light + 1))
             .show_ui(ui, |ui| {
                 for i in 0..count {
-                    ui.selectable_value(&mut app.plot_light, i, format!("Light {}", i + 1));
+                    ui.selectable_value(&mut panels.plot_light, i, format!("Light {}", i + 1));
                 }
             });
     }
-    let shininess = app
+    let shininess = shared
         .scene
         .objects
-        .get(app.selected_object)
+        .get(shared.selected_object)
         .map_or(0.0, |o| o.material.shininess);
     // The probed point's distance to the plotted light, when probing.
-    let probed_distance = app
-        .probe
-        .as_ref()
+    let probed_distance = probe
         .and_then(|state| state.result.as_ref())
         .and_then(|probe| probe.points.first())
-        .and_then(|point| point.lights.iter().find(|l| l.index == app.plot_light))
+        .and_then(|point| point.lights.iter().find(|l| l.index == panels.plot_light))
         .map(|light| light.d);
     plots_ui(
         ui,
-        &app.scene,
-        (count > 0).then_some(app.plot_light),
+        &shared.scene,
+        (count > 0).then_some(panels.plot_light),
         shininess,
-        scene_reach(app),
+        scene_reach(shared, panels.plot_light),
         probed_distance,
     );
 }
 
 /// The shading mode and the specular model on one row, and the offer to
 /// rescale shininess when the model changes.
-fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
+pub fn shading_ui(ui: &mut egui::Ui, shared: &mut Shared, panels: &mut Panels) {
     let modes = ui.horizontal(|ui| {
         for mode in ShadingMode::ALL {
-            ui.selectable_value(&mut app.scene.shading, mode, mode.name())
+            ui.selectable_value(&mut shared.scene.shading, mode, mode.name())
                 .on_hover_text(format!(
                     "{} (Space cycles the modes)",
                     shading_tooltip(mode)
@@ -1169,27 +1209,32 @@ fn shading_ui(ui: &mut egui::Ui, app: &mut EditorApp) {
         }
         ui.separator();
         ui.selectable_value(
-            &mut app.scene.specular_model,
+            &mut shared.scene.specular_model,
             SpecularModel::BlinnPhong,
             "Blinn-Phong",
         )
         .on_hover_text("Specular term: spec = max(0, N·H)^s, H = normalize(L + V)");
-        ui.selectable_value(&mut app.scene.specular_model, SpecularModel::Phong, "Phong")
-            .on_hover_text("Specular term: spec = max(0, R·V)^s, R = 2(N·L)N - L");
+        ui.selectable_value(
+            &mut shared.scene.specular_model,
+            SpecularModel::Phong,
+            "Phong",
+        )
+        .on_hover_text("Specular term: spec = max(0, R·V)^s, R = 2(N·L)N - L");
     });
-    rescale_offer_ui(ui, modes.response.rect, app);
+    rescale_offer_ui(ui, modes.response.rect, shared, panels);
 }
 
 /// The distance from the plotted light to the farthest corner of the
 /// scene's bounds (0 without meshes or a positioned light).
-fn scene_reach(app: &EditorApp) -> f64 {
-    let light = app.scene.lights.get(app.plot_light);
-    let (Some(position), Some(meshes)) =
-        (light.and_then(|l| l.position_at(app.time)), app.meshes())
-    else {
+fn scene_reach(shared: &Shared, plot_light: usize) -> f64 {
+    let light = shared.scene.lights.get(plot_light);
+    let (Some(position), Some(meshes)) = (
+        light.and_then(|l| l.position_at(shared.time)),
+        shared.meshes.as_ref(),
+    ) else {
         return 0.0;
     };
-    let corners = app
+    let corners = shared
         .scene
         .objects
         .iter()
@@ -1212,97 +1257,10 @@ fn scene_reach(app: &EditorApp) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The side panel's width in points.
-const PANEL_WIDTH: f32 = 400.0;
-
-pub fn side_panel(app: &mut EditorApp, ui: &mut egui::Ui) {
-    // The panel keeps its width as sections open and close (the scroll
-    // area does not shrink to its content), wide enough for the widest row.
-    egui::Panel::left("controls")
-        .resizable(true)
-        .default_size(PANEL_WIDTH)
-        .min_size(PANEL_WIDTH)
-        .show(ui, |ui| {
-            ui.style_mut().number_formatter = egui::style::NumberFormatter::new(panel_number);
-            egui::ScrollArea::vertical()
-                .auto_shrink([false, true])
-                .show(ui, |ui| {
-                    ui.horizontal(|ui| {
-                        if ui
-                            .add_enabled(app.can_undo(), egui::Button::new("Undo"))
-                            .on_hover_text("Ctrl+Z")
-                            .clicked()
-                        {
-                            app.request_undo();
-                        }
-                        if ui
-                            .add_enabled(app.can_redo(), egui::Button::new("Redo"))
-                            .on_hover_text("Ctrl+Shift+Z")
-                            .clicked()
-                        {
-                            app.request_redo();
-                        }
-                    });
-                    egui::CollapsingHeader::new("Presets").show(ui, |ui| app.presets_ui(ui));
-                    egui::CollapsingHeader::new("Shading")
-                        .default_open(true)
-                        .show(ui, |ui| shading_ui(ui, app));
-                    egui::CollapsingHeader::new("Material")
-                        .default_open(true)
-                        .show(ui, |ui| {
-                            let names: Vec<String> =
-                                app.scene.objects.iter().map(|o| o.name.clone()).collect();
-                            app.selected_object =
-                                app.selected_object.min(names.len().saturating_sub(1));
-                            egui::ComboBox::from_label("Object to edit")
-                                .selected_text(
-                                    names.get(app.selected_object).cloned().unwrap_or_default(),
-                                )
-                                .show_ui(ui, |ui| {
-                                    for (i, name) in names.iter().enumerate() {
-                                        ui.selectable_value(&mut app.selected_object, i, name);
-                                    }
-                                });
-                            let space = color_space(app.scene.encoding);
-                            let global = (0..2).any(|slot| app.slot_method(slot) != Method::Local);
-                            if let Some(object) = app.scene.objects.get_mut(app.selected_object) {
-                                object_ui(ui, object, space, global);
-                            }
-                        });
-                    egui::CollapsingHeader::new("Lights")
-                        .default_open(true)
-                        .show(ui, |ui| lights_ui(ui, app));
-                    // View, Compare and Plots come before the Scene: in reach
-                    // without scrolling at 1280×800.
-                    egui::CollapsingHeader::new("View")
-                        .default_open(true)
-                        .show(ui, |ui| {
-                            view_ui(ui, &mut app.scene);
-                            compare_ui(ui, app);
-                        });
-                    egui::CollapsingHeader::new("Plots").show(ui, |ui| plots_panel(ui, app));
-                    egui::CollapsingHeader::new("Global illumination")
-                        .default_open(app.method != Method::Local)
-                        .show(ui, |ui| app.global_panel(ui));
-                    egui::CollapsingHeader::new("Overlays")
-                        .default_open(true)
-                        .show(ui, |ui| diagnostics_ui(ui, app));
-                    egui::CollapsingHeader::new("Scene")
-                        .default_open(true)
-                        .show(ui, |ui| scene_ui(ui, app));
-                    let home = app.home_camera();
-                    egui::CollapsingHeader::new("Camera")
-                        .show(ui, |ui| camera_ui(ui, &mut app.scene, home));
-                    egui::CollapsingHeader::new("Animation")
-                        .default_open(true)
-                        .show(ui, |ui| animation_ui(ui, app));
-                });
-        });
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::app::number::fixed;
 
     #[test]
     fn numbers_never_read_negative_zero_and_keep_their_width() {

@@ -14,8 +14,7 @@ use std::time::Instant;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::EditorApp;
-use super::traced_view::{TraceKey, Traced, display_image};
+use super::tracing::{TraceKey, display_image};
 use crate::global::photon::{self, PhotonMaps};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -102,41 +101,55 @@ impl MapsCache {
         last.as_ref().filter(|m| m.key == *key).cloned()
     }
 
+    /// The maps an image traced for `key` with `settings` is lit by, if
+    /// they are the last built.
+    pub fn of(&self, key: &TraceKey, settings: &photon::Settings) -> Option<Arc<Maps>> {
+        self.get(&maps_key(key, settings))
+    }
+
+    /// The last maps built (for any scene).
+    pub fn last(&self) -> Option<Arc<Maps>> {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+
     fn set(&self, maps: Arc<Maps>) {
         *self.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(maps);
     }
 }
 
-impl super::TracedView {
-    /// The last photon maps built (for any scene).
-    pub fn photon_maps(&self) -> Option<Arc<Maps>> {
-        self.maps
-            .0
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .clone()
-    }
-}
-
 fn maps_key(key: &TraceKey, settings: &photon::Settings) -> MapsKey {
     (
-        super::global_view::lit_scene(&key.0),
-        key.1,
+        super::global_view::lit_scene(&key.scene),
+        key.time,
         settings.maps_key(),
-        key.4,
+        key.mesh_generation,
     )
+}
+
+/// A photon-mapped image: what the display shows, what it cost, and the
+/// stored photons its eye sees.
+pub struct PhotonImage {
+    pub display: egui::ColorImage,
+    pub rays: u64,
+    pub seconds: f64,
+    pub dots: Dots,
 }
 
 /// The photon-mapped image `key` asks for, with the maps of its lit scene:
 /// the cached ones, or new ones, then cached. `None` once cancelled.
-pub(super) fn photon_image(
+pub fn photon_image(
     key: &TraceKey,
     settings: photon::Settings,
     meshes: &SceneMeshes,
     cache: &MapsCache,
     progress: &Progress,
-) -> Result<Option<Traced>, String> {
-    let (scene, time, size, _, _) = key;
+) -> Result<Option<PhotonImage>, String> {
+    let TraceKey {
+        scene, time, size, ..
+    } = key;
     let wanted = maps_key(key, &settings);
     let maps = match cache.get(&wanted) {
         Some(maps) => maps,
@@ -161,28 +174,18 @@ pub(super) fn photon_image(
     let size = (size[0], size[1]);
     let image = photon::render_with(&maps.maps, scene, meshes, *time, &settings, size, progress)
         .map_err(|e| e.to_string())?;
-    Ok(image.map(|image| {
-        let display = display_image(&image.encoded(scene.encoding), size);
-        let mut traced = Traced::new(
-            display,
-            settings.samples,
-            image.rays,
-            started.elapsed().as_secs_f64(),
-        );
-        traced.dots = Some(Dots::seen_from(&maps, scene.camera.eye()));
-        traced
+    Ok(image.map(|image| PhotonImage {
+        display: display_image(&image.encoded(scene.encoding), size),
+        rays: image.rays,
+        seconds: started.elapsed().as_secs_f64(),
+        dots: Dots::seen_from(&maps, scene.camera.eye()),
     }))
 }
 
 /// `dots` over `rect`, projected with the `camera` their image was traced
 /// for, global and caustic in their colors, with a note saying how many
 /// are drawn.
-pub(super) fn paint_photons(
-    ui: &egui::Ui,
-    rect: egui::Rect,
-    camera: &crate::scene::Camera,
-    dots: &Dots,
-) {
+pub fn paint_photons(ui: &egui::Ui, rect: egui::Rect, camera: &crate::scene::Camera, dots: &Dots) {
     let mut mesh = egui::Mesh::default();
     for &(p, color) in &dots.points {
         if let Some(at) = super::viewport::project(camera, rect, p.as_dvec3())
@@ -214,87 +217,84 @@ pub(super) fn paint_photons(
     );
 }
 
-impl EditorApp {
-    /// The Photon mapping settings of the side panel, and the last maps.
-    pub fn photon_panel(&mut self, ui: &mut egui::Ui) {
-        let view = &mut self.traced;
-        let settings = &mut view.photon;
-        ui.add(
-            egui::Slider::new(&mut settings.photons, 1_000..=5_000_000)
+/// The Photon mapping settings of the side panel, and the `maps` of the
+/// image in view.
+pub fn photon_panel(
+    ui: &mut egui::Ui,
+    settings: &mut photon::Settings,
+    show_photons: &mut bool,
+    maps: Option<Arc<Maps>>,
+) {
+    ui.add(
+        egui::Slider::new(&mut settings.photons, 1_000..=5_000_000)
+            .logarithmic(true)
+            // A count, not 2.0e5.
+            .custom_formatter(|v, _| format!("{v:.0}"))
+            .text("photons"),
+    )
+    .on_hover_text(
+        "Photons shot from the lights, each light's share in proportion to its power; \
+         more photons: less blotchy indirect light, longer to build (the maps are built \
+         once for the lit scene, not for each camera)",
+    );
+    ui.add(
+        egui::Slider::new(&mut settings.k, 2..=500)
+            .logarithmic(true)
+            .text("k nearest"),
+    )
+    .on_hover_text(
+        "Photons each radiance estimate takes: the k nearest within the maximum \
+             radius. More: smoother but blurrier light",
+    );
+    ui.horizontal(|ui| {
+        let mut auto = settings.max_radius == 0.0;
+        ui.checkbox(&mut auto, "auto")
+            .on_hover_text("5 % of the diagonal of the scene's bounding box");
+        let mut radius = if auto { 0.1 } else { settings.max_radius };
+        ui.add_enabled(
+            !auto,
+            egui::Slider::new(&mut radius, 0.001..=2.0)
                 .logarithmic(true)
-                // A count, not 2.0e5.
-                .custom_formatter(|v, _| format!("{v:.0}"))
-                .text("photons"),
+                .text("max radius (m)"),
         )
         .on_hover_text(
-            "Photons shot from the lights, each light's share in proportion to its power; \
-             more photons: less blotchy indirect light, longer to build (the maps are built \
-             once for the lit scene, not for each camera)",
+            "The farthest an estimate looks for its k photons: smaller is sharper and \
+             less biased, but noisier where photons are few",
         );
-        ui.add(
-            egui::Slider::new(&mut settings.k, 2..=500)
-                .logarithmic(true)
-                .text("k nearest"),
-        )
+        settings.max_radius = if auto { 0.0 } else { radius };
+    });
+    ui.add(egui::Slider::new(&mut settings.final_gather, 0..=256).text("final gather rays"))
         .on_hover_text(
-            "Photons each radiance estimate takes: the k nearest within the maximum \
-                 radius. More: smoother but blurrier light",
+            "0 reads the global map at each camera hit (fast, blotchy); more casts that \
+             many rays from the hit and reads the maps where they land (smooth, slower)",
         );
-        ui.horizontal(|ui| {
-            let mut auto = settings.max_radius == 0.0;
-            ui.checkbox(&mut auto, "auto")
-                .on_hover_text("5 % of the diagonal of the scene's bounding box");
-            let mut radius = if auto { 0.1 } else { settings.max_radius };
-            ui.add_enabled(
-                !auto,
-                egui::Slider::new(&mut radius, 0.001..=2.0)
-                    .logarithmic(true)
-                    .text("max radius (m)"),
-            )
-            .on_hover_text(
-                "The farthest an estimate looks for its k photons: smaller is sharper and \
-                 less biased, but noisier where photons are few",
-            );
-            settings.max_radius = if auto { 0.0 } else { radius };
-        });
-        ui.add(egui::Slider::new(&mut settings.final_gather, 0..=256).text("final gather rays"))
-            .on_hover_text(
-                "0 reads the global map at each camera hit (fast, blotchy); more casts that \
-                 many rays from the hit and reads the maps where they land (smooth, slower)",
-            );
-        ui.add(
-            egui::Slider::new(&mut settings.light_samples, 1..=64)
-                .logarithmic(true)
-                .text("light samples"),
-        )
-        .on_hover_text(
-            "Shadow rays (each with one BRDF ray, weighed by MIS) averaged for the direct \
-             light at each camera hit: more gives smoother soft shadows for little time",
-        );
-        ui.add(egui::Slider::new(&mut settings.samples, 1..=16).text("samples per pixel"))
-            .on_hover_text("Camera rays a pixel: 1 is the pixel center; more are jittered");
-        ui.horizontal(|ui| {
-            ui.add(egui::DragValue::new(&mut settings.seed))
-                .on_hover_text("Where the photons' random numbers come from");
-            ui.label("seed");
-        });
-        ui.checkbox(&mut view.show_photons, "Show photons")
-            .on_hover_text(SHOW_PHOTONS_TOOLTIP);
-        let wanted = self.traced_wanted();
-        let maps = wanted.and_then(|key| match key.3 {
-            super::Tracer::Photon(settings) => self.traced.maps.get(&maps_key(&key, &settings)),
-            _ => None,
-        });
-        if let Some(maps) = maps {
-            ui.label(format!(
-                "Maps: {} photons emitted, {} stored in the global map, {} in the caustic \
-                 map, built in {:.2} s",
-                maps.maps.emitted(),
-                maps.maps.len_global(),
-                maps.maps.len_caustic(),
-                maps.seconds
-            ));
-        }
+    ui.add(
+        egui::Slider::new(&mut settings.light_samples, 1..=64)
+            .logarithmic(true)
+            .text("light samples"),
+    )
+    .on_hover_text(
+        "Shadow rays (each with one BRDF ray, weighed by MIS) averaged for the direct \
+         light at each camera hit: more gives smoother soft shadows for little time",
+    );
+    ui.add(egui::Slider::new(&mut settings.samples, 1..=16).text("samples per pixel"))
+        .on_hover_text("Camera rays a pixel: 1 is the pixel center; more are jittered");
+    ui.horizontal(|ui| {
+        ui.add(egui::DragValue::new(&mut settings.seed))
+            .on_hover_text("Where the photons' random numbers come from");
+        ui.label("seed");
+    });
+    ui.checkbox(show_photons, "Show photons")
+        .on_hover_text(SHOW_PHOTONS_TOOLTIP);
+    if let Some(maps) = maps {
+        ui.label(format!(
+            "Maps: {} photons emitted, {} stored in the global map, {} in the caustic \
+             map, built in {:.2} s",
+            maps.maps.emitted(),
+            maps.maps.len_global(),
+            maps.maps.len_caustic(),
+            maps.seconds
+        ));
     }
 }
 

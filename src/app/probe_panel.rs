@@ -3,8 +3,8 @@
 
 use glam::{DVec3, Vec3};
 
-use super::EditorApp;
-use super::panels::fixed;
+use super::number::fixed;
+use super::shared::Shared;
 use crate::reference::probe::{EvaluationPoint, LightProbe, Probe, probe};
 use crate::scene::SpecularModel;
 use crate::shading::Terms;
@@ -13,8 +13,13 @@ use crate::shading::Terms;
 const GLYPH_LENGTH: f64 = 0.6;
 
 /// N, V and each light's L, H, R at the probed point, as labelled arrows.
-pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
-    let Some(Some(probe)) = app.probe.as_ref().map(|s| s.result.as_ref()) else {
+pub fn vector_glyphs(
+    state: Option<&ProbeState>,
+    camera: &crate::scene::Camera,
+    ui: &egui::Ui,
+    rect: egui::Rect,
+) {
+    let Some(Some(probe)) = state.map(|s| s.result.as_ref()) else {
         return;
     };
     // Gouraud mixes three corners: show the one that weighs most.
@@ -25,7 +30,7 @@ pub(super) fn vector_glyphs(app: &EditorApp, ui: &egui::Ui, rect: egui::Rect) {
     else {
         return;
     };
-    let to_screen = |p: DVec3| super::viewport::project(&app.scene.camera, rect, p);
+    let to_screen = |p: DVec3| super::viewport::project(camera, rect, p);
     let painter = ui.painter_at(rect);
     let Some(origin) = to_screen(point.p) else {
         return;
@@ -150,37 +155,33 @@ pub struct ProbeState {
     placed: bool,
 }
 
-impl EditorApp {
-    /// Starts probing the pixel at `pixel` of the viewport's target.
-    pub fn probe_pixel(&mut self, pixel: (u32, u32)) {
-        self.probe = Some(ProbeState {
+impl ProbeState {
+    /// Probing the pixel at `pixel` of the viewport's target.
+    pub fn at(pixel: (u32, u32)) -> Self {
+        Self {
             pixel,
             result: None,
             gpu: None,
             key: None,
             placed: false,
-        });
+        }
     }
 
     /// Recomputes the probe when the scene, the time or the size changed.
-    pub(super) fn update_probe(&mut self, size: [u32; 2]) {
-        let Some(meshes) = &self.meshes else { return };
-        let key = (self.scene.clone(), self.time, size);
-        if self
-            .probe
-            .as_ref()
-            .is_none_or(|s| s.key.as_ref() == Some(&key))
-        {
+    pub fn update(&mut self, shared: &Shared, size: [u32; 2]) {
+        let Some(meshes) = &shared.meshes else { return };
+        let key = (shared.scene.clone(), shared.time, size);
+        if self.key.as_ref() == Some(&key) {
             return;
         }
         // Read back only when the probed image changed: a readback is a
         // GPU round trip.
-        let image = self.viewport_image();
-        let Some(state) = &mut self.probe else { return };
+        let image = shared.viewport_image();
+        let state = self;
         state.result = probe(
-            &self.scene,
+            &shared.scene,
             meshes,
-            self.time,
+            shared.time,
             (size[0], size[1]),
             state.pixel,
         );
@@ -301,9 +302,9 @@ const PROBE_WINDOW_WIDTH: f32 = 420.0;
 
 /// The probe's window: the equation at each evaluation point, the sum, and
 /// the GPU's pixel beside it.
-pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
-    let (area, viewport) = (app.teaching.area, app.teaching.viewport);
-    let Some(state) = &mut app.probe else { return };
+pub fn probe_window(ctx: &egui::Context, probe: &mut Option<ProbeState>, shared: &Shared) {
+    let (area, viewport) = (shared.window_area, shared.viewport_rect);
+    let Some(state) = probe else { return };
     let mut open = true;
     let mut window = super::global_teaching::kept_in(egui::Window::new("Pixel probe"), area)
         .id(super::escape::window_id("Pixel probe"))
@@ -325,7 +326,7 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
             ui.label(format!("Pixel ({x}, {y}) shows the background."));
             return;
         };
-        let name = app
+        let name = shared
             .scene
             .objects
             .get(probe.object)
@@ -397,7 +398,7 @@ pub(super) fn probe_window(ctx: &egui::Context, app: &mut EditorApp) {
         }
     });
     if !open {
-        app.probe = None;
+        *probe = None;
     }
 }
 

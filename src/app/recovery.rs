@@ -8,7 +8,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use super::EditorApp;
+use super::shared::Shared;
 use crate::scene::Scene;
 use crate::scene::preset::{Preset, load_preset, save_preset};
 
@@ -17,7 +17,7 @@ use crate::scene::preset::{Preset, load_preset, save_preset};
 const INTERVAL: Duration = Duration::from_secs(2);
 
 #[derive(Default)]
-pub(super) struct Recovery {
+pub struct Recovery {
     /// Where the autosave is kept; `None`: no recovery (tests, screenshots).
     store: Option<PathBuf>,
     /// Held while this session owns the autosave, so that a second editor
@@ -39,10 +39,11 @@ fn sidecar(store: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(name)
 }
 
-impl EditorApp {
+impl Recovery {
     /// Keeps an autosave of the scene at `store` (a preset), and offers the
-    /// one a session that did not close cleanly left there.
-    pub fn with_recovery(mut self, store: PathBuf) -> Self {
+    /// one a session that did not close cleanly left there. Returns the
+    /// notice for the menu bar when another shadelab keeps it.
+    pub fn keep_at(&mut self, store: PathBuf, errors: &mut Vec<String>) -> Option<String> {
         let lock = store
             .parent()
             .map_or(Ok(()), std::fs::create_dir_all)
@@ -50,74 +51,71 @@ impl EditorApp {
         let lock = match lock.map(|file| file.try_lock().map(|()| file)) {
             Ok(Ok(lock)) => lock,
             Ok(Err(std::fs::TryLockError::WouldBlock)) => {
-                self.show_notice(
-                    "No autosave in this window: another shadelab keeps it".to_owned(),
-                );
-                return self;
+                return Some("No autosave in this window: another shadelab keeps it".to_owned());
             }
             Ok(Err(std::fs::TryLockError::Error(error))) | Err(error) => {
-                self.errors.push(format!(
+                errors.push(format!(
                     "no autosave of the scene: cannot use {}: {error}",
                     store.display()
                 ));
-                return self;
+                return None;
             }
         };
         if store.exists() {
             match load_preset(&store) {
-                Ok(Preset::Scene(scene)) => self.recovery.offer = Some(scene),
+                Ok(Preset::Scene(scene)) => self.offer = Some(scene),
                 Ok(Preset::Material(_)) => {}
-                Err(error) => self.errors.push(format!(
+                Err(error) => errors.push(format!(
                     "the scene kept from the last session cannot be read: {error}"
                 )),
             }
         }
-        self.recovery.store = Some(store);
-        self.recovery._lock = Some(lock);
-        self
+        self.store = Some(store);
+        self._lock = Some(lock);
+        None
     }
 
-    pub(super) fn recovery_offered(&self) -> bool {
-        self.recovery.offer.is_some()
+    pub fn offered(&self) -> bool {
+        self.offer.is_some()
     }
 
-    /// Writes the scene to the autosave when it has unsaved changes that
+    /// Writes the scene to the autosave when it has `unsaved` changes that
     /// the autosave does not hold yet, at most every [`INTERVAL`]; removes
     /// the autosave once nothing is unsaved.
-    pub(super) fn autosave(&mut self, ctx: &egui::Context) {
-        let Some(store) = self.recovery.store.clone() else {
+    pub fn autosave(&mut self, ctx: &egui::Context, shared: &mut Shared, unsaved: bool) {
+        let Some(store) = self.store.clone() else {
             return;
         };
-        if self.recovery.offer.is_some() {
+        if self.offer.is_some() {
             // Not a word over what may be restored, until the user answers.
             return;
         }
-        if !self.unsaved() {
-            if self.recovery.written.is_some() {
-                self.discard_autosave();
+        if !unsaved {
+            if self.written.is_some() {
+                self.discard();
             }
             return;
         }
-        if self.recovery.written.as_ref() == Some(&self.scene) {
+        if self.written.as_ref() == Some(&shared.scene) {
             return;
         }
-        if let Some(since) = self.recovery.last_write.map(|t| t.elapsed())
+        if let Some(since) = self.last_write.map(|t| t.elapsed())
             && since < INTERVAL
         {
             ctx.request_repaint_after(INTERVAL - since);
             return;
         }
-        self.recovery.last_write = Some(Instant::now());
-        match save_preset(&store, &Preset::Scene(self.scene.clone())) {
+        self.last_write = Some(Instant::now());
+        match save_preset(&store, &Preset::Scene(shared.scene.clone())) {
             Ok(()) => {
-                self.recovery.written = Some(self.scene.clone());
-                self.recovery.failure = None;
+                self.written = Some(shared.scene.clone());
+                self.failure = None;
             }
             Err(error) => {
                 let message = format!("cannot keep an autosave of the scene: {error}");
-                if self.recovery.failure.as_ref() != Some(&message) {
-                    self.errors.push(message.clone());
-                    self.recovery.failure = Some(message);
+                if self.failure.as_ref() != Some(&message) {
+                    shared.errors.push(message.clone());
+                    self.failure = Some(message);
                 }
             }
         }
@@ -125,11 +123,11 @@ impl EditorApp {
 
     /// Removes the autosave: nothing is left to recover. An offer not yet
     /// answered keeps it, for the next start to make again.
-    pub(super) fn discard_autosave(&mut self) {
-        let Some(store) = &self.recovery.store else {
+    pub fn discard(&mut self) {
+        let Some(store) = &self.store else {
             return;
         };
-        if self.recovery.offer.is_some() {
+        if self.offer.is_some() {
             return;
         }
         for path in [store.clone(), sidecar(store, ".bak")] {
@@ -139,14 +137,13 @@ impl EditorApp {
                 Err(e) => log::warn!("cannot remove the autosave {}: {e}", path.display()),
             }
         }
-        self.recovery.written = None;
+        self.written = None;
     }
 
-    /// Restore / Discard, for the scene the last session left.
-    pub(super) fn recovery_offer_ui(&mut self, ctx: &egui::Context) {
-        if self.recovery.offer.is_none() {
-            return;
-        }
+    /// Restore / Discard, for the scene the last session left: the scene
+    /// to restore (untitled and unsaved), once answered so.
+    pub fn offer_ui(&mut self, ctx: &egui::Context) -> Option<Scene> {
+        self.offer.as_ref()?;
         let (mut restore, mut discard) = (false, false);
         egui::Modal::new(egui::Id::unique("recovery")).show(ctx, |ui| {
             ui.set_max_width(560.0);
@@ -166,15 +163,15 @@ impl EditorApp {
                     .clicked();
             });
         });
-        if restore && let Some(scene) = self.recovery.offer.take() {
-            self.put_scene(scene.clone());
-            self.current_file = None;
-            // Unsaved: saved nowhere but in the autosave, which holds it.
-            self.saved_scene = None;
-            self.recovery.written = Some(scene);
-        } else if discard {
-            self.recovery.offer = None;
-            self.discard_autosave();
+        if restore && let Some(scene) = self.offer.take() {
+            // Saved nowhere but in the autosave, which holds it.
+            self.written = Some(scene.clone());
+            return Some(scene);
         }
+        if discard {
+            self.offer = None;
+            self.discard();
+        }
+        None
     }
 }

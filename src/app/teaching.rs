@@ -4,7 +4,7 @@
 
 use egui_plot::{GridInput, GridMark, Legend, Line, Plot, VLine};
 
-use super::panels::fixed;
+use super::number::fixed;
 
 use crate::render::lights::cutoff_distance;
 use crate::scene::{Light, LightKind, Scene, SpecularModel};

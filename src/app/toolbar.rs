@@ -3,7 +3,8 @@
 //! and Help menus, and the keyboard shortcuts window (F1).
 
 use super::panels::{shading_tooltip, term_tooltip};
-use super::{Compare, EditorApp, Method};
+use super::shared::{Compare, Shared};
+use crate::scene::Method;
 use crate::scene::{ShadingMode, SpecularModel, TermView};
 
 /// Every key the editor answers, for the shortcuts window.
@@ -50,141 +51,143 @@ pub const SHORTCUTS: [(&str, &str); 16] = [
     ),
 ];
 
-impl EditorApp {
-    /// The strip under the menu bar, the window's width: one row down to
-    /// an 800-point window, each choice a short label with its tooltip.
-    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::top("toolbar").show(ui, |ui| {
-            ui.horizontal(|ui| self.toolbar_row(ui));
-        });
-    }
+/// The strip under the menu bar, the window's width: one row down to
+/// an 800-point window, each choice a short label with its tooltip.
+pub fn toolbar(ui: &mut egui::Ui, shared: &mut Shared) {
+    egui::Panel::top("toolbar").show(ui, |ui| {
+        ui.horizontal(|ui| toolbar_row(ui, shared));
+    });
+}
 
-    fn toolbar_row(&mut self, ui: &mut egui::Ui) {
-        egui::ComboBox::from_id_salt("toolbar method")
-            .width(104.0)
-            .selected_text(self.method.name())
-            .show_ui(ui, |ui| {
-                for method in Method::ALL {
-                    ui.selectable_value(&mut self.method, method, method.name())
-                        .on_hover_text(method.tooltip());
-                }
-            })
-            .response
-            .on_hover_text("How the scene is lit: the local model or a global one (M)");
-        ui.separator();
-        for mode in ShadingMode::ALL {
-            ui.selectable_value(&mut self.scene.shading, mode, mode.name())
-                .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
-        }
-        ui.separator();
-        for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
-            ui.selectable_value(&mut self.scene.specular_model, model, model.name())
-                .on_hover_text(match model {
-                    SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
-                    SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
-                });
-        }
-        ui.separator();
-        let (play, tooltip) = if self.playing {
-            ("Pause", "Pause the orbiting lights (P)")
-        } else {
-            ("Play", "Play: the lights orbit (P)")
-        };
-        if ui.button(play).on_hover_text(tooltip).clicked() {
-            self.playing = !self.playing;
-        }
-        egui::ComboBox::from_id_salt("toolbar term view")
-            .width(92.0)
-            .selected_text(self.scene.view.name())
-            .show_ui(ui, |ui| {
-                for view in TermView::ALL {
-                    ui.selectable_value(&mut self.scene.view, view, view.name())
-                        .on_hover_text(term_tooltip(view));
-                }
-            })
-            .response
-            .on_hover_text("Show the full color or one term alone");
-        egui::ComboBox::from_id_salt("toolbar compare")
-            .width(104.0)
-            .truncate()
-            .selected_text(compare_name(self.compare))
-            .show_ui(ui, |ui| {
-                for compare in Compare::ALL {
-                    ui.selectable_value(&mut self.compare, compare, compare_name(compare));
-                }
-            })
-            .response
-            .on_hover_text(format!(
-                "Split the viewport: a variant of the scene on the right ({})",
-                compare_name(self.compare)
-            ));
-        if ui
-            .button("?")
-            .on_hover_text(
-                "Keyboard shortcuts (F1). Click a pixel: probe it · Drag: orbit · Shift+drag or \
-                 right-drag: pan · Wheel: zoom · Space: next shading mode · P: play",
-            )
-            .clicked()
-        {
-            self.show_shortcuts = !self.show_shortcuts;
-        }
+fn toolbar_row(ui: &mut egui::Ui, shared: &mut Shared) {
+    egui::ComboBox::from_id_salt("toolbar method")
+        .width(104.0)
+        .selected_text(shared.method.name())
+        .show_ui(ui, |ui| {
+            for method in Method::ALL {
+                ui.selectable_value(&mut shared.method, method, method.name())
+                    .on_hover_text(method.tooltip());
+            }
+        })
+        .response
+        .on_hover_text("How the scene is lit: the local model or a global one (M)");
+    ui.separator();
+    for mode in ShadingMode::ALL {
+        ui.selectable_value(&mut shared.scene.shading, mode, mode.name())
+            .on_hover_text(format!("{} (Space cycles)", shading_tooltip(mode)));
     }
-
-    /// The View and Help menus of the menu bar.
-    pub(super) fn view_and_help_menus(&mut self, ui: &mut egui::Ui) {
-        ui.menu_button("View", |ui| {
-            ui.menu_button("Method", |ui| {
-                for method in Method::ALL {
-                    ui.radio_value(&mut self.method, method, method.name())
-                        .on_hover_text(method.tooltip());
-                }
+    ui.separator();
+    for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+        ui.selectable_value(&mut shared.scene.specular_model, model, model.name())
+            .on_hover_text(match model {
+                SpecularModel::BlinnPhong => "spec = max(0, N·H)^s, H = normalize(L + V)",
+                SpecularModel::Phong => "spec = max(0, R·V)^s, R = 2(N·L)N - L",
             });
-            ui.checkbox(&mut self.teaching.show_form_factors, "Form-factor matrix")
-                .on_hover_text("Radiosity's F as an image, log scale, patches by object");
-            ui.checkbox(&mut self.teaching.show_residuals, "Solver residuals")
-                .on_hover_text("Residual against sweep of the four solvers on the last solution");
-            ui.checkbox(&mut self.traced.show_photons, "Show photons")
-                .on_hover_text(super::photon_view::SHOW_PHOTONS_TOOLTIP);
-            ui.separator();
-            ui.checkbox(&mut self.show_heatmap, "Error heatmap");
-            ui.checkbox(&mut self.show_diagnostics, "Diagnostics overlay");
-            ui.separator();
-            egui::gui_zoom::zoom_menu_buttons(ui);
-        });
-        ui.menu_button("Help", |ui| {
-            if ui
-                .add(egui::Button::new("Keyboard shortcuts").shortcut_text("F1"))
-                .clicked()
-            {
-                self.show_shortcuts = true;
-                ui.close();
+    }
+    ui.separator();
+    let (play, tooltip) = if shared.playing {
+        ("Pause", "Pause the orbiting lights (P)")
+    } else {
+        ("Play", "Play: the lights orbit (P)")
+    };
+    if ui.button(play).on_hover_text(tooltip).clicked() {
+        shared.playing = !shared.playing;
+    }
+    egui::ComboBox::from_id_salt("toolbar term view")
+        .width(92.0)
+        .selected_text(shared.scene.view.name())
+        .show_ui(ui, |ui| {
+            for view in TermView::ALL {
+                ui.selectable_value(&mut shared.scene.view, view, view.name())
+                    .on_hover_text(term_tooltip(view));
+            }
+        })
+        .response
+        .on_hover_text("Show the full color or one term alone");
+    egui::ComboBox::from_id_salt("toolbar compare")
+        .width(104.0)
+        .truncate()
+        .selected_text(compare_name(shared.compare))
+        .show_ui(ui, |ui| {
+            for compare in Compare::ALL {
+                ui.selectable_value(&mut shared.compare, compare, compare_name(compare));
+            }
+        })
+        .response
+        .on_hover_text(format!(
+            "Split the viewport: a variant of the scene on the right ({})",
+            compare_name(shared.compare)
+        ));
+    if ui
+        .button("?")
+        .on_hover_text(
+            "Keyboard shortcuts (F1). Click a pixel: probe it · Drag: orbit · Shift+drag or \
+             right-drag: pan · Wheel: zoom · Space: next shading mode · P: play",
+        )
+        .clicked()
+    {
+        shared.show_shortcuts = !shared.show_shortcuts;
+    }
+}
+
+/// The View and Help menus of the menu bar.
+pub fn view_and_help_menus(
+    ui: &mut egui::Ui,
+    shared: &mut Shared,
+    [form_factors, residuals, photons]: [&mut bool; 3],
+) {
+    ui.menu_button("View", |ui| {
+        ui.menu_button("Method", |ui| {
+            for method in Method::ALL {
+                ui.radio_value(&mut shared.method, method, method.name())
+                    .on_hover_text(method.tooltip());
             }
         });
-    }
+        ui.checkbox(form_factors, "Form-factor matrix")
+            .on_hover_text("Radiosity's F as an image, log scale, patches by object");
+        ui.checkbox(residuals, "Solver residuals")
+            .on_hover_text("Residual against sweep of the four solvers on the last solution");
+        ui.checkbox(photons, "Show photons")
+            .on_hover_text(super::photon_view::SHOW_PHOTONS_TOOLTIP);
+        ui.separator();
+        ui.checkbox(&mut shared.show_heatmap, "Error heatmap");
+        ui.checkbox(&mut shared.show_diagnostics, "Diagnostics overlay");
+        ui.separator();
+        egui::gui_zoom::zoom_menu_buttons(ui);
+    });
+    ui.menu_button("Help", |ui| {
+        if ui
+            .add(egui::Button::new("Keyboard shortcuts").shortcut_text("F1"))
+            .clicked()
+        {
+            shared.show_shortcuts = true;
+            ui.close();
+        }
+    });
+}
 
-    /// F1 opens the shortcuts window (Escape closes it: `escape.rs`).
-    pub(super) fn shortcuts_window(&mut self, ctx: &egui::Context) {
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::F1)) {
-            self.show_shortcuts = !self.show_shortcuts;
-        }
-        if !self.show_shortcuts {
-            return;
-        }
-        egui::Window::new("Keyboard shortcuts")
-            .id(super::escape::window_id("Keyboard shortcuts"))
-            .open(&mut self.show_shortcuts)
-            .collapsible(false)
-            .resizable(false)
-            .show(ctx, |ui| {
-                egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
-                    for (keys, what) in SHORTCUTS {
-                        ui.strong(keys);
-                        ui.label(what);
-                        ui.end_row();
-                    }
-                });
-            });
+/// F1 opens the shortcuts window (Escape closes it: `escape.rs`).
+pub fn shortcuts_window(ctx: &egui::Context, shared: &mut Shared) {
+    if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::F1)) {
+        shared.show_shortcuts = !shared.show_shortcuts;
     }
+    if !shared.show_shortcuts {
+        return;
+    }
+    egui::Window::new("Keyboard shortcuts")
+        .id(super::escape::window_id("Keyboard shortcuts"))
+        .open(&mut shared.show_shortcuts)
+        .collapsible(false)
+        .resizable(false)
+        .show(ctx, |ui| {
+            egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                for (keys, what) in SHORTCUTS {
+                    ui.strong(keys);
+                    ui.label(what);
+                    ui.end_row();
+                }
+            });
+        });
 }
 
 /// How the compare menu names each choice, short enough for its box.

@@ -17,11 +17,14 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::photon_view::{self, MapsCache};
-use super::{EditorApp, Method};
+use super::background::in_background;
+use super::photon_view::{self, Maps, MapsCache};
+use super::shared::Shared;
+use super::tracing::{TraceKey, Tracer, display_image};
 use crate::global::{pathtrace, photon, raytrace};
 use crate::jobs::{JobStatus, LatestJob, Progress};
 use crate::mesh::SceneMeshes;
+use crate::scene::Method;
 use crate::scene::Scene;
 
 /// Preview images are this many times smaller a side.
@@ -60,25 +63,6 @@ impl Default for PathSettings {
     }
 }
 
-/// Which tracer makes the image, with what changes it: a new value starts
-/// the image again.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tracer {
-    Ray(raytrace::Settings),
-    /// Path tracing's settings but the target, and how many times Restart
-    /// was pressed. The target is left out: raising it goes on from the
-    /// samples so far.
-    Path {
-        settings: pathtrace::Settings,
-        restarts: u64,
-    },
-    Photon(photon::Settings),
-}
-
-/// What an image was traced for: the scene (camera included), the time,
-/// the image's size, the tracer and the meshes.
-pub(super) type TraceKey = (Scene, f32, [u32; 2], Tracer, u64);
-
 /// A request of the job: the image, and the samples a pixel it will hold.
 type JobKey = (TraceKey, u32);
 
@@ -100,7 +84,7 @@ pub struct Traced {
 
 impl Traced {
     /// An image made in one go, of `samples` a pixel.
-    pub(super) fn new(display: egui::ColorImage, samples: u32, rays: u64, seconds: f64) -> Self {
+    fn new(display: egui::ColorImage, samples: u32, rays: u64, seconds: f64) -> Self {
         Self {
             display,
             samples,
@@ -148,7 +132,7 @@ pub struct TracedView {
     /// Draw the stored photons over the photon-mapped view.
     pub show_photons: bool,
     /// The last photon maps built.
-    pub(super) maps: MapsCache,
+    maps: MapsCache,
     restarts: u64,
     job: Option<LatestJob<JobKey, TraceResult>>,
     /// Whether the last request was for a full image.
@@ -163,6 +147,20 @@ pub struct TracedView {
 }
 
 impl TracedView {
+    /// The last photon maps built (for any scene).
+    pub fn photon_maps(&self) -> Option<Arc<Maps>> {
+        self.maps.last()
+    }
+
+    /// The photon maps of the image in view, once built.
+    pub fn maps_in_view(&self, shared: &Shared) -> Option<Arc<Maps>> {
+        let key = self.wanted(shared)?;
+        match key.tracer {
+            Tracer::Photon(settings) => self.maps.of(&key, &settings),
+            _ => None,
+        }
+    }
+
     /// Whether an image (or a pass, or photon maps) is being traced.
     pub(super) fn is_running(&mut self) -> bool {
         self.job.as_mut().is_some_and(LatestJob::is_running)
@@ -201,16 +199,16 @@ fn is_traced(method: Method) -> bool {
     )
 }
 
-impl EditorApp {
+impl TracedView {
     /// The traced method the viewport shows, and the slot it is in.
-    fn traced_slot(&self) -> Option<(usize, Method)> {
+    fn slot(&self, shared: &Shared) -> Option<(usize, Method)> {
         (0..2)
-            .map(|slot| (slot, self.slot_method(slot)))
+            .map(|slot| (slot, shared.slot_method(slot)))
             .find(|&(_, method)| is_traced(method))
     }
 
-    fn trace_key(&self, method: Method, size: [u32; 2]) -> TraceKey {
-        let view = &self.traced;
+    fn key(&self, shared: &Shared, method: Method, size: [u32; 2]) -> TraceKey {
+        let view = self;
         let tracer = match method {
             Method::PathTracing => Tracer::Path {
                 settings: pathtrace::Settings {
@@ -225,42 +223,40 @@ impl EditorApp {
             Method::PhotonMapping => Tracer::Photon(view.photon),
             _ => Tracer::Ray(view.settings),
         };
-        (
-            self.scene.clone(),
-            self.time,
+        TraceKey {
+            scene: shared.scene.clone(),
+            time: shared.time,
             size,
             tracer,
-            self.mesh_generation,
-        )
+            mesh_generation: shared.mesh_generation,
+        }
     }
 
     /// The full-size key of the traced view, if one is shown.
-    pub(super) fn traced_wanted(&self) -> Option<TraceKey> {
-        let (slot, method) = self.traced_slot()?;
-        let viewport = self.views[slot].viewport.as_ref()?;
-        Some(self.trace_key(method, [viewport.target.width, viewport.target.height]))
+    pub fn wanted(&self, shared: &Shared) -> Option<TraceKey> {
+        let (slot, method) = self.slot(shared)?;
+        Some(self.key(shared, method, shared.view_size(slot)?))
     }
 
     /// The full image of the current scene, if one is finished (for path
     /// tracing, the passes so far).
-    pub fn traced_current(&mut self) -> Option<(TraceKey, Arc<Traced>)> {
-        let wanted = self.traced_wanted()?;
-        self.traced.latest().filter(|(key, _)| *key == wanted)
+    pub fn current(&mut self, shared: &Shared) -> Option<(TraceKey, Arc<Traced>)> {
+        let wanted = self.wanted(shared)?;
+        self.latest().filter(|(key, _)| *key == wanted)
     }
 
     /// The status bar's words for a traced method: where its image of the
     /// scene as it is now stands ("Path tracing · 23/256 spp · ±29 %").
-    pub(super) fn traced_state(&mut self, method: Method) -> String {
+    pub fn state(&mut self, shared: &Shared, method: Method) -> String {
         let name = method.name();
-        let finished = self.traced_finished();
-        let running = self.traced.is_running();
-        match (method, self.traced_current()) {
+        let finished = self.finished(shared);
+        let running = self.is_running();
+        match (method, self.current(shared)) {
             (Method::PathTracing, Some((key, traced))) => {
-                let target =
-                    (self.traced.path.target).map_or("no limit".to_owned(), |t| t.to_string());
+                let target = (self.path.target).map_or("no limit".to_owned(), |t| t.to_string());
                 let error = (traced.relative_error())
                     .map_or(String::new(), |e| format!(" · ±{:.0} %", e * 100.0));
-                let state = match (finished, self.traced.stopped.as_ref() == Some(&key)) {
+                let state = match (finished, self.stopped.as_ref() == Some(&key)) {
                     (_, true) => " · stopped",
                     (true, false) => " · done",
                     (false, false) => "",
@@ -278,34 +274,32 @@ impl EditorApp {
     /// Whether the traced view shows the full image of the scene as it is
     /// now (for path tracing, its first pass at least; any full image while
     /// playing), or is not shown.
-    pub fn traced_ready(&mut self) -> bool {
-        if self.traced_slot().is_none() {
+    pub fn ready(&mut self, shared: &Shared) -> bool {
+        if self.slot(shared).is_none() {
             return true;
         }
-        let Some(wanted) = self.traced_wanted() else {
+        let Some(wanted) = self.wanted(shared) else {
             return false;
         };
-        let playing = self.playing;
-        self.traced
-            .latest()
-            .is_some_and(|(key, _)| key.2 == wanted.2 && (playing || key == wanted))
+        let playing = shared.playing;
+        self.latest()
+            .is_some_and(|(key, _)| key.size == wanted.size && (playing || key == wanted))
     }
 
     /// Whether the traced view is done: ready, and for path tracing at its
     /// target (or stopped). A screenshot waits for this.
-    pub fn traced_finished(&mut self) -> bool {
-        if !self.traced_ready() {
+    pub fn finished(&mut self, shared: &Shared) -> bool {
+        if !self.ready(shared) {
             return false;
         }
-        let Some(wanted) = self.traced_wanted() else {
+        let Some(wanted) = self.wanted(shared) else {
             return true;
         };
-        if !matches!(wanted.3, Tracer::Path { .. }) || self.traced.stopped == Some(wanted) {
+        if !matches!(wanted.tracer, Tracer::Path { .. }) || self.stopped == Some(wanted) {
             return true;
         }
-        let target = self.traced.target();
-        self.traced
-            .latest()
+        let target = self.target();
+        self.latest()
             .is_none_or(|(_, traced)| traced.samples >= target)
     }
 
@@ -313,21 +307,22 @@ impl EditorApp {
     /// when the last finished image is of another scene or camera; for path
     /// tracing then pass after pass up to the target), and paints the
     /// newest finished one over `rect`, with a note of where it stands.
-    pub(super) fn traced_view(
+    pub fn paint(
         &mut self,
+        shared: &Shared,
         ui: &egui::Ui,
         rect: egui::Rect,
         method: Method,
         size: [u32; 2],
     ) {
-        let Some(meshes) = self.meshes.clone() else {
+        let Some(meshes) = shared.meshes.clone() else {
             return;
         };
-        let full = self.trace_key(method, size);
-        let preview = self.trace_key(method, size.map(|s| (s / PREVIEW_SCALE).max(1)));
-        let escape = self.free_escape();
-        let view = &mut self.traced;
-        let target = match full.3 {
+        let full = self.key(shared, method, size);
+        let preview = self.key(shared, method, size.map(|s| (s / PREVIEW_SCALE).max(1)));
+        let escape = shared.free_escape();
+        let view = self;
+        let target = match full.tracer {
             Tracer::Path { .. } => view.target(),
             Tracer::Ray(_) | Tracer::Photon(_) => first(&full, 1),
         };
@@ -339,35 +334,33 @@ impl EditorApp {
         let shown = job
             .latest()
             .and_then(|f| Some((f.key.0.clone(), Arc::clone(f.value.as_ref().ok()?))));
-        let same_view =
-            |k: &TraceKey| k.0 == full.0 && k.1 == full.1 && k.3 == full.3 && k.4 == full.4;
         // The full image (path tracing: its passes so far) is shown: go on
         // to the target. A preview of this view is: the full image (its
         // first pass). Otherwise a preview.
         let (key, previous) = match &shown {
             Some((key, traced)) if *key == full => {
-                let more = matches!(full.3, Tracer::Path { .. }) && traced.samples < target;
+                let more = matches!(full.tracer, Tracer::Path { .. }) && traced.samples < target;
                 let samples = traced.samples + pass_samples(size, target - traced.samples);
                 let next = more.then(|| (full.clone(), samples));
                 (next, Some(Arc::clone(traced)))
             }
-            Some((key, _)) if same_view(key) => (Some((full.clone(), first(&full, target))), None),
+            Some((key, _)) if key.same_view(&full) => {
+                (Some((full.clone(), first(&full, target))), None)
+            }
             _ => (Some((preview.clone(), first(&preview, target))), None),
         };
         if let Some(key) = key.filter(|k| !stopped && job.wants(k)) {
             // A full image of a view left behind is worth nothing and slow:
             // stopped. A preview in flight finishes (stopping each one as
             // the camera moves would never show any).
-            let is_full = key.0.2 == size;
+            let is_full = key.0.size == size;
             if !is_full && std::mem::take(&mut view.full_in_flight) {
                 job.cancel();
             }
             view.full_in_flight = is_full;
             let maps = view.maps.clone();
             job.request(key.clone(), move |progress| {
-                super::global_view::in_background(|| {
-                    trace(&key, &meshes, previous, &maps, progress)
-                })
+                in_background(|| trace(&key, &meshes, previous, &maps, progress))
             });
         }
         if escape && matches!(job.status(), JobStatus::Running { .. }) {
@@ -416,12 +409,12 @@ impl EditorApp {
             && let Ok(traced) = &finished.value
             && let Some(dots) = &traced.dots
         {
-            photon_view::paint_photons(ui, rect, &finished.key.0.0.camera, dots);
+            photon_view::paint_photons(ui, rect, &finished.key.0.scene.camera, dots);
         }
         let status = job.status();
-        let note = match (&full.3, &shown) {
-            (Tracer::Path { .. }, Some((key, traced))) if same_view(key) => {
-                let state = if key.2 != size {
+        let note = match (&full.tracer, &shown) {
+            (Tracer::Path { .. }, Some((key, traced))) if key.same_view(&full) => {
+                let state = if key.size != size {
                     "preview: "
                 } else if view.stopped.as_ref() == Some(&full) {
                     "stopped: "
@@ -448,8 +441,8 @@ impl EditorApp {
     }
 
     /// The Ray tracing settings of the side panel.
-    pub fn traced_panel(&mut self, ui: &mut egui::Ui) {
-        let settings = &mut self.traced.settings;
+    pub fn ray_panel(&mut self, ui: &mut egui::Ui) {
+        let settings = &mut self.settings;
         ui.add(egui::Slider::new(&mut settings.depth, 0..=raytrace::MAX_DEPTH).text("depth"))
             .on_hover_text(
                 "Mirror and refraction bounces after the first hit (SPEC 8.3): 0 shows no \
@@ -474,8 +467,9 @@ impl EditorApp {
 
     /// The Path tracing settings of the side panel, and where the image
     /// stands.
-    pub fn path_panel(&mut self, ui: &mut egui::Ui) {
-        let view = &mut self.traced;
+    pub fn path_panel(&mut self, ui: &mut egui::Ui, shared: &Shared) {
+        let wanted = self.wanted(shared);
+        let view = self;
         let path = &mut view.path;
         ui.horizontal(|ui| {
             let mut limited = path.target.is_some();
@@ -542,10 +536,10 @@ impl EditorApp {
             }
         });
         let shown = view.latest().filter(|(key, _)| {
-            matches!(key.3, Tracer::Path { .. }) && Some(key) == self.traced_wanted().as_ref()
+            matches!(key.tracer, Tracer::Path { .. }) && Some(key) == wanted.as_ref()
         });
         if let Some((_, traced)) = shown {
-            ui.label(path_note(&traced, "", self.traced.path.target, true))
+            ui.label(path_note(&traced, "", view.path.target, true))
                 .on_hover_text(
                     "Samples a pixel so far; tracing time; the estimated standard error of a \
                      pixel's mean (root mean square over the pixels) over the mean radiance; \
@@ -577,10 +571,10 @@ fn path_note(traced: &Traced, state: &str, target: Option<u32>, full: bool) -> S
 /// The samples a pixel of `key`'s first image: ray tracing's setting; path
 /// tracing's first pass.
 fn first(key: &TraceKey, target: u32) -> u32 {
-    match key.3 {
+    match key.tracer {
         Tracer::Ray(settings) => settings.samples,
         Tracer::Photon(settings) => settings.samples,
-        Tracer::Path { .. } => pass_samples(key.2, target),
+        Tracer::Path { .. } => pass_samples(key.size, target),
     }
 }
 
@@ -601,7 +595,13 @@ fn trace(
     maps: &MapsCache,
     progress: &Progress,
 ) -> Option<TraceResult> {
-    let (scene, time, size, tracer, _) = key;
+    let TraceKey {
+        scene,
+        time,
+        size,
+        tracer,
+        ..
+    } = key;
     let size = (size[0], size[1]);
     let started = Instant::now();
     let traced = match *tracer {
@@ -618,7 +618,14 @@ fn trace(
                 })
             }),
         Tracer::Photon(settings) => {
-            photon_view::photon_image(key, settings, meshes, maps, progress)
+            photon_view::photon_image(key, settings, meshes, maps, progress).map(|image| {
+                image.map(|image| {
+                    let mut traced =
+                        Traced::new(image.display, settings.samples, image.rays, image.seconds);
+                    traced.dots = Some(image.dots);
+                    traced
+                })
+            })
         }
         Tracer::Path { settings, .. } => {
             let previous = previous.as_deref();
@@ -689,20 +696,4 @@ fn path_pass(
         accumulated: Some(Accumulated { image, object_ids }),
         dots: None,
     }))
-}
-
-/// The display's pixels (SPEC.md section 5, already encoded) as an egui
-/// image.
-pub(super) fn display_image(
-    encoded: &[glam::DVec3],
-    (width, height): (u32, u32),
-) -> egui::ColorImage {
-    let pixels = encoded
-        .iter()
-        .map(|c| {
-            let [r, g, b] = [c.x, c.y, c.z].map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
-            egui::Color32::from_rgb(r, g, b)
-        })
-        .collect();
-    egui::ColorImage::new([width as usize, height as usize], pixels)
 }
