@@ -33,13 +33,13 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 
 use crate::mesh::SceneMeshes;
-use report::{draw_legend, machine, save_plot, significant};
 use crate::metrics::{self, ErrorMetrics, Mask};
 use crate::reference;
 use crate::render::{RenderOptions, RenderTarget, Renderer, TargetFormat};
 use crate::scene::{
     Camera, Light, LightKind, Material, MeshSource, Object, Scene, ShadingMode, Transform,
 };
+use report::{draw_legend, machine, save_plot, significant};
 
 /// The sweep's dimensions.
 pub const TESSELLATIONS: [u32; 6] = [4, 8, 16, 32, 64, 128];

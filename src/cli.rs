@@ -11,10 +11,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
+use crate::geometry::InputError;
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, with_object};
-use crate::geometry::InputError;
 use crate::reference;
 use crate::render::{RenderError, Renderer, TargetFormat};
 use crate::scene::preset::{
@@ -566,7 +566,7 @@ fn render_path(args: &RenderArgs, scene: &Scene, meshes: &SceneMeshes) -> Result
     let seconds = started.elapsed().as_secs_f64();
     let object_ids = raytrace::coverage(scene, meshes, args.time, size, &Progress::default())?
         .ok_or(CliError::Cancelled)?;
-    let shown = raytrace::encoded(&image.pixels, &object_ids, scene.encoding);
+    let shown = crate::global::image::encoded(&image.pixels, &object_ids, scene.encoding);
     write_images(args, &shown, &image.pixels)?;
     let mean =
         image.pixels.iter().map(|p| p.element_sum()).sum::<f64>() / (3 * image.pixels.len()) as f64;

@@ -14,10 +14,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use shadelab::mesh::{
-    MAX_LIBRARY_MATERIALS, MAX_MTL_BYTES, MAX_SCENE_TRIANGLES, SceneMeshes, load_obj,
-};
+use shadelab::mesh::{MAX_LIBRARY_MATERIALS, MAX_MTL_BYTES, SceneMeshes, load_obj};
 use shadelab::scene::preset::{MAX_PRESET_BYTES, Preset, load_preset, save_png_with_preset};
+use shadelab::scene::validate::MAX_SCENE_TRIANGLES;
 use shadelab::scene::{MeshSource, Object, Scene};
 
 const CASE: &str = "SHADELAB_BUDGET_CASE";

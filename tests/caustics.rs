@@ -9,9 +9,9 @@ mod common;
 
 use common::global::lambertian;
 use glam::{DVec3, Vec3};
+use shadelab::geometry::PixelRays;
 use shadelab::global::{pathtrace, photon};
 use shadelab::jobs::Progress;
-use shadelab::geometry::PixelRays;
 use shadelab::scene::{Camera, Material, MeshSource, Object, Scene, Transform};
 
 const RADIUS: f32 = 0.5;

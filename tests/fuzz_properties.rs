@@ -6,8 +6,8 @@ use std::fs;
 use std::path::Path;
 
 use proptest::prelude::*;
-use shadelab::mesh::{MAX_LIBRARY_MATERIALS, SceneMeshes, load_obj};
 use shadelab::mesh::mtl::{parse_mtl, to_mtl};
+use shadelab::mesh::{MAX_LIBRARY_MATERIALS, SceneMeshes, load_obj};
 use shadelab::scene::preset::{parse_preset_bytes, to_toml};
 use shadelab::scene::{MeshSource, Object, Scene};
 

@@ -7,9 +7,9 @@ use std::path::Path;
 use std::process::Command;
 
 use shadelab::mesh::load_obj;
+use shadelab::mesh::place_model;
 use shadelab::scene::Scene;
 use shadelab::scene::preset::{Preset, save_preset};
-use shadelab::mesh::place_model;
 use shadelab::scene::subject::{Subject, set_subject};
 
 fn text_of(bytes: &[u8]) -> String {

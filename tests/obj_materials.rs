@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use common::{compare, cpu, gpu_rgba8, vulkan_renderer};
 use glam::Vec3;
-use shadelab::mesh::with_object;
 use shadelab::mesh::load_obj;
+use shadelab::mesh::with_object;
 use shadelab::scene::subject::{SUBJECT, Subject, set_subject, subject_range};
 use shadelab::scene::{MeshSource, Scene};
 

@@ -10,7 +10,8 @@ use common::global::{
 };
 use glam::{DVec3, Vec3};
 use shadelab::global::brdf::Brdf;
-use shadelab::global::pathtrace::{self, Image, Settings};
+use shadelab::global::image::Image;
+use shadelab::global::pathtrace::{self, Settings};
 use shadelab::jobs::Progress;
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,

@@ -71,7 +71,7 @@ fn the_window_shows_the_mean_of_the_passes_and_it_is_the_path_tracers_image() {
     let ids = raytrace::coverage(&scene, &meshes, time, (w, h), &progress)
         .expect("casts")
         .expect("not cancelled");
-    let encoded = raytrace::encoded(&traced.pixels, &ids, scene.encoding);
+    let encoded = shadelab::global::image::encoded(&traced.pixels, &ids, scene.encoding);
     let (x0, y0) = (viewport.min.x as u32, viewport.min.y as u32);
     let (mut off, mut unlike_local, mut total) = (0, 0, 0);
     // Away from the note at the viewport's foot.

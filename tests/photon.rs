@@ -12,7 +12,8 @@ use common::global::{
 };
 use glam::{DVec3, Vec3};
 use shadelab::global::pathtrace;
-use shadelab::global::photon::{self, Image, PhotonMaps, Settings};
+use shadelab::global::image::Image;
+use shadelab::global::photon::{self, PhotonMaps, Settings};
 use shadelab::jobs::Progress;
 use shadelab::scene::{Light, MeshSource, Scene};
 

@@ -35,10 +35,7 @@ fn the_probe_agrees_with_both_renderers_and_shading_rs() {
                 for y in (0..SIZE).step_by(7) {
                     for x in (0..SIZE).step_by(5) {
                         let Some(p) = probe(&scene, &meshes, 0.0, (SIZE, SIZE), (x, y)) else {
-                            assert_eq!(
-                                reference.triangle_id(x, y),
-                                shadelab::geometry::BACKGROUND
-                            );
+                            assert_eq!(reference.triangle_id(x, y), shadelab::geometry::BACKGROUND);
                             continue;
                         };
                         assert!(

@@ -13,9 +13,9 @@ use egui_kittest::kittest::Queryable;
 use glam::DVec3;
 use shadelab::app::{Compare, EditorApp, Method};
 use shadelab::global::radiosity::{self, Settings};
+use shadelab::global::radiosity::{RadianceDisplay, radiance_vertices};
 use shadelab::jobs::Progress;
 use shadelab::render::TargetFormat;
-use shadelab::global::radiosity::{RadianceDisplay, radiance_vertices};
 use shadelab::scene::Scene;
 use shadelab::shading::{encode_output, saturate};
 

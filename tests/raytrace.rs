@@ -5,13 +5,19 @@ mod common;
 
 use glam::{DVec3, Vec3, Vec4};
 use shadelab::global::brdf::refract;
-use shadelab::global::raytrace::{self, Image, RaytraceError, Settings};
+use shadelab::global::image::Image;
+use shadelab::global::raytrace::{self, RaytraceError, Settings};
 use shadelab::jobs::Progress;
 use shadelab::reference;
 use shadelab::scene::subject::{Subject, set_subject};
 use shadelab::scene::{
     Light, Material, MeshSource, Object, Scene, ShadingMode, SpecularModel, Transform,
 };
+
+/// The objects a ray-traced image keeps (Whitted always keeps them).
+fn ids_of(image: &Image) -> &[u32] {
+    image.object_ids.as_deref().expect("a ray-traced image keeps its objects")
+}
 
 fn trace(scene: &Scene, settings: Settings, (w, h): (u32, u32)) -> Image {
     raytrace::render(
@@ -147,7 +153,7 @@ fn a_wall_shadows_what_the_local_model_lights() {
     // Behind the wall: dark in the ray tracer (no ambient, no emission),
     // lit in the local model.
     let (x, y) = pixel_of(&scene, size, Vec3::new(1.5, 0.0, 0.0));
-    assert_eq!(traced.object_id(x, y), 0, "the floor at ({x}, {y})");
+    assert_eq!(traced.object_id(x, y), Some(0), "the floor at ({x}, {y})");
     assert_eq!(traced.pixel(x, y), DVec3::ZERO);
     assert!(
         local.pixel(x, y).min_element() > 0.05,
@@ -156,7 +162,7 @@ fn a_wall_shadows_what_the_local_model_lights() {
     );
     // On the light's side, beyond the wall's end: lit in both, alike.
     let (x, y) = pixel_of(&scene, size, Vec3::new(-1.5, 0.0, 3.0));
-    assert_eq!(traced.object_id(x, y), 0, "the floor at ({x}, {y})");
+    assert_eq!(traced.object_id(x, y), Some(0), "the floor at ({x}, {y})");
     let lit = traced.encoded(scene.encoding)[(y * size.0 + x) as usize];
     assert!(lit.min_element() > 0.05, "{lit}");
     assert!((lit - local.pixel(x, y)).abs().max_element() < 1e-6);
@@ -290,7 +296,7 @@ fn glass_of_index_one_is_invisible_but_for_its_transmission() {
     for kt in [1.0f32, 0.5] {
         let traced = trace(&glass_scene(kt, 1.0), Settings::default(), size);
         let mut through = 0;
-        for (i, (&got, &id)) in traced.pixels.iter().zip(&traced.object_ids).enumerate() {
+        for (i, (&got, &id)) in traced.pixels.iter().zip(ids_of(&traced)).enumerate() {
             // Two surfaces crossed (in and out), each passing Kt.
             let weight = if id == 1 { f64::from(kt * kt) } else { 1.0 };
             through += usize::from(id == 1);
@@ -410,7 +416,7 @@ fn depth_zero_and_five_differ_only_on_mirrors_and_glass() {
     for (i, (a, b)) in shallow.pixels.iter().zip(&deep.pixels).enumerate() {
         if a != b {
             differing += 1;
-            assert_eq!(deep.object_ids[i], 1, "pixel {i} is not on the mirror cube");
+            assert_eq!(ids_of(&deep)[i], 1, "pixel {i} is not on the mirror cube");
         }
     }
     assert!(differing > 100, "{differing}");
@@ -561,7 +567,7 @@ fn area_lights_give_path_tracings_direct_light() {
     // the same expectation in both. Pixels next to another object are left
     // out: there an edge (the light's most) makes the jitter's noise.
     let (w, h) = size;
-    let ids = &unlit.object_ids;
+    let ids = ids_of(&unlit);
     let interior = |i: usize| {
         let (x, y) = ((i as u32 % w) as i64, (i as u32 / w) as i64);
         (x > 0 && y > 0 && x + 1 < i64::from(w) && y + 1 < i64::from(h))

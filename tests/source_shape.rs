@@ -29,10 +29,25 @@ const LAYERS: &[&[&str]] = &[
     // The GPU renderer: draws what it is given.
     &["render"],
     // The global methods: shared layers, then one file per method.
-    &["global::caster", "global::random", "global::sampler", "global::kdtree"],
-    &["global::brdf", "global::lights", "global::image", "global::rows"],
+    &[
+        "global::caster",
+        "global::random",
+        "global::sampler",
+        "global::kdtree",
+    ],
+    &[
+        "global::brdf",
+        "global::lights",
+        "global::image",
+        "global::rows",
+    ],
     &["global::surface", "global::world"],
-    &["global::radiosity", "global::raytrace", "global::pathtrace", "global::photon"],
+    &[
+        "global::radiosity",
+        "global::raytrace",
+        "global::pathtrace",
+        "global::photon",
+    ],
     &["global"],
     &["bench"],
     &["app"],
@@ -75,7 +90,9 @@ fn code_only(text: &str) -> String {
             }
         } else if c == 'r'
             && (next == Some('"') || next == Some('#'))
-            && !chars[..i].last().is_some_and(|p| p.is_alphanumeric() || *p == '_')
+            && !chars[..i]
+                .last()
+                .is_some_and(|p| p.is_alphanumeric() || *p == '_')
         {
             let mut hashes = 0;
             let mut j = i + 1;
@@ -190,7 +207,9 @@ fn paths(code: &str, roots: &BTreeSet<String>) -> Vec<Vec<String>> {
             i += 1;
             continue;
         }
-        let word_end = (i..chars.len()).find(|&j| !is_ident(chars[j])).unwrap_or(chars.len());
+        let word_end = (i..chars.len())
+            .find(|&j| !is_ident(chars[j]))
+            .unwrap_or(chars.len());
         let word: String = chars[i..word_end].iter().collect();
         if roots.contains(&word) && chars.get(word_end) == Some(&':') {
             let (trees, end) = use_tree(&chars, i);
@@ -241,7 +260,9 @@ fn use_tree(chars: &[char], start: usize) -> (Vec<Vec<String>>, usize) {
             }
             return (all, i);
         }
-        let end = (i..chars.len()).find(|&j| !is_ident(chars[j])).unwrap_or(chars.len());
+        let end = (i..chars.len())
+            .find(|&j| !is_ident(chars[j]))
+            .unwrap_or(chars.len());
         if end == i {
             return (vec![prefix], i);
         }
@@ -267,7 +288,10 @@ fn module_of(src: &Path, file: &Path) -> Vec<String> {
         .iter()
         .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_owned())
         .collect();
-    if parts.last().is_some_and(|p| p == "mod" || p == "lib" || p == "main") {
+    if parts
+        .last()
+        .is_some_and(|p| p == "mod" || p == "lib" || p == "main")
+    {
         parts.pop();
     }
     parts
@@ -306,14 +330,20 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
                     rest.strip_suffix(';').map(str::to_owned)
                 })
                 .collect();
-            SourceFile { module: module_of(&src, path), code, children }
+            SourceFile {
+                module: module_of(&src, path),
+                code,
+                children,
+            }
         })
         .collect();
     let modules: BTreeSet<Vec<String>> = files.iter().map(|f| f.module.clone()).collect();
     let mut graph = BTreeMap::new();
     for file in &files {
-        let mut roots: BTreeSet<String> =
-            ["crate", "super", "self"].iter().map(|s| s.to_string()).collect();
+        let mut roots: BTreeSet<String> = ["crate", "super", "self"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         roots.extend(file.children.iter().cloned());
         let mut imports = BTreeSet::new();
         for path in paths(&file.code, &roots) {
@@ -428,7 +458,11 @@ fn no_two_source_files_import_each_other() {
     assert!(
         found.is_empty(),
         "import cycles (each group reaches itself):\n{}",
-        found.iter().map(|c| c.join(" ↔ ")).collect::<Vec<_>>().join("\n")
+        found
+            .iter()
+            .map(|c| c.join(" ↔ "))
+            .collect::<Vec<_>>()
+            .join("\n")
     );
 }
 
@@ -455,7 +489,11 @@ fn no_module_imports_one_above_it() {
             }
         }
     }
-    assert!(upward.is_empty(), "imports that go up:\n{}", upward.join("\n"));
+    assert!(
+        upward.is_empty(),
+        "imports that go up:\n{}",
+        upward.join("\n")
+    );
 }
 
 /// The reader itself: a path hidden in a string or a comment is no
@@ -468,7 +506,10 @@ fn the_reader_finds_imports_and_cycles() {
     );
     let found = paths(&code, &roots);
     let joined: Vec<String> = found.iter().map(|p| p.join("::")).collect();
-    assert_eq!(joined, ["crate::a::B", "crate::a::c", "crate::d", "super::h::i"]);
+    assert_eq!(
+        joined,
+        ["crate::a::B", "crate::a::c", "crate::d", "super::h::i"]
+    );
     let stripped = without_test_modules("fn a() {}\n#[cfg(test)]\nmod tests { use crate::x; }\n");
     assert!(!stripped.contains("crate::x"));
     let graph: BTreeMap<String, BTreeSet<String>> = [
@@ -494,7 +535,10 @@ fn function_lengths(code: &str) -> Vec<(String, usize)> {
         if at > 0 && (bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_') {
             continue;
         }
-        let name: String = code[at + 3..].chars().take_while(|c| is_ident(*c)).collect();
+        let name: String = code[at + 3..]
+            .chars()
+            .take_while(|c| is_ident(*c))
+            .collect();
         if name.is_empty() {
             continue;
         }
@@ -544,7 +588,11 @@ fn no_function_is_longer_than_the_limit() {
             }
         }
     }
-    assert!(long.is_empty(), "functions over {MAX_FUNCTION_LINES} lines:\n{}", long.join("\n"));
+    assert!(
+        long.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines:\n{}",
+        long.join("\n")
+    );
 }
 
 #[test]

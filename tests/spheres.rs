@@ -6,10 +6,10 @@
 use std::path::Path;
 
 use glam::DVec3;
+use shadelab::geometry::PixelRays;
 use shadelab::global::pathtrace::{self, Settings};
 use shadelab::jobs::Progress;
 use shadelab::mesh::SceneMeshes;
-use shadelab::geometry::PixelRays;
 use shadelab::scene::Scene;
 use shadelab::scene::preset::{Preset, load_preset};
 

@@ -27,9 +27,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::mesh::place_model;
 use crate::mesh::{Mesh, SceneMeshes, build_mesh, load_obj};
 use crate::render::{RenderStats, Renderer, TargetFormat};
-use crate::mesh::place_model;
 use crate::scene::subject::SUBJECT;
 use crate::scene::{MeshSource, Scene};
 use escape::Escape;

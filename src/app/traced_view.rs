@@ -97,7 +97,7 @@ impl Traced {
 }
 
 struct Accumulated {
-    image: pathtrace::Image,
+    image: crate::global::image::Image,
     /// The object each pixel center shows, for the encoding; traced once
     /// for the image's first pass.
     object_ids: Arc<Vec<u32>>,
@@ -115,7 +115,7 @@ impl Traced {
     }
 
     /// Path tracing: the mean linear radiance of each pixel so far.
-    pub fn path_image(&self) -> Option<&pathtrace::Image> {
+    pub fn path_image(&self) -> Option<&crate::global::image::Image> {
         self.accumulated.as_ref().map(|a| &a.image)
     }
 }
@@ -685,7 +685,7 @@ fn path_pass(
         None => pass,
     };
     let display = display_image(
-        &raytrace::encoded(&image.pixels, &object_ids, scene.encoding),
+        &crate::global::image::encoded(&image.pixels, &object_ids, scene.encoding),
         size,
     );
     Ok(Some(Traced {

@@ -9,12 +9,12 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::geometry::PixelRays;
 use crate::global::caster::Caster;
 use crate::global::radiosity::{self, Patch, Settings, Solver};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::metrics::{self, ErrorMetrics, Mask};
-use crate::geometry::PixelRays;
 use crate::scene::Scene;
 
 /// The patch counts aimed at (halving triangles gives about these).

@@ -19,11 +19,11 @@ use std::time::Instant;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use crate::geometry::{PixelRays, world_triangles};
 use crate::global::brdf::around;
 use crate::global::caster::Caster;
-use crate::global::random::Rng;
+use crate::global::sampler::Rng;
 use crate::mesh::SceneMeshes;
-use crate::geometry::{PixelRays, world_triangles};
 use crate::scene::Scene;
 use crate::scene::preset::{Preset, builtin_preset};
 

@@ -5,9 +5,10 @@
 
 pub mod brdf;
 pub mod caster;
+pub mod image;
 mod kdtree;
 pub mod lights;
-pub(crate) mod random;
+pub(crate) mod sampler;
 
 /// Calls `pixel(x, y, rays)` for every pixel of a `width × height` image,
 /// rows in parallel, `rays` counting what each casts; each row done

@@ -23,13 +23,14 @@ use glam::DVec3;
 
 use super::brdf::{Brdf, power_heuristic};
 use super::caster::Caster;
+use super::image::{Image, PixelSamples};
 use super::lights::{Emitters, LightSample};
-use super::random::Rng;
+use super::sampler::Rng;
 use super::surface::Surface;
 use super::trace_rows;
+use crate::geometry::{InputError, PixelRays, WorldTriangle, check_inputs, world_triangles};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::geometry::{InputError, PixelRays, WorldTriangle, check_inputs, world_triangles};
 use crate::scene::Scene;
 use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff};
 
@@ -97,56 +98,6 @@ pub enum PathtraceError {
     Samples(u32),
 }
 
-/// A path-traced image: the mean linear radiance per pixel, before
-/// clamping, and how uncertain each mean is.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    pub width: u32,
-    pub height: u32,
-    /// Row-major.
-    pub pixels: Vec<DVec3>,
-    /// Per pixel and channel, the estimated variance of the mean (the
-    /// samples' variance over their count; 0 with one sample).
-    pub variances: Vec<DVec3>,
-    pub samples: u32,
-    /// Rays cast: camera, bounce and shadow.
-    pub rays: u64,
-}
-
-impl Image {
-    /// Adds the samples of `other`, an image of the same scene and size
-    /// from other samples (another pass): the mean and variance of all of
-    /// them, to rounding as if they had been taken in one render.
-    pub fn merge(&mut self, other: &Image) {
-        assert_eq!(
-            (self.width, self.height),
-            (other.width, other.height),
-            "passes of one image"
-        );
-        let (n1, n2) = (f64::from(self.samples), f64::from(other.samples));
-        let n = n1 + n2;
-        // The sum of squares each mean and variance stand for.
-        let squares =
-            |mean: DVec3, variance: DVec3, n: f64| n * (variance * (n - 1.0) + mean * mean);
-        for i in 0..self.pixels.len() {
-            let (m1, m2) = (self.pixels[i], other.pixels[i]);
-            let mean = (m1 * n1 + m2 * n2) / n;
-            let sum = squares(m1, self.variances[i], n1) + squares(m2, other.variances[i], n2);
-            self.pixels[i] = mean;
-            self.variances[i] = ((sum / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO);
-        }
-        self.samples += other.samples;
-        self.rays += other.rays;
-    }
-
-    /// The estimated standard error of a pixel's mean, root mean square
-    /// over the pixels and channels.
-    pub fn standard_error(&self) -> f64 {
-        let sum: f64 = self.variances.iter().map(|v| v.element_sum()).sum();
-        (sum / (3 * self.variances.len().max(1)) as f64).sqrt()
-    }
-}
-
 /// Path traces `scene` at `time` seconds into a `width × height` image.
 /// `progress` counts rows; `Ok(None)` once it is cancelled.
 pub fn render(
@@ -170,25 +121,16 @@ pub fn render(
         ..Tracer::new(scene, meshes, time)
     };
     let rays = PixelRays::new(&scene.camera, width, height);
-    let n = f64::from(settings.samples);
     let traced = trace_rows((width, height), progress, |x, y, count| {
-        let (mut sum, mut squares) = (DVec3::ZERO, DVec3::ZERO);
+        let mut samples = PixelSamples::default();
         let first = settings.first_sample;
         for k in first..first.saturating_add(settings.samples) {
             let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
             let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
             let (origin, dir) = rays.ray_through(px, py);
-            let c = tracer.radiance(origin, dir, settings.depth, &mut rng, count);
-            sum += c;
-            squares += c * c;
+            samples.add(tracer.radiance(origin, dir, settings.depth, &mut rng, count));
         }
-        let mean = sum / n;
-        let variance = if settings.samples > 1 {
-            ((squares / n - mean * mean) / (n - 1.0)).max(DVec3::ZERO)
-        } else {
-            DVec3::ZERO
-        };
-        (mean, variance)
+        samples.mean_and_variance(settings.samples)
     });
     let Some((pixels, rays)) = traced else {
         return Ok(None);
@@ -199,6 +141,7 @@ pub fn render(
         height,
         pixels,
         variances,
+        object_ids: None,
         samples: settings.samples,
         rays,
     }))

@@ -49,15 +49,17 @@ use rayon::prelude::*;
 
 use super::brdf::{Brdf, around, cosine_around, power_heuristic};
 use super::caster::Caster;
+use super::image::{Image, PixelSamples};
 use super::kdtree::{KdTree, Nearest};
 use super::lights::{pick_from, triangle_area};
 use super::pathtrace::Tracer;
-use super::random::Rng;
+use super::raytrace::image_of;
+use super::sampler::Rng;
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::trace_rows;
+use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
 use crate::scene::Scene;
 use crate::shading::{LightGeometry, ShadingLight, light_falloff};
 
@@ -321,11 +323,6 @@ impl PhotonMaps {
     }
 }
 
-/// A photon-mapped image is a traced image: linear radiance per pixel,
-/// before clamping, the object each pixel's first camera ray hit, and the
-/// rays cast from the camera (camera, shadow, mirror, glass and gather).
-pub use super::raytrace::Image;
-
 /// Builds the photon maps of `scene` and renders it with them. `progress`
 /// counts the chunks of photons, then the rows; `Ok(None)` once it is
 /// cancelled.
@@ -371,9 +368,8 @@ pub fn render_with(
         r2_max: (radius * radius) as f32,
     };
     let rays = PixelRays::new(&scene.camera, width, height);
-    let n = f64::from(settings.samples);
     let traced = trace_rows((width, height), progress, |x, y, count| {
-        let mut sum = DVec3::ZERO;
+        let mut samples = PixelSamples::default();
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
             let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
@@ -384,24 +380,14 @@ pub fn render_with(
             };
             let (origin, dir) = rays.ray_through(px, py);
             let (c, hit) = camera.radiance(origin, dir, &mut rng, count);
-            sum += c;
+            samples.add(c);
             if object == BACKGROUND {
                 object = hit;
             }
         }
-        (sum / n, object)
+        (samples.mean_and_variance(settings.samples), object)
     });
-    let Some((pixels, rays)) = traced else {
-        return Ok(None);
-    };
-    let (pixels, object_ids) = pixels.into_iter().unzip();
-    Ok(Some(Image {
-        width,
-        height,
-        pixels,
-        object_ids,
-        rays,
-    }))
+    Ok(traced.map(|(pixels, rays)| image_of(pixels, (width, height), settings.samples, rays)))
 }
 
 /// The scene as both passes see it: the path tracer's triangles, caster,

@@ -17,19 +17,19 @@ use glam::DVec3;
 
 use super::brdf::Brdf;
 use super::caster::Caster;
+use super::image::{Image, PixelSamples};
 use super::lights::{Emitters, LightSample};
-use super::random::{Rng, split_mix, unit_interval};
+use super::sampler::{Rng, split_mix, unit_interval};
 use super::surface::{Side, ray_offset};
 use super::trace_rows;
+use crate::geometry::{
+    BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs, world_triangles,
+};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
-use crate::geometry::{
-    BACKGROUND, PixelRays, InputError, WorldTriangle, check_inputs, world_triangles,
-};
-use crate::scene::{OutputEncoding, Scene};
+use crate::scene::Scene;
 use crate::shading::{
-    LightGeometry, ShadingLight, ShadingMaterial, Terms, ambient, encode_output, light_direction,
-    saturate, shade_light,
+    LightGeometry, ShadingLight, ShadingMaterial, Terms, ambient, light_direction, shade_light,
 };
 
 /// Bounces a ray may take by default (the panel's and the CLI's).
@@ -88,54 +88,6 @@ pub enum RaytraceError {
     LightSamples(u32),
 }
 
-/// A ray-traced (or photon-mapped) image: linear radiance per pixel,
-/// before clamping.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    pub width: u32,
-    pub height: u32,
-    /// Row-major.
-    pub pixels: Vec<DVec3>,
-    /// The object the pixel's first camera ray that hit something hit;
-    /// [`BACKGROUND`] where every sample missed.
-    pub object_ids: Vec<u32>,
-    /// Rays cast: camera, shadow, reflected and refracted.
-    pub rays: u64,
-}
-
-impl Image {
-    pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
-        at(&self.pixels, self.width, x, y)
-    }
-
-    pub fn object_id(&self, x: u32, y: u32) -> u32 {
-        at(&self.object_ids, self.width, x, y)
-    }
-
-    /// What the display shows (SPEC.md section 5), by [`encoded`].
-    pub fn encoded(&self, encoding: OutputEncoding) -> Vec<DVec3> {
-        encoded(&self.pixels, &self.object_ids, encoding)
-    }
-}
-
-/// The value at `(x, y)` of a row-major image `width` wide: the image's
-/// pixels and object ids.
-fn at<T: Copy>(values: &[T], width: u32, x: u32, y: u32) -> T {
-    values[(y * width + x) as usize]
-}
-
-/// What the display shows of a traced image (SPEC.md section 5): each
-/// pixel clamped and encoded; where `object_ids` says the pixel shows the
-/// background, as in the local modes, clamped only.
-pub fn encoded(pixels: &[DVec3], object_ids: &[u32], encoding: OutputEncoding) -> Vec<DVec3> {
-    (pixels.iter().zip(object_ids))
-        .map(|(&c, &id)| match id {
-            BACKGROUND => saturate(c),
-            _ => encode_output(saturate(c), encoding),
-        })
-        .collect()
-}
-
 /// The object each pixel center's camera ray hits ([`BACKGROUND`] where it
 /// hits nothing): the mask [`encoded`] needs for an image made by another
 /// tracer (path tracing's samples spread over the pixel). One ray a pixel
@@ -154,7 +106,8 @@ pub fn coverage(
         light_samples: 0,
         seed: 0,
     };
-    Ok(render(scene, meshes, time, settings, size, progress)?.map(|image| image.object_ids))
+    let image = render(scene, meshes, time, settings, size, progress)?;
+    Ok(image.and_then(|image| image.object_ids))
 }
 
 /// One row of pixels (radiance and object) and the rays it cast.
@@ -182,7 +135,7 @@ pub fn render(
     let rays = PixelRays::new(&scene.camera, width, height);
     let eye = scene.camera.eye().as_dvec3();
     let traced = trace_rows((width, height), progress, |x, y, count| {
-        let mut sum = DVec3::ZERO;
+        let mut samples = PixelSamples::default();
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
             let (px, py) = sample_position(settings, x, y, k);
@@ -197,27 +150,38 @@ pub fn render(
             };
             match tracer.trace(camera, eye, settings.depth, &mut rng, count) {
                 Some((c, hit)) => {
-                    sum += c;
+                    samples.add(c);
                     if object == BACKGROUND {
                         object = hit;
                     }
                 }
-                None => sum += scene.background.as_dvec3(),
+                None => samples.add(scene.background.as_dvec3()),
             }
         }
-        (sum / f64::from(settings.samples), object)
+        (samples.mean_and_variance(settings.samples), object)
     });
-    let Some((pixels, rays)) = traced else {
-        return Ok(None);
-    };
-    let (pixels, object_ids) = pixels.into_iter().unzip();
-    Ok(Some(Image {
+    Ok(traced.map(|(pixels, rays)| image_of(pixels, (width, height), settings.samples, rays)))
+}
+
+/// The image of per-pixel `(mean, variance)` and object rows, as Whitted
+/// ray tracing and photon mapping make them.
+pub(crate) fn image_of(
+    pixels: Vec<((DVec3, DVec3), u32)>,
+    (width, height): (u32, u32),
+    samples: u32,
+    rays: u64,
+) -> Image {
+    let (moments, object_ids): (Vec<_>, _) = pixels.into_iter().unzip();
+    let (pixels, variances) = moments.into_iter().unzip();
+    Image {
         width,
         height,
         pixels,
-        object_ids,
+        variances,
+        object_ids: Some(object_ids),
+        samples,
         rays,
-    }))
+    }
 }
 
 /// Where sample `k` of pixel `(x, y)` looks, in pixels from the image's top

@@ -21,8 +21,8 @@ pub use procedural::{cube, plane, sphere, torus};
 
 use obj::load_obj_within;
 
-use crate::scene::validate::{MAX_SCENE_TRIANGLES, ValidationError, procedural_triangles};
 use crate::scene::subject::{SUBJECT, Subject, set_subject};
+use crate::scene::validate::{MAX_SCENE_TRIANGLES, ValidationError, procedural_triangles};
 use crate::scene::{MeshSource, Scene};
 
 /// Why an object's mesh could not be built.
@@ -163,6 +163,8 @@ pub fn with_object(
 
 #[cfg(test)]
 mod tests {
+    use glam::Vec3;
+
     use super::*;
 
     #[test]

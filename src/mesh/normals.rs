@@ -16,7 +16,6 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
-
 /// A mesh's vertices split along its creases, each with its normal.
 pub(super) struct Creased {
     pub positions: Vec<Vec3>,

@@ -119,6 +119,8 @@ pub fn torus(major: f32, minor: f32, n: u32) -> Result<Mesh, MeshError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::MeshSource;
+    use crate::scene::validate::procedural_triangles;
 
     /// Every vertex normal is unit, and every face normal agrees with its
     /// vertices' normals (outward winding).

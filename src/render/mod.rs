@@ -18,11 +18,11 @@ use wgpu::util::DeviceExt;
 use crate::geometry::{InputError, MAX_TARGET_SIZE, check_inputs};
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::scene::{MAX_LIGHTS, Scene, ShadingMode};
-pub use target::{RenderError, RenderTarget, TargetFormat};
-use target::{DEPTH_FORMAT, begin_scene_pass, block_entry};
 use gpu_types::{GpuFrame, GpuLight, GpuObject, GpuVertex};
 use lights::{LightPlan, plan_lights};
 use radiance::{RadianceLayer, RadianceVertex};
+use target::{DEPTH_FORMAT, begin_scene_pass, block_entry};
+pub use target::{RenderError, RenderTarget, TargetFormat};
 use variants::PipelineKey;
 
 /// What the renderer may skip. Both on by default; off is the generic path,
@@ -291,7 +291,9 @@ impl Renderer {
 
     /// Whether a solution is uploaded.
     pub fn has_radiance(&self) -> bool {
-        self.radiance.as_ref().is_some_and(RadianceLayer::has_vertices)
+        self.radiance
+            .as_ref()
+            .is_some_and(RadianceLayer::has_vertices)
     }
 
     /// Draws the uploaded solution from `scene`'s camera, clamped and

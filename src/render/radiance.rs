@@ -47,11 +47,7 @@ impl RadianceLayer {
         });
         let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("radiance view layout"),
-            entries: &[block_entry(
-                0,
-                wgpu::BufferBindingType::Uniform,
-                false,
-            )],
+            entries: &[block_entry(0, wgpu::BufferBindingType::Uniform, false)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("radiance pipeline layout"),

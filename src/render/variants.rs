@@ -10,8 +10,8 @@ use crate::mesh::Mesh;
 use crate::scene::{Material, OutputEncoding, Scene, ShadingMode, SpecularModel, TermView};
 use crate::shading::{LightGeometry, ShadingLight};
 
-use super::target::TargetFormat;
 use super::gpu_types::{encoding_code, specular_model_code, terms_code};
+use super::target::TargetFormat;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {

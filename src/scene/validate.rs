@@ -28,7 +28,6 @@ const MAX_TORUS_RATIO: f32 = 1e3;
 /// together (about 0.6 GB of meshes), checked before any mesh is built.
 pub const MAX_SCENE_TRIANGLES: u64 = 20_000_000;
 
-
 /// How many triangles `mesh`'s procedural builders make for `source` (at most: none
 /// of them is degenerate at the sizes validation accepts, beyond the
 /// sphere's poles counted out here), from its parameters alone; `None` for

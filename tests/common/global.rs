@@ -95,7 +95,7 @@ pub fn path_trace(
     scene: &Scene,
     settings: pathtrace::Settings,
     size: (u32, u32),
-) -> pathtrace::Image {
+) -> shadelab::global::image::Image {
     pathtrace::render(
         scene,
         &super::meshes(scene),

@@ -1,6 +1,7 @@
-//! The global methods' random numbers: SplitMix64, hashed from a key (the
-//! seed, the pixel, the sample) so that no state is shared between pixels
-//! and an image is the same on any number of threads.
+//! The global methods' random numbers, in one place so that every method
+//! draws them alike: SplitMix64, hashed from a key (the seed, the pixel, the
+//! sample) so that no state is shared between pixels and an image is the
+//! same on any number of threads.
 
 const GOLDEN_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 
