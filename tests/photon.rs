@@ -11,8 +11,8 @@ use common::global::{
     on_threads, path_trace,
 };
 use glam::{DVec3, Vec3};
-use shadelab::global::pathtrace;
 use shadelab::global::image::Image;
+use shadelab::global::pathtrace;
 use shadelab::global::photon::{self, PhotonMaps, Settings};
 use shadelab::jobs::Progress;
 use shadelab::scene::{Light, MeshSource, Scene};

@@ -16,7 +16,10 @@ use shadelab::scene::{
 
 /// The objects a ray-traced image keeps (Whitted always keeps them).
 fn ids_of(image: &Image) -> &[u32] {
-    image.object_ids.as_deref().expect("a ray-traced image keeps its objects")
+    image
+        .object_ids
+        .as_deref()
+        .expect("a ray-traced image keeps its objects")
 }
 
 fn trace(scene: &Scene, settings: Settings, (w, h): (u32, u32)) -> Image {

@@ -23,6 +23,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 
+use crate::global::world::World;
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -387,19 +388,19 @@ pub fn measure(
 
 /// What each pixel center's camera ray meets first: the object
 /// ([`crate::geometry::BACKGROUND`] for none) and the normal that shades
-/// there, turned to the ray (zero for none). The tracers' own triangles
-/// and caster, one ray a pixel.
+/// there, turned to the ray (zero for none). The tracers' own world,
+/// one ray a pixel.
 fn first_hits(scene: &Scene, meshes: &SceneMeshes, (w, h): (u32, u32)) -> (Vec<u32>, Vec<DVec3>) {
-    let tracer = pathtrace::Tracer::new(scene, meshes, 0.0);
+    let world = World::new(scene, meshes, 0.0, false);
     let rays = crate::geometry::PixelRays::new(&scene.camera, w, h);
     (0..w * h)
         .map(|i| {
             let (origin, dir) = rays.ray(i % w, i / w);
             // t = 1 is the far plane.
-            let Some(hit) = tracer.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0) else {
+            let Some(hit) = world.caster.nearest(origin.as_vec3(), dir.as_vec3(), 1.0) else {
                 return (crate::geometry::BACKGROUND, DVec3::ZERO);
             };
-            let triangle = &tracer.triangles[hit.triangle as usize];
+            let triangle = &world.triangles[hit.triangle as usize];
             let (u, v) = (f64::from(hit.u), f64::from(hit.v));
             let (_, n, _) = triangle.phong_inputs(DVec3::new(1.0 - u - v, u, v));
             let n = n.or(triangle.face_normal).unwrap_or(DVec3::ZERO);

@@ -43,3 +43,4 @@ pub mod photon;
 pub mod radiosity;
 pub mod raytrace;
 mod surface;
+pub(crate) mod world;

@@ -17,22 +17,18 @@
 //! seeded by the settings' seed, the pixel and the sample index alone: the
 //! image is the same, bit for bit, on any thread count.
 
-use std::f64::consts::PI;
-
 use glam::DVec3;
 
-use super::brdf::{Brdf, power_heuristic};
-use super::caster::Caster;
+use super::brdf::power_heuristic;
 use super::image::{Image, PixelSamples};
-use super::lights::{Emitters, LightSample};
 use super::sampler::Rng;
 use super::surface::Surface;
 use super::trace_rows;
-use crate::geometry::{InputError, PixelRays, WorldTriangle, check_inputs, world_triangles};
+use super::world::World;
+use crate::geometry::{InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
-use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff};
 
 /// Bounces a path may take by default; Russian roulette ends nearly every
 /// path well before.
@@ -115,10 +111,10 @@ pub fn render(
     if !(1..=MAX_SAMPLES).contains(&settings.samples) {
         return Err(PathtraceError::Samples(settings.samples));
     }
-    let tracer = Tracer {
+    let tracer = PathTracer {
+        world: World::new(scene, meshes, time, true),
         nee: settings.nee,
         mis: settings.mis,
-        ..Tracer::new(scene, meshes, time)
     };
     let rays = PixelRays::new(&scene.camera, width, height);
     let traced = trace_rows((width, height), progress, |x, y, count| {
@@ -147,14 +143,10 @@ pub fn render(
     }))
 }
 
-pub(crate) struct Tracer<'a> {
-    scene: &'a Scene,
-    pub(crate) triangles: Vec<WorldTriangle>,
-    pub(crate) caster: Caster,
-    pub(crate) lights: Vec<ShadingLight>,
-    /// The emitting triangles next-event estimation picks from.
-    pub(crate) emitters: Emitters,
-    /// [`Settings::nee`] and [`Settings::mis`]; both on from `new`.
+/// A path tracer over one scene's world.
+struct PathTracer<'a> {
+    world: World<'a>,
+    /// [`Settings::nee`] and [`Settings::mis`].
     nee: bool,
     mis: bool,
 }
@@ -168,29 +160,7 @@ struct Bounce {
     from: DVec3,
 }
 
-impl<'a> Tracer<'a> {
-    pub(crate) fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
-        let triangles = world_triangles(scene, meshes, |_| true);
-        let caster = Caster::new(
-            &triangles
-                .iter()
-                .map(|t| t.positions.map(|p| p.as_vec3()))
-                .collect::<Vec<_>>(),
-        );
-        let emitters = Emitters::new(scene, &triangles);
-        Self {
-            scene,
-            triangles,
-            caster,
-            lights: (scene.lights.iter())
-                .filter_map(|l| ShadingLight::from_light(l, time))
-                .collect(),
-            emitters,
-            nee: true,
-            mis: true,
-        }
-    }
-
+impl PathTracer<'_> {
     /// One path's estimate of the radiance along the camera ray
     /// `origin + t · dir`, `t` in `(0, 1)` (near to far plane).
     fn radiance(
@@ -212,14 +182,18 @@ impl<'a> Tracer<'a> {
         // emission it finds (the other half of that vertex's MIS).
         for bounce in 0..=depth + 1 {
             *count += 1;
-            let Some(hit) = self.caster.nearest(origin.as_vec3(), dir.as_vec3(), t_max) else {
+            let Some(hit) = self
+                .world
+                .caster
+                .nearest(origin.as_vec3(), dir.as_vec3(), t_max)
+            else {
                 if bounce == 0 {
-                    total += self.scene.background.as_dvec3();
+                    total += self.world.scene.background.as_dvec3();
                 }
                 break;
             };
-            let triangle = &self.triangles[hit.triangle as usize];
-            let s = Surface::at(self.scene, triangle, &hit, dir.normalize());
+            let triangle = &self.world.triangles[hit.triangle as usize];
+            let s = Surface::at(self.world.scene, triangle, &hit, dir.normalize());
 
             if s.side.front && s.shading.ke != DVec3::ZERO {
                 // What next-event estimation did not already count.
@@ -229,8 +203,12 @@ impl<'a> Tracer<'a> {
                     Some(_) if !self.mis => 0.0,
                     Some(pdf) => power_heuristic(
                         pdf,
-                        self.emitters
-                            .pdf(&self.triangles, hit.triangle as usize, last.from, s.p),
+                        self.world.emitters.pdf(
+                            &self.world.triangles,
+                            hit.triangle as usize,
+                            last.from,
+                            s.p,
+                        ),
                     ),
                 };
                 total += throughput * s.shading.ke * weight;
@@ -248,7 +226,8 @@ impl<'a> Tracer<'a> {
             }
             let brdf_share = weights[0] / sum;
             if let (Some(brdf), true) = (&s.brdf, self.nee) {
-                total += throughput * self.direct(brdf, s.p, s.above(), brdf_share, rng, count);
+                let share = self.mis.then_some(brdf_share);
+                total += throughput * self.world.direct(brdf, s.p, s.above(), share, rng, count);
             }
 
             let pick = rng.next() * sum;
@@ -291,80 +270,5 @@ impl<'a> Tracer<'a> {
             }
         }
         total
-    }
-
-    /// Next-event estimation at `p` (whose shadow rays leave from `above`):
-    /// every delta light (SPEC.md 8.1's `f_r · π · C · att · spot · N·L ·
-    /// vis`) and one point on an emissive triangle, weighted against the
-    /// BRDF's sampling, chosen with chance `brdf_share`, by the power
-    /// heuristic (with `mis`; else in full).
-    pub(crate) fn direct(
-        &self,
-        brdf: &Brdf,
-        p: DVec3,
-        above: DVec3,
-        brdf_share: f64,
-        rng: &mut Rng,
-        count: &mut u64,
-    ) -> DVec3 {
-        let mut sum = DVec3::ZERO;
-        for light in &self.lights {
-            let (l, d) = light_direction(light, p, brdf.n);
-            let cos = brdf.n.dot(l);
-            if cos <= 0.0 {
-                continue;
-            }
-            let visible = match light.geometry {
-                LightGeometry::Directional { .. } => {
-                    *count += 1;
-                    !self
-                        .caster
-                        .occluded(above.as_vec3(), l.as_vec3(), f32::INFINITY)
-                }
-                // A light on the point: nothing lies between.
-                _ if d == 0.0 => true,
-                LightGeometry::Point { position } | LightGeometry::Spot { position, .. } => {
-                    *count += 1;
-                    !self
-                        .caster
-                        .occluded(above.as_vec3(), (position - above).as_vec3(), 1.0)
-                }
-            };
-            if visible {
-                sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
-            }
-        }
-        let u = [rng.next(), rng.next(), rng.next()];
-        let Some(LightSample {
-            index,
-            q,
-            wi,
-            d2,
-            cos_light,
-        }) = self.emitters.sample(&self.triangles, p, u)
-        else {
-            return sum;
-        };
-        let t = &self.triangles[index];
-        let cos = brdf.n.dot(wi);
-        if cos <= 0.0 {
-            return sum;
-        }
-        *count += 1;
-        // Stop short of the emitter itself.
-        if self
-            .caster
-            .occluded(above.as_vec3(), (q - above).as_vec3(), 1.0 - 1e-4)
-        {
-            return sum;
-        }
-        let light_pdf = self.emitters.pick_per_area(index) * d2 / cos_light;
-        let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
-        let weight = if self.mis {
-            power_heuristic(light_pdf, brdf_share * brdf.pdf(wi))
-        } else {
-            1.0
-        };
-        sum + brdf.eval(wi) * cos * ke * weight / light_pdf
     }
 }

@@ -52,11 +52,11 @@ use super::caster::Caster;
 use super::image::{Image, PixelSamples};
 use super::kdtree::{KdTree, Nearest};
 use super::lights::{pick_from, triangle_area};
-use super::pathtrace::Tracer;
 use super::raytrace::image_of;
 use super::sampler::Rng;
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::trace_rows;
+use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -284,7 +284,7 @@ impl PhotonMaps {
             global: KdTree::build(global),
             caustic: KdTree::build(caustic),
             emitted: settings.photons,
-            caster: shooter.scenery.tracer.caster,
+            caster: shooter.scenery.world.caster,
         }))
     }
 
@@ -361,7 +361,7 @@ pub fn render_with(
     } else {
         AUTO_RADIUS_SHARE * scenery.diagonal()
     };
-    let camera = Camera {
+    let camera = CameraPass {
         scenery,
         maps,
         settings,
@@ -390,11 +390,10 @@ pub fn render_with(
     Ok(traced.map(|(pixels, rays)| image_of(pixels, (width, height), settings.samples, rays)))
 }
 
-/// The scene as both passes see it: the path tracer's triangles, caster,
-/// lights and emitters.
+/// The scene as both passes see it: the world (triangles, caster,
+/// lights and emitters) and its bounds.
 struct Scenery<'a> {
-    tracer: Tracer<'a>,
-    scene: &'a Scene,
+    world: World<'a>,
     min: DVec3,
     max: DVec3,
 }
@@ -408,20 +407,15 @@ struct Hit {
 
 impl<'a> Scenery<'a> {
     fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32) -> Self {
-        let tracer = Tracer::new(scene, meshes, time);
+        let world = World::new(scene, meshes, time, true);
         let (mut min, mut max) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        for p in tracer.triangles.iter().flat_map(|t| t.positions) {
+        for p in world.triangles.iter().flat_map(|t| t.positions) {
             (min, max) = (min.min(p), max.max(p));
         }
-        if tracer.triangles.is_empty() {
+        if world.triangles.is_empty() {
             (min, max) = (DVec3::ZERO, DVec3::ZERO);
         }
-        Self {
-            tracer,
-            scene,
-            min,
-            max,
-        }
+        Self { world, min, max }
     }
 
     fn diagonal(&self) -> f64 {
@@ -431,9 +425,9 @@ impl<'a> Scenery<'a> {
     /// The nearest surface along `origin + t · dir` (`dir` unit), `t` in
     /// `(0, t_max)`, and its distance.
     fn hit(&self, origin: DVec3, dir: DVec3, t_max: f32) -> Option<(Surface<'_>, Hit)> {
-        let hit = (self.tracer.caster).nearest(origin.as_vec3(), dir.as_vec3(), t_max)?;
-        let triangle = &self.tracer.triangles[hit.triangle as usize];
-        let surface = Surface::at(self.scene, triangle, &hit, dir);
+        let hit = (self.world.caster).nearest(origin.as_vec3(), dir.as_vec3(), t_max)?;
+        let triangle = &self.world.triangles[hit.triangle as usize];
+        let surface = Surface::at(self.world.scene, triangle, &hit, dir);
         let hit = Hit {
             object: triangle.object as u32,
             triangle: hit.triangle as usize,
@@ -479,7 +473,7 @@ impl<'a> Shooter<'a> {
         // receives π · C · att(d) · spot per unit area facing it; the share
         // is judged at the bounding sphere's radius (the build's photon
         // powers are exact whatever it is).
-        let mut sources: Vec<(Source, DVec3)> = (scenery.tracer.lights.iter().enumerate())
+        let mut sources: Vec<(Source, DVec3)> = (scenery.world.lights.iter().enumerate())
             .map(|(i, light)| {
                 // The solid angle photons leave over (for a directional
                 // light, the disc's area), and `att · d²` at the radius.
@@ -496,10 +490,13 @@ impl<'a> Shooter<'a> {
                 )
             })
             .collect();
-        let area: DVec3 = (scenery.tracer.emitters.indices.iter())
+        let area: DVec3 = (scenery.world.emitters.indices.iter())
             .map(|&i| {
-                let t = &scenery.tracer.triangles[i];
-                let ke = scenery.scene.objects[t.object].material.emissive.as_dvec3();
+                let t = &scenery.world.triangles[i];
+                let ke = scenery.world.scene.objects[t.object]
+                    .material
+                    .emissive
+                    .as_dvec3();
                 PI * ke.max(DVec3::ZERO) * triangle_area(&t.positions)
             })
             .sum();
@@ -610,23 +607,23 @@ impl<'a> Shooter<'a> {
         rng: &mut Rng,
     ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
         let Source::Delta(i) = source else {
-            let tracer = &self.scenery.tracer;
+            let world = &self.scenery.world;
             let (index, q) =
-                (tracer.emitters).point(&tracer.triangles, [rng.next(), rng.next(), rng.next()])?;
-            let t = &tracer.triangles[index];
+                (world.emitters).point(&world.triangles, [rng.next(), rng.next(), rng.next()])?;
+            let t = &world.triangles[index];
             let face = t.face_normal?;
             let dir = cosine_around(face, rng.next(), rng.next());
             let offset = ray_offset(&t.positions);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
-            let ke = self.scenery.scene.objects[t.object]
+            let ke = self.scenery.world.scene.objects[t.object]
                 .material
                 .emissive
                 .as_dvec3();
             let colour = ke.max(DVec3::ZERO) / ke.max(DVec3::ZERO).element_sum();
             return Some((q + face * offset, dir, colour * power.element_sum(), None));
         };
-        let light = &self.scenery.tracer.lights[i];
+        let light = &self.scenery.world.lights[i];
         let (u, v) = (rng.next(), rng.next());
         match light.geometry {
             LightGeometry::Directional { direction } => {
@@ -678,7 +675,7 @@ fn falloff_reach(light: &ShadingLight, radius: f64) -> f64 {
 }
 
 /// The camera pass.
-struct Camera<'a> {
+struct CameraPass<'a> {
     scenery: Scenery<'a>,
     maps: &'a PhotonMaps,
     settings: &'a Settings,
@@ -692,7 +689,7 @@ enum Photons {
     All,
 }
 
-impl Camera<'_> {
+impl CameraPass<'_> {
     /// The radiance along the camera ray `origin + t · dir`, `t` in
     /// `(0, 1)`, and the object it hits first.
     fn radiance(&self, origin: DVec3, dir: DVec3, rng: &mut Rng, count: &mut u64) -> (DVec3, u32) {
@@ -725,7 +722,7 @@ impl Camera<'_> {
         );
         match first {
             Some(object) => (total, object),
-            None => (self.scenery.scene.background.as_dvec3(), BACKGROUND),
+            None => (self.scenery.world.scene.background.as_dvec3(), BACKGROUND),
         }
     }
 
@@ -734,8 +731,8 @@ impl Camera<'_> {
     /// sampling (light sampling alone has a heavy tail where an emitter
     /// meets the surface, as in a room's corners).
     fn direct(&self, s: &Surface, brdf: &Brdf, rng: &mut Rng, count: &mut u64) -> DVec3 {
-        let tracer = &self.scenery.tracer;
-        let mut c = tracer.direct(brdf, s.p, s.above(), 1.0, rng, count);
+        let world = &self.scenery.world;
+        let mut c = world.direct(brdf, s.p, s.above(), Some(1.0), rng, count);
         let Some((wi, pdf, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
             return c;
         };
@@ -747,7 +744,7 @@ impl Camera<'_> {
             && y.side.front
             && y.shading.ke != DVec3::ZERO
         {
-            let light_pdf = (tracer.emitters).pdf(&tracer.triangles, hit.triangle, s.p, y.p);
+            let light_pdf = (world.emitters).pdf(&world.triangles, hit.triangle, s.p, y.p);
             c += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
         }
         c

@@ -16,15 +16,13 @@
 use glam::DVec3;
 
 use super::brdf::Brdf;
-use super::caster::Caster;
 use super::image::{Image, PixelSamples};
-use super::lights::{Emitters, LightSample};
+use super::lights::LightSample;
 use super::sampler::{Rng, split_mix, unit_interval};
 use super::surface::{Side, ray_offset};
 use super::trace_rows;
-use crate::geometry::{
-    BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs, world_triangles,
-};
+use super::world::World;
+use crate::geometry::{BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -131,7 +129,10 @@ pub fn render(
     if settings.light_samples > MAX_LIGHT_SAMPLES {
         return Err(RaytraceError::LightSamples(settings.light_samples));
     }
-    let tracer = Tracer::new(scene, meshes, time, settings.light_samples);
+    let tracer = Whitted {
+        world: World::new(scene, meshes, time, settings.light_samples > 0),
+        light_samples: settings.light_samples,
+    };
     let rays = PixelRays::new(&scene.camera, width, height);
     let eye = scene.camera.eye().as_dvec3();
     let traced = trace_rows((width, height), progress, |x, y, count| {
@@ -210,41 +211,13 @@ struct Ray {
 /// this many offsets to get off it.
 const MAX_LEAVE: f64 = 100.0;
 
-struct Tracer<'a> {
-    scene: &'a Scene,
-    triangles: Vec<WorldTriangle>,
-    caster: Caster,
-    lights: Vec<ShadingLight>,
-    emitters: Emitters,
+/// Whitted's ray tracer over one scene's world.
+struct Whitted<'a> {
+    world: World<'a>,
     light_samples: u32,
 }
 
-impl<'a> Tracer<'a> {
-    fn new(scene: &'a Scene, meshes: &SceneMeshes, time: f32, light_samples: u32) -> Self {
-        let triangles = world_triangles(scene, meshes, |_| true);
-        let caster = Caster::new(
-            &triangles
-                .iter()
-                .map(|t| t.positions.map(|p| p.as_vec3()))
-                .collect::<Vec<_>>(),
-        );
-        // No table (and no work per hit) where no shadow ray goes to it.
-        let emitters = match light_samples {
-            0 => Emitters::new(scene, &[]),
-            _ => Emitters::new(scene, &triangles),
-        };
-        Self {
-            scene,
-            triangles,
-            caster,
-            lights: (scene.lights.iter())
-                .filter_map(|l| ShadingLight::from_light(l, time))
-                .collect(),
-            emitters,
-            light_samples,
-        }
-    }
-
+impl Whitted<'_> {
     /// The radiance `ray` brings back towards `from` (the eye, or the point
     /// it left), and the object it hit; `None` when it hits nothing.
     fn trace(
@@ -256,10 +229,11 @@ impl<'a> Tracer<'a> {
         count: &mut u64,
     ) -> Option<(DVec3, u32)> {
         *count += 1;
-        let hit = self
-            .caster
-            .nearest(ray.origin.as_vec3(), ray.dir.as_vec3(), ray.t_max as f32)?;
-        let triangle = &self.triangles[hit.triangle as usize];
+        let hit =
+            self.world
+                .caster
+                .nearest(ray.origin.as_vec3(), ray.dir.as_vec3(), ray.t_max as f32)?;
+        let triangle = &self.world.triangles[hit.triangle as usize];
         // The f32 caster names the triangle; where on it is recomputed in
         // f64, by the reference's arithmetic, so that the point, normal and
         // color lit are the reference's to its rounding (f32's would move
@@ -272,7 +246,7 @@ impl<'a> Tracer<'a> {
         let side = Side::of(triangle.face_normal, n, dir);
         let (front, face, n) = (side.front, side.face, side.interpolated);
 
-        let material = &self.scene.objects[triangle.object].material;
+        let material = &self.world.scene.objects[triangle.object].material;
         let shading = ShadingMaterial::at(material, vertex_color);
         let v = (from - p).normalize_or_zero();
         // Emission leaves the front side only (SPEC.md 8.1).
@@ -282,7 +256,7 @@ impl<'a> Tracer<'a> {
         };
         let offset = ray_offset(&triangle.positions);
         let shadow_origin = self.shadow_origin(triangle, b, p, side.sign) + face * offset;
-        for light in &self.lights {
+        for light in &self.world.lights {
             if n.is_some_and(|n| !self.sees(light, p, n, shadow_origin, count)) {
                 terms.ambient += ambient(shading.ka, light.ambient);
             } else {
@@ -293,16 +267,16 @@ impl<'a> Tracer<'a> {
                     n,
                     v,
                     &shading,
-                    self.scene.specular_model,
+                    self.world.scene.specular_model,
                 );
             }
         }
-        if !self.emitters.is_empty()
+        if !self.world.emitters.is_empty()
             && let Some(brdf) = Brdf::new(
                 shading.kd,
                 shading.ks,
                 shading.s,
-                self.scene.specular_model,
+                self.world.scene.specular_model,
                 side.n,
                 -dir,
             )
@@ -311,7 +285,7 @@ impl<'a> Tracer<'a> {
             terms.diffuse += diffuse;
             terms.specular += glossy;
         }
-        let mut color = terms.view(self.scene.view);
+        let mut color = terms.view(self.world.scene.view);
         if depth == 0 {
             return Some((color, triangle.object as u32));
         }
@@ -383,7 +357,10 @@ impl<'a> Tracer<'a> {
             }
         };
         *count += 1;
-        !self.caster.occluded(origin.as_vec3(), dir.as_vec3(), t_max)
+        !self
+            .world
+            .caster
+            .occluded(origin.as_vec3(), dir.as_vec3(), t_max)
     }
 
     /// The area lights' direct light at `p` (whose shadow rays leave from
@@ -407,22 +384,25 @@ impl<'a> Tracer<'a> {
                 wi,
                 d2,
                 cos_light,
-            }) = self.emitters.sample(&self.triangles, p, u)
+            }) = self.world.emitters.sample(&self.world.triangles, p, u)
             else {
                 continue;
             };
-            let t = &self.triangles[index];
+            let t = &self.world.triangles[index];
             let cos = brdf.n.dot(wi);
             if cos <= 0.0 {
                 continue;
             }
             *count += 1;
             // Stop short of the emitter itself.
-            if (self.caster).occluded(origin.as_vec3(), (q - origin).as_vec3(), 1.0 - 1e-4) {
+            if (self.world.caster).occluded(origin.as_vec3(), (q - origin).as_vec3(), 1.0 - 1e-4) {
                 continue;
             }
-            let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
-            let carried = ke * (cos * cos_light / (d2 * self.emitters.pick_per_area(index)));
+            let ke = self.world.scene.objects[t.object]
+                .material
+                .emissive
+                .as_dvec3();
+            let carried = ke * (cos * cos_light / (d2 * self.world.emitters.pick_per_area(index)));
             diffuse += brdf.diffuse() * carried;
             glossy += brdf.glossy(wi) * carried;
         }
