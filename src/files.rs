@@ -1,26 +1,39 @@
 //! Reading the user's files safely: regular files only (a FIFO would block,
 //! a device never end), a size cap that holds even if the file grows while
 //! read, and UTF-8 errors located by line. The OBJ, MTL and preset loaders
-//! map these failures into their own errors.
+//! wrap these failures in their own errors.
 
 use std::fs::{self, File};
 use std::io::{self, Read};
 use std::path::Path;
 
-/// Why a file could not be read.
-#[derive(Debug)]
+/// Why a file could not be read: the loaders' errors wrap it, adding the
+/// file's name (and, for invalid UTF-8, its line).
+#[derive(Debug, thiserror::Error)]
 pub enum ReadFailure {
+    #[error("no such file")]
     NotFound,
+    #[error("it is a directory, not a file")]
     IsDirectory,
+    #[error("not a regular file")]
     NotRegularFile,
-    TooLarge {
-        limit: u64,
-    },
+    #[error("the file is over the {} MiB limit", .limit >> 20)]
+    TooLarge { limit: u64 },
+    #[error("cannot read the file: {0}")]
     Io(io::Error),
     /// Not UTF-8 text; `line` holds the first invalid byte (1-based).
-    InvalidUtf8 {
-        line: usize,
-    },
+    #[error("not UTF-8 text (a binary file?)")]
+    InvalidUtf8 { line: usize },
+}
+
+impl ReadFailure {
+    /// The line at fault, where there is one.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            Self::InvalidUtf8 { line } => Some(*line),
+            _ => None,
+        }
+    }
 }
 
 impl From<io::Error> for ReadFailure {

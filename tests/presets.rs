@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use proptest::prelude::*;
+use shadelab::files::ReadFailure;
 use shadelab::mesh::mtl::{self, NamedMaterial};
 use shadelab::scene::preset::{
     self, Preset, PresetError, PresetErrorKind, builtin_presets, load_preset, parse_preset_bytes,
@@ -450,7 +451,7 @@ fn a_preset_cut_short_anywhere_is_refused() {
                     PresetErrorKind::Empty => "empty",
                     PresetErrorKind::MissingHeader => "no [shadelab]",
                     PresetErrorKind::Syntax(_) => "syntax",
-                    PresetErrorKind::InvalidUtf8 => "utf-8",
+                    PresetErrorKind::Read(ReadFailure::InvalidUtf8 { .. }) => "utf-8",
                     PresetErrorKind::MissingVersion | PresetErrorKind::MissingKind => {
                         "header incomplete"
                     }
@@ -724,7 +725,10 @@ fn saving_an_invalid_preset_leaves_the_file_untouched() {
     let error = save_preset(folder.path(), &Preset::Scene(Scene::default()))
         .expect_err("a folder is not a file");
     assert!(
-        matches!(error.kind(), PresetErrorKind::IsDirectory),
+        matches!(
+            error.kind(),
+            PresetErrorKind::Read(ReadFailure::IsDirectory)
+        ),
         "{error}"
     );
 }
@@ -761,15 +765,21 @@ fn only_regular_files_of_sane_size_are_read() {
     let folder = tempfile::tempdir().expect("temporary folder");
     let missing = load_preset(&folder.path().join("none.toml")).expect_err("missing");
     assert!(
-        matches!(missing.kind(), PresetErrorKind::NotFound),
+        matches!(missing.kind(), PresetErrorKind::Read(ReadFailure::NotFound)),
         "{missing}"
     );
     let folder_error = load_preset(folder.path()).expect_err("a folder");
-    assert!(matches!(folder_error.kind(), PresetErrorKind::IsDirectory));
+    assert!(matches!(
+        folder_error.kind(),
+        PresetErrorKind::Read(ReadFailure::IsDirectory)
+    ));
     #[cfg(unix)]
     {
         let device = load_preset(Path::new("/dev/zero")).expect_err("a device");
-        assert!(matches!(device.kind(), PresetErrorKind::NotRegularFile));
+        assert!(matches!(
+            device.kind(),
+            PresetErrorKind::Read(ReadFailure::NotRegularFile)
+        ));
     }
     let huge = folder.path().join("huge.toml");
     fs::File::create(&huge)

@@ -35,7 +35,6 @@ use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fs;
-use std::io;
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Component, Path, PathBuf};
 
@@ -231,20 +230,10 @@ fn location(path: &Path, line: Option<usize>) -> String {
 
 #[derive(Debug, thiserror::Error)]
 pub enum ObjErrorKind {
-    #[error("no such file")]
-    NotFound,
+    #[error(transparent)]
+    Read(#[from] ReadFailure),
     #[error("no faces use the material {0:?}")]
     UnknownPart(String),
-    #[error("it is a directory, not a file")]
-    IsDirectory,
-    #[error("not a regular file")]
-    NotRegularFile,
-    #[error("the file is over the {} MiB limit", .limit >> 20)]
-    TooLarge { limit: u64 },
-    #[error("cannot read the file: {0}")]
-    Io(io::Error),
-    #[error("not UTF-8 text (a binary file?)")]
-    InvalidUtf8,
     #[error("the file is empty")]
     Empty,
     #[error("the file has no faces")]
@@ -487,17 +476,8 @@ fn submesh(whole: &Mesh, triangles: &[u32]) -> Result<Mesh, MeshError> {
 
 /// Reads a whole regular file of at most `limit` bytes as UTF-8.
 fn read_text(path: &Path, limit: u64) -> Result<String, ObjError> {
-    files::read_text(path, limit).map_err(|failure| {
-        let (line, kind) = match failure {
-            ReadFailure::NotFound => (None, ObjErrorKind::NotFound),
-            ReadFailure::IsDirectory => (None, ObjErrorKind::IsDirectory),
-            ReadFailure::NotRegularFile => (None, ObjErrorKind::NotRegularFile),
-            ReadFailure::TooLarge { limit } => (None, ObjErrorKind::TooLarge { limit }),
-            ReadFailure::Io(e) => (None, ObjErrorKind::Io(e)),
-            ReadFailure::InvalidUtf8 { line } => (Some(line), ObjErrorKind::InvalidUtf8),
-        };
-        ObjError::new(path, line, kind)
-    })
+    files::read_text(path, limit)
+        .map_err(|failure| ObjError::new(path, failure.line(), failure.into()))
 }
 
 /// Editors on Windows may start a file with a byte order mark, which tobj
@@ -792,16 +772,7 @@ fn load_material_library(
     let full = folder.join(relative);
     // Symbolic links could still lead out of the folder.
     let real = |path: &Path| {
-        fs::canonicalize(path).map_err(|e| {
-            ObjError::new(
-                &full,
-                None,
-                match e.kind() {
-                    io::ErrorKind::NotFound => ObjErrorKind::NotFound,
-                    _ => ObjErrorKind::Io(e),
-                },
-            )
-        })
+        fs::canonicalize(path).map_err(|e| ObjError::new(&full, None, ReadFailure::from(e).into()))
     };
     let real_path = real(&full)?;
     if !real_path.starts_with(real(folder)?) {
@@ -811,7 +782,7 @@ fn load_material_library(
         return Ok(MaterialLibrary::default());
     }
     let text = read_text(&full, budget.bytes).map_err(|e| match e.kind {
-        ObjErrorKind::TooLarge { .. } => ObjError::new(
+        ObjErrorKind::Read(ReadFailure::TooLarge { .. }) => ObjError::new(
             obj_path,
             Some(line),
             ObjErrorKind::LibraryOverBudget {
@@ -1158,9 +1129,10 @@ mod tests {
             ObjError::new(
                 path,
                 None,
-                ObjErrorKind::TooLarge {
+                ReadFailure::TooLarge {
                     limit: MAX_OBJ_BYTES
                 }
+                .into()
             )
             .to_string(),
             "models/x.obj: the file is over the 256 MiB limit"

@@ -177,30 +177,20 @@ fn location(path: &Path, position: Option<Position>) -> String {
 
 #[derive(Debug, thiserror::Error)]
 pub enum PresetErrorKind {
-    #[error("no such file")]
-    NotFound,
+    #[error(transparent)]
+    Read(#[from] ReadFailure),
     #[error(
         "no such file, and no built-in preset of that name. The built-in presets \
          (`shadelab presets` describes them): {}",
         builtin_preset_names().map(|(name, _)| name).collect::<Vec<_>>().join(", ")
     )]
     NoSuchPreset,
-    #[error("it is a directory, not a file")]
-    IsDirectory,
-    #[error("not a regular file")]
-    NotRegularFile,
-    #[error("the file is over the {} MiB limit", .limit >> 20)]
-    TooLarge { limit: u64 },
     #[error(
         "the preset is {size} bytes, over the limit of {} MiB for a preset \
          (real presets are a few KiB)",
         MAX_PRESET_BYTES >> 20
     )]
     PresetTooLarge { size: usize },
-    #[error("cannot read the file: {0}")]
-    Read(io::Error),
-    #[error("not UTF-8 text (a binary file?)")]
-    InvalidUtf8,
     #[error(
         "the file is empty: a preset ends with a [shadelab] table holding `kind` and `version`"
     )]
@@ -338,7 +328,7 @@ fn check_size(size: usize, origin: &Path) -> Result<(), PresetError> {
 /// Only regular files are read, TOML ones up to [`MAX_PRESET_BYTES`].
 pub fn load_preset(path: &Path) -> Result<Preset, PresetError> {
     let (mut file, _) = files::open_regular(path).map_err(|f| read_error(path, f))?;
-    let read_error = |e| PresetError::new(path, None, PresetErrorKind::Read(e));
+    let read_error = |e| read_error(path, ReadFailure::Io(e));
     let mut signature = Vec::with_capacity(PNG_SIGNATURE.len());
     (&mut file)
         .take(PNG_SIGNATURE.len() as u64)
@@ -439,7 +429,7 @@ pub fn builtin_preset(name: &str) -> Option<(&'static str, Preset)> {
 /// preset of that name ([`builtin_preset`]); whether it is a built-in.
 pub fn load_preset_or_builtin(path: &Path) -> Result<(Preset, bool), PresetError> {
     match load_preset(path) {
-        Err(error) if matches!(error.kind(), PresetErrorKind::NotFound) => path
+        Err(error) if matches!(error.kind(), PresetErrorKind::Read(ReadFailure::NotFound)) => path
             .to_str()
             .and_then(builtin_preset)
             .map(|(_, preset)| (preset, true))
@@ -926,17 +916,8 @@ fn find_text_chunk(info: &png::Info<'_>) -> Option<Result<String, png::DecodingE
 
 /// A failure to read `path` as a preset error about it.
 fn read_error(path: &Path, failure: ReadFailure) -> PresetError {
-    let (line, kind) = match failure {
-        ReadFailure::NotFound => (None, PresetErrorKind::NotFound),
-        ReadFailure::IsDirectory => (None, PresetErrorKind::IsDirectory),
-        ReadFailure::NotRegularFile => (None, PresetErrorKind::NotRegularFile),
-        ReadFailure::TooLarge { limit } => (None, PresetErrorKind::TooLarge { limit }),
-        ReadFailure::Io(e) => (None, PresetErrorKind::Read(e)),
-        ReadFailure::InvalidUtf8 { line } => {
-            (Some(Position::line(line)), PresetErrorKind::InvalidUtf8)
-        }
-    };
-    PresetError::new(path, line, kind)
+    let line = failure.line().map(Position::line);
+    PresetError::new(path, line, failure.into())
 }
 
 /// The bytes as UTF-8, or an error naming the line of the first bad byte.
@@ -974,14 +955,10 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PresetEr
     };
     let existing = match fs::metadata(&target) {
         Ok(m) if m.is_dir() => {
-            return Err(PresetError::new(path, None, PresetErrorKind::IsDirectory));
+            return Err(read_error(path, ReadFailure::IsDirectory));
         }
         Ok(m) if !m.is_file() => {
-            return Err(PresetError::new(
-                path,
-                None,
-                PresetErrorKind::NotRegularFile,
-            ));
+            return Err(read_error(path, ReadFailure::NotRegularFile));
         }
         Ok(m) => Some(m),
         Err(e) if e.kind() == io::ErrorKind::NotFound => None,
