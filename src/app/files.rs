@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use super::recovery::Recovery;
 use super::shared::Shared;
-use crate::scene::Scene;
 use crate::mesh::mtl::{load_mtl, save_mtl};
+use crate::scene::Scene;
 use crate::scene::preset::{
     Preset, builtin_presets, load_preset, load_preset_or_builtin, save_png_with_preset, save_preset,
 };

@@ -13,8 +13,8 @@ use std::time::Duration;
 use super::background::in_background;
 use super::shared::Shared;
 use crate::global::radiosity::{self, Settings, Solved, Solver};
-use crate::jobs::{JobStatus, LatestJob};
 use crate::global::radiosity::{RadianceDisplay, radiance_vertices};
+use crate::jobs::{JobStatus, LatestJob};
 use crate::scene::Scene;
 
 pub use crate::scene::Method;

@@ -27,9 +27,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::mesh::place_model;
 use crate::mesh::{Mesh, SceneMeshes, build_mesh, load_obj};
 use crate::render::{RenderStats, Renderer, TargetFormat};
-use crate::mesh::place_model;
 use crate::scene::subject::SUBJECT;
 use crate::scene::{MeshSource, Scene};
 use escape::Escape;
@@ -999,7 +999,11 @@ impl EditorApp {
                         egui::CollapsingHeader::new("Shading")
                             .default_open(true)
                             .show(ui, |ui| {
-                                panels::shading_ui(ui, &mut self.shared, &mut self.panels)
+                                panels::shading_ui(
+                                    ui,
+                                    &mut self.shared,
+                                    &mut self.panels.rescale_offer,
+                                )
                             });
                         egui::CollapsingHeader::new("Material")
                             .default_open(true)
@@ -1009,7 +1013,7 @@ impl EditorApp {
                         egui::CollapsingHeader::new("Lights")
                             .default_open(true)
                             .show(ui, |ui| {
-                                panels::lights_ui(ui, &mut self.shared, &mut self.panels)
+                                panels::lights_ui(ui, &mut self.shared, &mut self.panels.plot_light)
                             });
                         // View, Compare and Plots come before the Scene: in reach
                         // without scrolling at 1280×800.
@@ -1021,7 +1025,12 @@ impl EditorApp {
                             });
                         egui::CollapsingHeader::new("Plots").show(ui, |ui| {
                             let probe = self.probe.as_ref();
-                            panels::plots_panel(ui, &self.shared, &mut self.panels, probe);
+                            panels::plots_panel(
+                                ui,
+                                &self.shared,
+                                &mut self.panels.plot_light,
+                                probe,
+                            );
                         });
                         egui::CollapsingHeader::new("Global illumination")
                             .default_open(self.shared.method != Method::Local)
@@ -1032,7 +1041,7 @@ impl EditorApp {
                         egui::CollapsingHeader::new("Scene")
                             .default_open(true)
                             .show(ui, |ui| {
-                                panels::scene_ui(ui, &mut self.shared, &mut self.panels)
+                                panels::scene_ui(ui, &mut self.shared, &mut self.panels.obj_path)
                             });
                         let home = self.files.home_camera();
                         egui::CollapsingHeader::new("Camera")
