@@ -320,14 +320,45 @@ impl TracedView {
         };
         let full = self.key(shared, method, size);
         let preview = self.key(shared, method, size.map(|s| (s / PREVIEW_SCALE).max(1)));
-        let escape = shared.free_escape();
-        let view = self;
         let target = match full.tracer {
-            Tracer::Path { .. } => view.target(),
+            Tracer::Path { .. } => self.target(),
             Tracer::Ray(_) | Tracer::Photon(_) => first(&full, 1),
         };
-        let stopped = view.stopped.as_ref() == Some(&full);
-        let job = view.job.get_or_insert_with(|| {
+        let escape = shared.free_escape();
+        let shown = self.request(ui, meshes, (&full, &preview), target, escape);
+        self.upload(ui, rect);
+        if let Some((_, texture)) = &self.texture {
+            egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
+        }
+        // The dots of the image shown, seen from its camera: while a new
+        // view is traced, the last image and its dots stay together.
+        if self.show_photons
+            && let Some(finished) = self.job.as_mut().and_then(LatestJob::latest)
+            && let Ok(traced) = &finished.value
+            && let Some(dots) = &traced.dots
+        {
+            photon_view::paint_photons(ui, rect, &finished.key.0.scene.camera, dots);
+        }
+        if let Some(note) = self.note(&full, shown.as_ref(), target, method) {
+            super::overlays::paint_note(ui, rect, 0, note);
+        }
+    }
+
+    /// Requests what comes next for the view `full`, unless stopped: the
+    /// next pass once its full image is shown, its full image once a
+    /// preview of it is, else a `preview`. Escape stops the job. Returns
+    /// the newest finished image and its key.
+    fn request(
+        &mut self,
+        ui: &egui::Ui,
+        meshes: SceneMeshes,
+        (full, preview): (&TraceKey, &TraceKey),
+        target: u32,
+        escape: bool,
+    ) -> Option<(TraceKey, Arc<Traced>)> {
+        let size = full.size;
+        let stopped = self.stopped.as_ref() == Some(full);
+        let job = self.job.get_or_insert_with(|| {
             let ctx = ui.ctx().clone();
             LatestJob::new("tracing", move || ctx.request_repaint())
         });
@@ -338,92 +369,98 @@ impl TracedView {
         // to the target. A preview of this view is: the full image (its
         // first pass). Otherwise a preview.
         let (key, previous) = match &shown {
-            Some((key, traced)) if *key == full => {
+            Some((key, traced)) if key == full => {
                 let more = matches!(full.tracer, Tracer::Path { .. }) && traced.samples < target;
                 let samples = traced.samples + pass_samples(size, target - traced.samples);
                 let next = more.then(|| (full.clone(), samples));
                 (next, Some(Arc::clone(traced)))
             }
-            Some((key, _)) if key.same_view(&full) => {
-                (Some((full.clone(), first(&full, target))), None)
+            Some((key, _)) if key.same_view(full) => {
+                (Some((full.clone(), first(full, target))), None)
             }
-            _ => (Some((preview.clone(), first(&preview, target))), None),
+            _ => (Some((preview.clone(), first(preview, target))), None),
         };
         if let Some(key) = key.filter(|k| !stopped && job.wants(k)) {
             // A full image of a view left behind is worth nothing and slow:
             // stopped. A preview in flight finishes (stopping each one as
             // the camera moves would never show any).
             let is_full = key.0.size == size;
-            if !is_full && std::mem::take(&mut view.full_in_flight) {
+            if !is_full && std::mem::take(&mut self.full_in_flight) {
                 job.cancel();
             }
-            view.full_in_flight = is_full;
-            let maps = view.maps.clone();
+            self.full_in_flight = is_full;
+            let maps = self.maps.clone();
             job.request(key.clone(), move |progress| {
                 in_background(|| trace(&key, &meshes, previous, &maps, progress))
             });
         }
         if escape && matches!(job.status(), JobStatus::Running { .. }) {
             job.cancel();
-            view.stopped = Some(full.clone());
+            self.stopped = Some(full.clone());
         }
-        if let Some(finished) = job.latest() {
-            let stale = view
-                .texture
-                .as_ref()
-                .is_none_or(|(k, _)| *k != finished.key);
-            match &finished.value {
-                Ok(traced) if stale => {
-                    view.uploads += 1;
-                    let (image, options) = (traced.display.clone(), egui::TextureOptions::LINEAR);
-                    match &mut view.texture {
-                        Some((key, texture)) => {
-                            texture.set(image, options);
-                            *key = finished.key.clone();
-                        }
-                        None => {
-                            let texture = ui.ctx().load_texture("traced", image, options);
-                            view.texture = Some((finished.key.clone(), texture));
-                        }
+        shown
+    }
+
+    /// Sends the newest finished image to the texture unless it is there
+    /// already, or writes over `rect` why tracing failed.
+    fn upload(&mut self, ui: &egui::Ui, rect: egui::Rect) {
+        let Some(finished) = self.job.as_mut().and_then(LatestJob::latest) else {
+            return;
+        };
+        let stale = self
+            .texture
+            .as_ref()
+            .is_none_or(|(k, _)| *k != finished.key);
+        match &finished.value {
+            Ok(traced) if stale => {
+                self.uploads += 1;
+                let (image, options) = (traced.display.clone(), egui::TextureOptions::LINEAR);
+                match &mut self.texture {
+                    Some((key, texture)) => {
+                        texture.set(image, options);
+                        *key = finished.key.clone();
+                    }
+                    None => {
+                        let texture = ui.ctx().load_texture("traced", image, options);
+                        self.texture = Some((finished.key.clone(), texture));
                     }
                 }
-                Err(error) => {
-                    ui.painter().text(
-                        rect.center(),
-                        egui::Align2::CENTER_CENTER,
-                        error,
-                        egui::FontId::proportional(14.0),
-                        ui.visuals().error_fg_color,
-                    );
-                }
-                Ok(_) => {}
             }
+            Err(error) => {
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    error,
+                    egui::FontId::proportional(14.0),
+                    ui.visuals().error_fg_color,
+                );
+            }
+            Ok(_) => {}
         }
-        if let Some((_, texture)) = &view.texture {
-            egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
-        }
-        // The dots of the image shown, seen from its camera: while a new
-        // view is traced, the last image and its dots stay together.
-        if view.show_photons
-            && let Some(finished) = job.latest()
-            && let Ok(traced) = &finished.value
-            && let Some(dots) = &traced.dots
-        {
-            photon_view::paint_photons(ui, rect, &finished.key.0.scene.camera, dots);
-        }
-        let status = job.status();
-        let note = match (&full.tracer, &shown) {
-            (Tracer::Path { .. }, Some((key, traced))) if key.same_view(&full) => {
-                let state = if key.size != size {
+    }
+
+    /// Where the view `full` stands: for path tracing, the passes of the
+    /// image shown (a preview, stopped or done); else the job's progress.
+    fn note(
+        &mut self,
+        full: &TraceKey,
+        shown: Option<&(TraceKey, Arc<Traced>)>,
+        target: u32,
+        method: Method,
+    ) -> Option<String> {
+        let status = self.job.as_mut().map_or(JobStatus::Idle, LatestJob::status);
+        match (&full.tracer, shown) {
+            (Tracer::Path { .. }, Some((key, traced))) if key.same_view(full) => {
+                let state = if key.size != full.size {
                     "preview: "
-                } else if view.stopped.as_ref() == Some(&full) {
+                } else if self.stopped.as_ref() == Some(full) {
                     "stopped: "
                 } else if traced.samples >= target {
                     "done: "
                 } else {
                     ""
                 };
-                Some(path_note(traced, state, view.path.target, false))
+                Some(path_note(traced, state, self.path.target, false))
             }
             _ => match status {
                 JobStatus::Running { fraction, elapsed } => Some(format!(
@@ -434,9 +471,6 @@ impl TracedView {
                 )),
                 JobStatus::Idle => None,
             },
-        };
-        if let Some(note) = note {
-            super::overlays::paint_note(ui, rect, 0, note);
         }
     }
 
