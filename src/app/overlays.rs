@@ -171,23 +171,6 @@ impl OverlayLayer {
     }
 }
 
-/// Both overlays of the viewport, created when first shown.
-#[derive(Default)]
-pub struct Overlays {
-    heatmap: Option<OverlayLayer>,
-    diagnostics: Option<OverlayLayer>,
-}
-
-impl Overlays {
-    /// Whether an overlay is being computed.
-    pub(super) fn is_running(&mut self) -> bool {
-        [&mut self.heatmap, &mut self.diagnostics]
-            .into_iter()
-            .flatten()
-            .any(|layer| layer.job.is_running())
-    }
-}
-
 /// The heatmap's pixels: the error of each pixel of `shown` (the viewport,
 /// twice the size) against the exact image, transparent where there is no
 /// exact surface.
@@ -250,7 +233,22 @@ fn diagnostics_image(
     ))
 }
 
+/// Both overlays of the viewport, created when first shown.
+#[derive(Default)]
+pub struct Overlays {
+    heatmap: Option<OverlayLayer>,
+    diagnostics: Option<OverlayLayer>,
+}
+
 impl Overlays {
+    /// Whether an overlay is being computed.
+    pub(super) fn is_running(&mut self) -> bool {
+        [&mut self.heatmap, &mut self.diagnostics]
+            .into_iter()
+            .flatten()
+            .any(|layer| layer.job.is_running())
+    }
+
     /// Asks for the overlays that are on at the viewport's current image and
     /// paints the latest of each over `rect`. Called after the viewport's
     /// image is painted, so that they lie on top of it.
