@@ -3,7 +3,7 @@
 //!
 //! One file per section; the widgets they share and the names they show are
 //! files of their own below them. The order the sections are drawn in is the
-//! side panel's, in `app`.
+//! side panel's (`EditorApp::side_panel`, in app/mod.rs).
 
 use crate::scene::SpecularModel;
 

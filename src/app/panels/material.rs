@@ -9,7 +9,8 @@ use super::widgets::{
 use crate::app::shared::Shared;
 use crate::scene::{MAX_IOR, MIN_IOR, Material, Method, Object, Transform};
 
-pub const MAX_SHININESS_SLIDER: f32 = 1e4;
+/// The shininess slider's top: larger values are typed.
+const MAX_SHININESS_SLIDER: f32 = 1e4;
 /// The smallest scale a field drags to: smaller ones (down to 1e-6) are typed
 /// in files; at 0 the object would vanish and the scene be invalid.
 const MIN_FIELD_SCALE: f32 = 1e-3;
@@ -45,7 +46,7 @@ pub fn material_section(ui: &mut egui::Ui, shared: &mut Shared) {
 /// The slider's shininess at `t` in `[0, 1]` (and past 1 for typed values):
 /// 0 to 1 over the first tenth, 1 to 256 (the useful range) logarithmic over
 /// the next eight tenths, 256 to 10⁴ over the last tenth.
-pub fn shininess_at(t: f64) -> f64 {
+fn shininess_at(t: f64) -> f64 {
     if t <= 0.1 {
         (t / 0.1).max(0.0)
     } else if t <= 0.9 {
@@ -56,7 +57,7 @@ pub fn shininess_at(t: f64) -> f64 {
 }
 
 /// The inverse of [`shininess_at`].
-pub fn shininess_position(s: f64) -> f64 {
+fn shininess_position(s: f64) -> f64 {
     if s <= 1.0 {
         0.1 * s.max(0.0)
     } else if s <= 256.0 {

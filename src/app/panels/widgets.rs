@@ -12,7 +12,7 @@ use crate::scene::{Color, OutputEncoding};
 pub const MAX_VALUE: f32 = 1e6;
 
 /// Width of a row's label, so that the fields of every row line up.
-pub const LABEL_WIDTH: f32 = 84.0;
+const LABEL_WIDTH: f32 = 84.0;
 /// Width of every number field: `panel_number` writes at most seven
 /// characters, so that typing a large value widens nothing.
 pub const FIELD_WIDTH: f32 = 62.0;
