@@ -603,11 +603,3 @@ fn the_function_reader_measures_bodies() {
         [("a".to_owned(), 3), ("b".to_owned(), 2)]
     );
 }
-
-#[test]
-#[ignore = "prints the graph"]
-fn print_graph() {
-    for (m, i) in import_graph() {
-        println!("{m} -> {}", i.into_iter().collect::<Vec<_>>().join(", "));
-    }
-}

@@ -281,6 +281,26 @@ pub fn table(cases: &[Case]) -> String {
     out
 }
 
+/// The time plot's series: the form factors', then each solver's, per
+/// patch count.
+fn time_series(cases: &[Case]) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut series = vec![(
+        "form factors".into(),
+        (cases.iter())
+            .map(|c| (c.run.patches as f64, c.run.form_factor_seconds))
+            .collect(),
+    )];
+    for (k, solver) in Solver::ALL.iter().enumerate() {
+        series.push((
+            format!("{} to {TOLERANCE:.0e}", solver.name()),
+            (cases.iter())
+                .filter_map(|c| Some((c.run.patches as f64, c.run.solvers[k].seconds?)))
+                .collect(),
+        ));
+    }
+    series
+}
+
 /// Two panels against the patch count (log-log): each step's time, and
 /// the image's error against the reference.
 pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
@@ -304,22 +324,7 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
                 RGBColor(30, 160, 70),
                 RGBColor(170, 40, 160),
             ];
-            let mut series: Vec<(String, Vec<(f64, f64)>)> = vec![(
-                "form factors".into(),
-                cases
-                    .iter()
-                    .map(|c| (c.run.patches as f64, c.run.form_factor_seconds))
-                    .collect(),
-            )];
-            for (k, solver) in Solver::ALL.iter().enumerate() {
-                series.push((
-                    format!("{} to {TOLERANCE:.0e}", solver.name()),
-                    cases
-                        .iter()
-                        .filter_map(|c| Some((c.run.patches as f64, c.run.solvers[k].seconds?)))
-                        .collect(),
-                ));
-            }
+            let series = time_series(cases);
             let times: Vec<f64> = series
                 .iter()
                 .flat_map(|(_, s)| s.iter().map(|p| p.1.max(1e-4)))
@@ -358,14 +363,7 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
                     .draw_series(shown.iter().map(|&p| Circle::new(p, 4, color.filled())))
                     .map_err(err)?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .draw()
-                .map_err(err)?;
+            super::report::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
 
             // The reference has no error: the panel shows the others.
             let errors: Vec<(f64, f64)> = cases

@@ -39,6 +39,25 @@ pub struct ReferenceImage {
 }
 
 impl ReferenceImage {
+    /// The image of rows of (color, triangle, object), top row first.
+    fn from_rows(width: u32, height: u32, rows: Vec<Vec<(DVec3, u32, u32)>>) -> Self {
+        let mut pixels = Vec::with_capacity((width * height) as usize);
+        let mut triangle_ids = Vec::with_capacity(pixels.capacity());
+        let mut object_ids = Vec::with_capacity(pixels.capacity());
+        for (color, triangle, object) in rows.into_iter().flatten() {
+            pixels.push(color);
+            triangle_ids.push(triangle);
+            object_ids.push(object);
+        }
+        Self {
+            width,
+            height,
+            pixels,
+            triangle_ids,
+            object_ids,
+        }
+    }
+
     pub fn pixel(&self, x: u32, y: u32) -> DVec3 {
         self.pixels[(y * self.width + x) as usize]
     }
@@ -210,6 +229,51 @@ pub fn render_exact(
     render_with(scene, meshes, time, width, height, Geometry::Exact)
 }
 
+/// The analytic surfaces of `shapes` (object, shape), their face ids
+/// numbered on from `first_face`.
+fn exact_surfaces(
+    scene: &Scene,
+    shapes: Vec<(usize, Shape)>,
+    mut first_face: u32,
+) -> Vec<ExactSurface> {
+    shapes
+        .into_iter()
+        .map(|(object, shape)| {
+            // The f32 matrix the mesh is drawn with, widened, as for triangles.
+            let world_from_local = scene.objects[object].transform.world_from_local();
+            let surface = ExactSurface {
+                object,
+                shape,
+                local_from_world: world_from_local.as_dmat4().inverse(),
+                normal_from_local: normal_from_local(world_from_local).as_dmat4(),
+                first_face,
+            };
+            first_face += shape.face_count();
+            surface
+        })
+        .collect()
+}
+
+/// What `shading` fixes before any ray is cast, `lit(triangle, corner)`
+/// giving the clamped color at a corner (`None`: the centroid).
+fn precompute(
+    shading: ShadingMode,
+    triangles: &[WorldTriangle],
+    lit: impl Fn(&WorldTriangle, Option<usize>) -> DVec3 + Sync,
+) -> Precomputed {
+    match shading {
+        ShadingMode::Flat => {
+            Precomputed::Flat(triangles.par_iter().map(|t| lit(t, None)).collect())
+        }
+        ShadingMode::Gouraud => Precomputed::Gouraud(
+            (triangles.par_iter())
+                .map(|t| [0, 1, 2].map(|k| lit(t, Some(k))))
+                .collect(),
+        ),
+        ShadingMode::Phong => Precomputed::Phong,
+    }
+}
+
 fn render_with(
     scene: &Scene,
     meshes: &SceneMeshes,
@@ -253,58 +317,25 @@ fn render_with(
         height,
     );
     let triangles = &caster.triangles;
-    let mut first_face = triangles.len() as u32;
-    let surfaces: Vec<ExactSurface> = shapes
-        .into_iter()
-        .map(|(object, shape)| {
-            // The f32 matrix the mesh is drawn with, widened, as for triangles.
-            let world_from_local = scene.objects[object].transform.world_from_local();
-            let surface = ExactSurface {
-                object,
-                shape,
-                local_from_world: world_from_local.as_dmat4().inverse(),
-                normal_from_local: normal_from_local(world_from_local).as_dmat4(),
-                first_face,
-            };
-            first_face += shape.face_count();
-            surface
-        })
-        .collect();
+    let surfaces = exact_surfaces(scene, shapes, triangles.len() as u32);
     let shading = match geometry {
         Geometry::Mesh => scene.shading,
         Geometry::Exact => ShadingMode::Phong,
     };
-    let precomputed = match shading {
-        ShadingMode::Flat => Precomputed::Flat(
-            triangles
-                .par_iter()
-                .map(|t| {
-                    saturate(lit(
-                        t.centroid,
-                        t.face_normal,
-                        materials[t.object],
-                        t.centroid_color,
-                    ))
-                })
-                .collect(),
-        ),
-        ShadingMode::Gouraud => Precomputed::Gouraud(
-            triangles
-                .par_iter()
-                .map(|t| {
-                    [0, 1, 2].map(|k| {
-                        saturate(lit(
-                            t.positions[k],
-                            t.normals[k],
-                            materials[t.object],
-                            t.colors[k],
-                        ))
-                    })
-                })
-                .collect(),
-        ),
-        ShadingMode::Phong => Precomputed::Phong,
-    };
+    let precomputed = precompute(shading, triangles, |t, k| match k {
+        None => saturate(lit(
+            t.centroid,
+            t.face_normal,
+            materials[t.object],
+            t.centroid_color,
+        )),
+        Some(k) => saturate(lit(
+            t.positions[k],
+            t.normals[k],
+            materials[t.object],
+            t.colors[k],
+        )),
+    });
     let background = saturate(scene.background.as_dvec3());
     let encode = |c: DVec3| encode_output(c, scene.encoding);
 
@@ -352,19 +383,5 @@ fn render_with(
             row
         })
         .collect();
-    let mut pixels = Vec::with_capacity((width * height) as usize);
-    let mut triangle_ids = Vec::with_capacity(pixels.capacity());
-    let mut object_ids = Vec::with_capacity(pixels.capacity());
-    for (color, triangle, object) in rows.into_iter().flatten() {
-        pixels.push(color);
-        triangle_ids.push(triangle);
-        object_ids.push(object);
-    }
-    Ok(ReferenceImage {
-        width,
-        height,
-        pixels,
-        triangle_ids,
-        object_ids,
-    })
+    Ok(ReferenceImage::from_rows(width, height, rows))
 }
