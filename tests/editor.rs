@@ -9,10 +9,7 @@ use egui_kittest::kittest::{NodeT, Queryable, by};
 use egui_kittest::{Harness, SnapshotOptions};
 use glam::Vec3;
 use shadelab::app::EditorApp;
-use shadelab::scene::{
-    Camera, Light, LightKind, MAX_LIGHTS, Material, MeshSource, Object, Scene, ShadingMode,
-    Transform,
-};
+use shadelab::scene::{Light, LightKind, MAX_LIGHTS, Material, Scene, ShadingMode};
 
 fn viewport(harness: &Harness<'_, EditorApp>) -> image::RgbaImage {
     harness
@@ -21,40 +18,21 @@ fn viewport(harness: &Harness<'_, EditorApp>) -> image::RgbaImage {
         .expect("the viewport has rendered")
 }
 
-/// A unit sphere alone on black, lit by one directional light from +X,
-/// seen from +Z: its left half has N·L < 0.
+/// [`common::lone_sphere`] in a plastic of `shininess`, its light with an
+/// ambient part.
 fn sphere_scene(shininess: f32) -> Scene {
-    Scene {
-        objects: vec![Object {
-            name: "sphere".into(),
-            mesh: MeshSource::Sphere { tessellation: 48 },
-            transform: Transform::default(),
-            material: Material {
-                ambient: Vec3::splat(0.2),
-                diffuse: Vec3::splat(0.5),
-                specular: Vec3::ONE,
-                emissive: Vec3::ZERO,
-                shininess,
-                use_vertex_colors: false,
-                ..Material::default()
-            },
-        }],
-        lights: vec![{
-            let mut light = Light::directional(Vec3::new(-1.0, 0.0, 0.0), Vec3::ONE);
-            light.ambient = Vec3::splat(0.3);
-            light
-        }],
-        camera: Camera {
-            target: Vec3::ZERO,
-            yaw_deg: 0.0,
-            pitch_deg: 0.0,
-            distance: 4.0,
-            ..Camera::default()
-        },
-        shading: ShadingMode::Phong,
-        background: Vec3::ZERO,
-        ..Scene::default()
-    }
+    let mut scene = common::lone_sphere();
+    scene.objects[0].material = Material {
+        ambient: Vec3::splat(0.2),
+        diffuse: Vec3::splat(0.5),
+        specular: Vec3::ONE,
+        emissive: Vec3::ZERO,
+        shininess,
+        use_vertex_colors: false,
+        ..Material::default()
+    };
+    scene.lights[0].ambient = Vec3::splat(0.3);
+    scene
 }
 
 fn bright_pixels(image: &image::RgbaImage) -> usize {

@@ -10,10 +10,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{Queryable, by};
 use glam::Vec3;
 use shadelab::app::EditorApp;
-use shadelab::scene::{
-    Camera, Light, LightKind, Material, MeshSource, Object, Scene, ShadingMode, SpecularModel,
-    Transform,
-};
+use shadelab::scene::{Camera, Light, LightKind, Scene, SpecularModel};
 
 fn viewport_rect(harness: &Harness<'_, EditorApp>) -> Rect {
     harness.get_by_label("Viewport").rect()
@@ -40,30 +37,6 @@ fn click_at(harness: &mut Harness<'_, EditorApp>, at: Pos2) {
     harness.step();
     harness.drop_at(at);
     harness.run();
-}
-
-/// A unit sphere alone on black, lit by one directional light from +X,
-/// seen from +Z: its left half has N·L < 0.
-fn sphere_scene() -> Scene {
-    Scene {
-        objects: vec![Object {
-            name: "sphere".into(),
-            mesh: MeshSource::Sphere { tessellation: 48 },
-            transform: Transform::default(),
-            material: Material::default(),
-        }],
-        lights: vec![Light::directional(Vec3::new(-1.0, 0.0, 0.0), Vec3::ONE)],
-        camera: Camera {
-            target: Vec3::ZERO,
-            yaw_deg: 0.0,
-            pitch_deg: 0.0,
-            distance: 4.0,
-            ..Camera::default()
-        },
-        shading: ShadingMode::Phong,
-        background: Vec3::ZERO,
-        ..Scene::default()
-    }
 }
 
 #[test]
@@ -441,7 +414,7 @@ fn the_plots_name_the_cone_the_half_width_and_a_far_cut_off() {
 
 #[test]
 fn the_probe_shows_att_spot_where_n_dot_l_is_not_positive() {
-    let mut harness = editor(sphere_scene());
+    let mut harness = editor(common::lone_sphere());
     let view = viewport_rect(&harness);
     // Left of the sphere's centre: N·L < 0 for the light from +X.
     click_at(

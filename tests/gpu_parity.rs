@@ -15,7 +15,7 @@ const SIZE: u32 = 256;
 const TOLERANCE: u8 = 2;
 
 /// A sphere on the plane under a spot light and a directional light.
-fn sphere_scene() -> Scene {
+fn sphere_on_the_plane() -> Scene {
     let mut scene = Scene::default();
     scene.objects[1] = Object {
         name: "sphere".into(),
@@ -93,7 +93,7 @@ fn the_default_scene_matches_the_reference() {
 #[test]
 fn a_sphere_under_spot_and_directional_lights_matches_the_reference() {
     let mut renderer = vulkan_renderer();
-    check_parity(&mut renderer, "sphere", &sphere_scene());
+    check_parity(&mut renderer, "sphere", &sphere_on_the_plane());
 }
 
 /// llvmpipe through OpenGL, where the machine has it (it cannot render float targets).
@@ -111,7 +111,7 @@ fn opengl_matches_the_reference_when_present() {
 #[test]
 fn float_readback_is_finite_everywhere() {
     let mut renderer = vulkan_renderer();
-    for base in [Scene::default(), sphere_scene()] {
+    for base in [Scene::default(), sphere_on_the_plane()] {
         for shading in ShadingMode::ALL {
             let scene = Scene {
                 shading,
@@ -142,7 +142,7 @@ fn flat_shading_gives_each_triangle_one_color() {
     let mut renderer = vulkan_renderer();
     let scene = Scene {
         shading: ShadingMode::Flat,
-        ..sphere_scene()
+        ..sphere_on_the_plane()
     };
     let gpu = gpu_rgba8(&mut renderer, &scene, SIZE);
     let reference = cpu(&scene, SIZE);
@@ -279,7 +279,7 @@ fn each_term_alone_matches_the_reference() {
             let scene = Scene {
                 view,
                 shading,
-                ..sphere_scene()
+                ..sphere_on_the_plane()
             };
             let c = compare(
                 &gpu_rgba8(&mut renderer, &scene, 128),

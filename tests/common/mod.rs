@@ -4,7 +4,34 @@
 use shadelab::mesh::SceneMeshes;
 use shadelab::reference::{self, ReferenceImage};
 use shadelab::render::{Renderer, TargetFormat};
-use shadelab::scene::Scene;
+use shadelab::scene::{Camera, Light, MeshSource, Object, Scene, ShadingMode, Transform};
+
+/// A unit sphere alone on black, lit by one white directional light from
+/// +X, seen from +Z: its left half has N·L < 0.
+pub fn lone_sphere() -> Scene {
+    Scene {
+        objects: vec![Object {
+            name: "sphere".into(),
+            mesh: MeshSource::Sphere { tessellation: 48 },
+            transform: Transform::default(),
+            material: Default::default(),
+        }],
+        lights: vec![Light::directional(
+            glam::Vec3::new(-1.0, 0.0, 0.0),
+            glam::Vec3::ONE,
+        )],
+        camera: Camera {
+            target: glam::Vec3::ZERO,
+            yaw_deg: 0.0,
+            pitch_deg: 0.0,
+            distance: 4.0,
+            ..Camera::default()
+        },
+        shading: ShadingMode::Phong,
+        background: glam::Vec3::ZERO,
+        ..Scene::default()
+    }
+}
 
 /// The Vulkan renderer (lavapipe on machines without a GPU). A missing
 /// adapter fails the test: a skipped GPU test would look like a pass.
