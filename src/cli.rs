@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
 use crate::geometry::InputError;
-use crate::global::{pathtrace, photon, radiosity, raytrace};
+use crate::global::{MethodError, MethodSettings, pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, with_object};
 use crate::reference;
@@ -307,13 +307,7 @@ pub enum CliError {
     #[error(transparent)]
     Reference(#[from] InputError),
     #[error(transparent)]
-    Radiosity(#[from] radiosity::RadiosityError),
-    #[error(transparent)]
-    Raytrace(#[from] raytrace::RaytraceError),
-    #[error(transparent)]
-    Pathtrace(#[from] pathtrace::PathtraceError),
-    #[error(transparent)]
-    Photon(#[from] photon::PhotonError),
+    Global(#[from] MethodError),
     #[error("the render was cancelled before it finished")]
     Cancelled,
     #[error(
@@ -425,51 +419,6 @@ pub fn with_progress<T, E>(
     })
 }
 
-/// `shadelab render --method radiosity`: the solve, then the PNG (clamped
-/// and encoded as the local modes are) and, if asked, the linear EXR.
-fn render_radiosity(
-    args: &RenderArgs,
-    scene: &Scene,
-    meshes: &SceneMeshes,
-) -> Result<String, CliError> {
-    let settings = radiosity::Settings {
-        max_patch_area: args.patch_area,
-        solver: args.solver.into(),
-        ..radiosity::Settings::default()
-    };
-    let done = with_progress("radiosity", |progress| {
-        radiosity::render(
-            scene,
-            meshes,
-            args.time,
-            settings,
-            (args.width, args.height),
-            progress,
-        )
-    })?
-    .ok_or(CliError::Cancelled)?;
-    for warning in &done.solved.warnings {
-        eprintln!("shadelab: warning: {warning}");
-    }
-    let shown = radiosity::encoded(&done.image, scene.encoding);
-    write_images(args, &shown, &done.image)?;
-    let last = done.solved.solution.history.last();
-    Ok(format!(
-        "rendered {}×{} by radiosity: {} patches, form factors in {:.2} s ({} visibility rays), \
-         {} to residual {:.1e} in {} sweeps, {:.2} s -> {}",
-        args.width,
-        args.height,
-        done.solved.patches.len(),
-        done.solved.form_factor_seconds,
-        done.solved.factors.rays,
-        settings.solver.name(),
-        last.map_or(f64::NAN, |p| p.residual),
-        last.map_or(0, |p| p.iteration),
-        last.map_or(0.0, |p| p.seconds),
-        args.out.display()
-    ))
-}
-
 /// A global method's output: `shown` (clamped and encoded) as the PNG,
 /// and, if asked, the `linear` radiance as OpenEXR.
 fn write_images(args: &RenderArgs, shown: &[DVec3], linear: &[DVec3]) -> Result<(), CliError> {
@@ -501,22 +450,57 @@ fn write_images(args: &RenderArgs, shown: &[DVec3], linear: &[DVec3]) -> Result<
     Ok(())
 }
 
-/// `shadelab render --method raytrace`: Whitted ray tracing (SPEC.md 8.3),
-/// the PNG and the EXR as for radiosity; says the time and rays per second.
-fn render_raytrace(
+/// Path tracing's paths per pixel when `--spp` is not given.
+const PATH_SPP: u32 = 64;
+
+/// The settings `args` give `method`; `None` for the local model.
+fn method_settings(args: &RenderArgs, method: Method) -> Option<MethodSettings> {
+    Some(match method {
+        Method::Local => return None,
+        Method::Radiosity => MethodSettings::Radiosity(radiosity::Settings {
+            max_patch_area: args.patch_area,
+            solver: args.solver.into(),
+            ..radiosity::Settings::default()
+        }),
+        Method::RayTracing => MethodSettings::RayTracing(raytrace::Settings {
+            depth: args.depth.unwrap_or(raytrace::DEFAULT_DEPTH),
+            samples: args.spp.unwrap_or(1),
+            light_samples: (args.light_samples).unwrap_or(raytrace::DEFAULT_LIGHT_SAMPLES),
+            seed: args.seed,
+        }),
+        Method::PathTracing => MethodSettings::PathTracing(pathtrace::Settings {
+            samples: args.spp.unwrap_or(PATH_SPP),
+            depth: args.depth.unwrap_or(pathtrace::DEFAULT_DEPTH),
+            seed: args.seed,
+            ..Default::default()
+        }),
+        Method::PhotonMapping => MethodSettings::PhotonMapping(photon::Settings {
+            photons: args.photons,
+            k: args.k,
+            max_radius: args.radius,
+            final_gather: args.final_gather,
+            light_samples: (args.light_samples).unwrap_or(photon::DEFAULT_LIGHT_SAMPLES),
+            depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
+            seed: args.seed,
+            samples: args.spp.unwrap_or(1),
+        }),
+    })
+}
+
+/// `shadelab render --method radiosity|raytrace|path|photon` (SPEC.md 8.2
+/// to 8.5): the PNG (clamped and encoded as the method's display rule
+/// says) and, if asked, the linear EXR; says what the method did, the rays
+/// and the time.
+fn render_global(
     args: &RenderArgs,
     scene: &Scene,
     meshes: &SceneMeshes,
+    settings: &MethodSettings,
 ) -> Result<String, CliError> {
-    let settings = raytrace::Settings {
-        depth: args.depth.unwrap_or(raytrace::DEFAULT_DEPTH),
-        samples: args.spp.unwrap_or(1),
-        light_samples: (args.light_samples).unwrap_or(raytrace::DEFAULT_LIGHT_SAMPLES),
-        seed: args.seed,
-    };
+    let name = settings.method().name().to_lowercase();
     let started = Instant::now();
-    let image = with_progress("ray tracing", |progress| {
-        raytrace::render(
+    let rendered = with_progress(&name, |progress| {
+        crate::global::render(
             scene,
             meshes,
             args.time,
@@ -527,115 +511,19 @@ fn render_raytrace(
     })?
     .ok_or(CliError::Cancelled)?;
     let seconds = started.elapsed().as_secs_f64();
-    write_images(args, &image.encoded(scene.encoding), &image.pixels)?;
+    for warning in &rendered.warnings {
+        eprintln!("shadelab: warning: {warning}");
+    }
+    write_images(args, &rendered.shown, &rendered.image.pixels)?;
+    let rays = rendered.image.rays;
     Ok(format!(
-        "rendered {}×{} by ray tracing: depth {}, {} samples a pixel, {} area light samples a \
-         hit, {} rays in {seconds:.2} s ({:.2} Mrays/s on {} threads) -> {}",
+        "rendered {}×{} by {name}: {}, {rays} rays in {seconds:.2} s ({:.2} Mrays/s on {} \
+         threads) -> {}",
         args.width,
         args.height,
-        settings.depth,
-        settings.samples,
-        settings.light_samples,
-        image.rays,
-        image.rays as f64 / seconds / 1e6,
+        rendered.account,
+        rays as f64 / seconds / 1e6,
         rayon::current_num_threads(),
-        args.out.display()
-    ))
-}
-
-/// Path tracing's paths per pixel when `--spp` is not given.
-const PATH_SPP: u32 = 64;
-
-/// `shadelab render --method path`: path tracing (SPEC.md 8.4), the PNG
-/// (encoded where each pixel center sees an object, as ray tracing's) and
-/// the EXR as for radiosity; says the time, rays per second and the
-/// estimated standard error.
-fn render_path(args: &RenderArgs, scene: &Scene, meshes: &SceneMeshes) -> Result<String, CliError> {
-    let settings = pathtrace::Settings {
-        samples: args.spp.unwrap_or(PATH_SPP),
-        depth: args.depth.unwrap_or(pathtrace::DEFAULT_DEPTH),
-        seed: args.seed,
-        ..Default::default()
-    };
-    let size = (args.width, args.height);
-    let started = Instant::now();
-    let image = with_progress("path tracing", |progress| {
-        pathtrace::render(scene, meshes, args.time, settings, size, progress)
-    })?
-    .ok_or(CliError::Cancelled)?;
-    let seconds = started.elapsed().as_secs_f64();
-    let object_ids = raytrace::coverage(scene, meshes, args.time, size, &Progress::default())?
-        .ok_or(CliError::Cancelled)?;
-    let shown = crate::global::image::encoded(&image.pixels, &object_ids, scene.encoding);
-    write_images(args, &shown, &image.pixels)?;
-    let mean =
-        image.pixels.iter().map(|p| p.element_sum()).sum::<f64>() / (3 * image.pixels.len()) as f64;
-    let error = if image.samples < 2 {
-        "no standard error from one path a pixel".to_owned()
-    } else {
-        format!(
-            "standard error {:.2} % of the mean radiance",
-            image.standard_error() / mean * 100.0
-        )
-    };
-    Ok(format!(
-        "rendered {}×{} by path tracing: {} paths a pixel, depth {}, {} rays in {seconds:.2} s \
-         ({:.2} Mrays/s on {} threads), {error} -> {}",
-        args.width,
-        args.height,
-        settings.samples,
-        settings.depth,
-        image.rays,
-        image.rays as f64 / seconds / 1e6,
-        rayon::current_num_threads(),
-        args.out.display()
-    ))
-}
-
-/// `shadelab render --method photon`: photon mapping (SPEC.md 8.5), the
-/// maps, then the image with them; the PNG and the EXR as for ray tracing;
-/// says the photons stored and each pass's time.
-fn render_photon(
-    args: &RenderArgs,
-    scene: &Scene,
-    meshes: &SceneMeshes,
-) -> Result<String, CliError> {
-    let settings = photon::Settings {
-        photons: args.photons,
-        k: args.k,
-        max_radius: args.radius,
-        final_gather: args.final_gather,
-        light_samples: (args.light_samples).unwrap_or(photon::DEFAULT_LIGHT_SAMPLES),
-        depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
-        seed: args.seed,
-        samples: args.spp.unwrap_or(1),
-    };
-    let started = Instant::now();
-    let maps = with_progress("photon maps", |progress| {
-        photon::PhotonMaps::build(scene, meshes, args.time, &settings, progress)
-    })?
-    .ok_or(CliError::Cancelled)?;
-    let maps_seconds = started.elapsed().as_secs_f64();
-    let size = (args.width, args.height);
-    let image = with_progress("photon mapping", |progress| {
-        photon::render_with(&maps, scene, meshes, args.time, &settings, size, progress)
-    })?
-    .ok_or(CliError::Cancelled)?;
-    let seconds = started.elapsed().as_secs_f64() - maps_seconds;
-    write_images(args, &image.encoded(scene.encoding), &image.pixels)?;
-    Ok(format!(
-        "rendered {}×{} by photon mapping: {} photons emitted, {} stored in the global map and \
-         {} in the caustic map in {maps_seconds:.2} s; k = {}, final gather {}, {} samples a \
-         pixel, {} rays in {seconds:.2} s -> {}",
-        args.width,
-        args.height,
-        maps.emitted(),
-        maps.len_global(),
-        maps.len_caustic(),
-        settings.k,
-        settings.final_gather,
-        settings.samples,
-        image.rays,
         args.out.display()
     ))
 }
@@ -751,12 +639,8 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
     let method = (args.method.map(Method::from))
         .or(scene.method)
         .unwrap_or_default();
-    match method {
-        Method::Radiosity => return render_radiosity(args, &scene, &meshes),
-        Method::RayTracing => return render_raytrace(args, &scene, &meshes),
-        Method::PathTracing => return render_path(args, &scene, &meshes),
-        Method::PhotonMapping => return render_photon(args, &scene, &meshes),
-        Method::Local => {}
+    if let Some(settings) = method_settings(args, method) {
+        return render_global(args, &scene, &meshes, &settings);
     }
     if args.out_exr.is_some() {
         return Err(CliError::ExrNeedsGlobal);

@@ -1,42 +1,25 @@
 //! The global models of the lecture (SPEC.md section 8), beside the local
-//! ones: the fast f32 ray caster they share at the bottom and the tracers'
-//! view of a hit (`surface`), then one file per method: radiosity, Whitted
-//! ray tracing, path tracing and photon mapping (with its kd-tree).
+//! ones, in layers, each file importing only those below it:
+//!
+//! 1. `caster` (the f32 BVH), `sampler` (the random numbers), `kdtree`;
+//! 2. `brdf` (SPEC.md 8.1, its sampling, reflection and refraction, the MIS
+//!    heuristic), `lights` (emitter tables, light sampling, pdfs), `image`
+//!    (the one linear image), `rows` (pixels in parallel);
+//! 3. `surface` (the tracers' view of a hit) and `world` (a lit scene's
+//!    triangles, caster and lights, and next-event estimation);
+//! 4. one thin file per method: `radiosity`, `raytrace` (Whitted),
+//!    `pathtrace`, `photon`;
+//! 5. `method`: the one way in, [`render`] with [`MethodSettings`], that the
+//!    command line, the benchmark and the editor share.
 
 pub mod brdf;
 pub mod caster;
 pub mod image;
 mod kdtree;
 pub mod lights;
+mod method;
+mod rows;
 pub(crate) mod sampler;
-
-/// Calls `pixel(x, y, rays)` for every pixel of a `width × height` image,
-/// rows in parallel, `rays` counting what each casts; each row done
-/// advances `progress`. The pixels row-major and the rays cast, or `None`
-/// once `progress` is cancelled.
-fn trace_rows<T: Send>(
-    (width, height): (u32, u32),
-    progress: &crate::jobs::Progress,
-    pixel: impl Fn(u32, u32, &mut u64) -> T + Sync,
-) -> Option<(Vec<T>, u64)> {
-    use rayon::prelude::*;
-    progress.set_total(u64::from(height));
-    let rows: Option<Vec<(Vec<T>, u64)>> = (0..height)
-        .into_par_iter()
-        .map(|y| {
-            if progress.is_cancelled() {
-                return None;
-            }
-            let mut rays = 0;
-            let row = (0..width).map(|x| pixel(x, y, &mut rays)).collect();
-            progress.advance(1);
-            Some((row, rays))
-        })
-        .collect();
-    let rows = rows?;
-    let rays = rows.iter().map(|(_, r)| r).sum();
-    Some((rows.into_iter().flat_map(|(row, _)| row).collect(), rays))
-}
 
 pub mod pathtrace;
 pub mod photon;
@@ -44,3 +27,5 @@ pub mod radiosity;
 pub mod raytrace;
 mod surface;
 pub(crate) mod world;
+
+pub use method::{MethodError, MethodSettings, Rendered, render};

@@ -21,9 +21,9 @@ use glam::DVec3;
 
 use super::brdf::power_heuristic;
 use super::image::{Image, PixelSamples};
+use super::rows::trace_rows;
 use super::sampler::Rng;
 use super::surface::Surface;
-use super::trace_rows;
 use super::world::World;
 use crate::geometry::{InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
