@@ -21,7 +21,7 @@ use super::background::in_background;
 use super::photon_view::{self, Maps, MapsCache};
 use super::shared::Shared;
 use super::tracing::{TraceKey, Tracer, display_image};
-use crate::global::{pathtrace, photon, raytrace};
+use crate::global::{self, MethodSettings, pathtrace, photon, raytrace};
 use crate::jobs::{JobStatus, LatestJob, Progress};
 use crate::mesh::SceneMeshes;
 use crate::scene::Method;
@@ -639,18 +639,21 @@ fn trace(
     let size = (size[0], size[1]);
     let started = Instant::now();
     let traced = match *tracer {
-        Tracer::Ray(settings) => raytrace::render(scene, meshes, *time, settings, size, progress)
-            .map_err(|e| e.to_string())
-            .map(|image| {
-                image.map(|image| {
-                    Traced::new(
-                        display_image(&image.encoded(scene.encoding), size),
-                        settings.samples,
-                        image.rays,
-                        started.elapsed().as_secs_f64(),
-                    )
+        Tracer::Ray(settings) => {
+            let method = MethodSettings::RayTracing(settings);
+            (global::render(scene, meshes, *time, &method, size, progress))
+                .map_err(|e| e.to_string())
+                .map(|rendered| {
+                    rendered.map(|rendered| {
+                        Traced::new(
+                            display_image(&rendered.shown, size),
+                            settings.samples,
+                            rendered.image.rays,
+                            started.elapsed().as_secs_f64(),
+                        )
+                    })
                 })
-            }),
+        }
         Tracer::Photon(settings) => {
             photon_view::photon_image(key, settings, meshes, maps, progress).map(|image| {
                 image.map(|image| {

@@ -23,6 +23,8 @@ use std::time::Instant;
 
 use glam::DVec3;
 
+use crate::global::MethodSettings;
+use crate::global::image::Image;
 use crate::global::world::World;
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
@@ -236,6 +238,16 @@ fn timed<T, E: std::fmt::Display>(
     Ok((done, started.elapsed().as_secs_f64()))
 }
 
+/// Path traces `scene` at `size` with `settings`, timed.
+fn path_traced(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    settings: pathtrace::Settings,
+    size: (u32, u32),
+) -> Result<(Image, f64), String> {
+    timed(|| pathtrace::render(scene, meshes, 0.0, settings, size, &Progress::default()))
+}
+
 /// The cache file of the reference image of `scene` by `settings` at `size`.
 fn cache_path(scene: &Scene, settings: &pathtrace::Settings, size: (u32, u32)) -> PathBuf {
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
@@ -308,9 +320,7 @@ pub fn measure(
             (reference, None)
         }
         None => {
-            let (image, seconds) = timed(|| {
-                pathtrace::render(scene, meshes, 0.0, reference_settings, size, &progress)
-            })?;
+            let (image, seconds) = path_traced(scene, meshes, reference_settings, size)?;
             write_cache(
                 &reference_path,
                 &[&image.pixels[..], &image.variances[..]].concat(),
@@ -338,19 +348,12 @@ pub fn measure(
     let mut curves = vec![path_curve(&subject, plan)?];
     curves.push(radiosity_curve(&subject, plan));
     curves.extend(photon_curves(&subject, plan));
-    let (image, seconds) = timed(|| {
-        raytrace::render(
-            scene,
-            meshes,
-            0.0,
-            raytrace::Settings::default(),
-            size,
-            &progress,
-        )
-    })?;
+    let whitted = MethodSettings::RayTracing(raytrace::Settings::default());
+    let (rendered, seconds) =
+        timed(|| crate::global::render(scene, meshes, 0.0, &whitted, size, &progress))?;
     curves.push(Curve {
         method: "ray tracing (Whitted)".into(),
-        points: vec![subject.point("depth 5, 1 sample".into(), seconds, &image.pixels)],
+        points: vec![subject.point("depth 5, 1 sample".into(), seconds, &rendered.image.pixels)],
         gap: None,
     });
     // The local model's image in linear radiance: no output encoding.
@@ -451,16 +454,7 @@ fn path_curve(s: &Subject, plan: &Plan) -> Result<Curve, String> {
             samples: spp,
             ..pathtrace::Settings::default()
         };
-        let (image, seconds) = timed(|| {
-            pathtrace::render(
-                s.scene,
-                s.meshes,
-                0.0,
-                settings,
-                s.size,
-                &Progress::default(),
-            )
-        })?;
+        let (image, seconds) = path_traced(s.scene, s.meshes, settings, s.size)?;
         points.push(s.point(format!("{spp} spp"), seconds, &image.pixels));
     }
     Ok(Curve {
@@ -482,24 +476,18 @@ fn radiosity_curve(s: &Subject, plan: &Plan) -> Curve {
                 return Ok(None);
             }
             *last = Some(patches);
-            let settings = radiosity::Settings {
+            let settings = MethodSettings::Radiosity(radiosity::Settings {
                 max_patch_area: Some(area),
                 ..radiosity::Settings::default()
-            };
-            let (render, seconds) = timed(|| {
-                radiosity::render(
-                    s.scene,
-                    s.meshes,
-                    0.0,
-                    settings,
-                    s.size,
-                    &Progress::default(),
-                )
+            });
+            let (rendered, seconds) = timed(|| {
+                let progress = Progress::default();
+                crate::global::render(s.scene, s.meshes, 0.0, &settings, s.size, &progress)
             })?;
             Ok(Some(s.point(
                 format!("{patches} patches"),
                 seconds,
-                &render.image,
+                &rendered.image.pixels,
             )))
         };
         match run(&mut last) {
@@ -613,18 +601,7 @@ fn efficiency(s: &Subject, plan: &Plan) -> Result<Vec<Efficiency>, String> {
             mis,
             ..pathtrace::Settings::default()
         };
-        let render = || {
-            timed(|| {
-                pathtrace::render(
-                    s.scene,
-                    s.meshes,
-                    0.0,
-                    settings,
-                    s.size,
-                    &Progress::default(),
-                )
-            })
-        };
+        let render = || path_traced(s.scene, s.meshes, settings, s.size);
         // The faster of two renders (the same image, bit for bit): less of
         // what else the machine was doing.
         let (image, first) = render()?;
