@@ -656,12 +656,10 @@ pub fn run(quick: bool, sections: Sections, out: &Path) -> Result<String, String
     plot(&cases, &out.join("sweep.png"))?;
     let mut written = vec!["sweep.csv", "sweep.md", "sweep.png"];
     if sections == Sections::All {
-        let box_cases = radiosity_section(quick, &mut report)?;
-        write("radiosity.csv", radiosity::csv(&box_cases).as_bytes())?;
-        radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
+        written.extend(radiosity_files(quick, out, &mut report)?);
         let ray_rows = rays_section(quick, &mut report)?;
         write("rays.csv", rays::csv(&ray_rows).as_bytes())?;
-        written.extend(["radiosity.csv", "radiosity.png", "rays.csv"]);
+        written.push("rays.csv");
         report.push_str(&global::run(quick, out)?);
     }
     let written: Vec<String> = written
@@ -673,6 +671,36 @@ pub fn run(quick: bool, sections: Sections, out: &Path) -> Result<String, String
         format_args!("\nWrote {}.\n", written.join(", ")),
     );
     Ok(report)
+}
+
+/// `shadelab bench --radiosity`: the radiosity section alone, on the CPU.
+pub fn run_radiosity(quick: bool, out: &Path) -> Result<String, String> {
+    let mut report = String::new();
+    say(&mut report, format_args!("machine: {}\n", machine()));
+    let written = radiosity_files(quick, out, &mut report)?;
+    let written: Vec<String> = (written.iter())
+        .map(|name| out.join(name).display().to_string())
+        .collect();
+    say(
+        &mut report,
+        format_args!("\nWrote {}.\n", written.join(", ")),
+    );
+    Ok(report)
+}
+
+/// The radiosity section into `report`, its CSV and plot into `out`.
+fn radiosity_files(
+    quick: bool,
+    out: &Path,
+    report: &mut String,
+) -> Result<[&'static str; 2], String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let box_cases = radiosity_section(quick, report)?;
+    let path = out.join("radiosity.csv");
+    std::fs::write(&path, radiosity::csv(&box_cases))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    radiosity::plot(&box_cases, &out.join("radiosity.png"))?;
+    Ok(["radiosity.csv", "radiosity.png"])
 }
 
 /// The default scene's GPU frame time per mode, and the CPU reference's.
@@ -834,7 +862,39 @@ fn radiosity_section(quick: bool, report: &mut String) -> Result<Vec<radiosity::
         ),
     );
     report.push_str(&radiosity::table(&box_cases));
+    reuse_report(quick, report, &box_scene, &box_meshes)?;
     Ok(box_cases)
+}
+
+/// What each change costs radiosity (what it keeps), on the lecture's scene
+/// and the Cornell box.
+fn reuse_report(
+    quick: bool,
+    report: &mut String,
+    box_scene: &Scene,
+    box_meshes: &SceneMeshes,
+) -> Result<(), String> {
+    let counts: &[usize] = if quick { &[400] } else { &[1000, 2816, 4000] };
+    let lecture = Scene::default();
+    let lecture_meshes = SceneMeshes::build(&lecture).map_err(|e| e.to_string())?;
+    for (name, scene, meshes) in [
+        ("the lecture's scene", &lecture, &lecture_meshes),
+        ("the Cornell box", box_scene, box_meshes),
+    ] {
+        say(
+            report,
+            format_args!(
+                "\nRadiosity re-solves on {name} (LU): a full solve, then from it the solve \
+                 after the lights move by the animation's next thirtieth of a second (E and a \
+                 back-substitution with the kept factors) and after every reflectance is \
+                 scaled by 0.9 (F kept, a new factorization), and what a solve keeps:\n\n"
+            ),
+        );
+        report.push_str(&radiosity::reuse_table(&radiosity::reuse(
+            scene, meshes, counts,
+        )?));
+    }
+    Ok(())
 }
 
 /// The ray caster's rays per second (on the CPU).

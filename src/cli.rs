@@ -127,8 +127,12 @@ pub enum Command {
         #[arg(long)]
         quick: bool,
         /// Only the global methods' error against time (no GPU needed).
-        #[arg(long, conflicts_with = "local")]
+        #[arg(long, conflicts_with_all = ["local", "radiosity"])]
         global: bool,
+        /// Only radiosity: the Cornell box per patch count, and what each
+        /// kind of change costs a re-solve (no GPU needed).
+        #[arg(long, conflicts_with = "local")]
+        radiosity: bool,
         /// Only the local renderer's sections: the default scene, the
         /// sweep, the floors and the variants (on the GPU).
         #[arg(long)]

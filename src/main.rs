@@ -44,10 +44,13 @@ fn main() -> ExitCode {
         Some(Command::Bench {
             quick,
             global,
+            radiosity,
             local,
             out,
         }) => if *global {
             shadelab::bench::global::run(*quick, out)
+        } else if *radiosity {
+            shadelab::bench::run_radiosity(*quick, out)
         } else if *local {
             shadelab::bench::run(*quick, shadelab::bench::Sections::Local, out)
         } else {

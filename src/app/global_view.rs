@@ -12,8 +12,10 @@ use std::time::Duration;
 
 use super::background::in_background;
 use super::shared::Shared;
-use crate::global::radiosity::{self, Settings, Solved, Solver};
-use crate::global::radiosity::{RadianceDisplay, radiance_vertices};
+use crate::global::radiosity::{
+    self, LuFactors, MAX_KEPT_FACTOR_BYTES, RadianceDisplay, Settings, Solved, Solver,
+    radiance_vertices,
+};
 use crate::jobs::{JobStatus, LatestJob};
 use crate::scene::Scene;
 
@@ -158,6 +160,10 @@ impl RadiosityView {
             return;
         };
         let view = self;
+        // What the last solve kept (F, the factors) serves the next where
+        // the change leaves it valid: a light move is a back-substitution,
+        // not a new solve.
+        let previous = view.latest();
         let job = view.job.get_or_insert_with(|| {
             let ctx = ctx.clone();
             LatestJob::new("radiosity", move || ctx.request_repaint())
@@ -168,7 +174,10 @@ impl RadiosityView {
             let (scene, time, settings, _) = key.clone();
             job.request(key, move |progress| {
                 let solved = in_background(|| {
-                    radiosity::solve_scene(&scene, &meshes, time, settings, progress)
+                    let previous = previous.as_deref();
+                    radiosity::solve_scene_after(
+                        &scene, &meshes, time, settings, previous, progress,
+                    )
                 });
                 match solved {
                     Ok(Some(solved)) => Some(Ok(Arc::new(solved))),
@@ -424,6 +433,37 @@ impl RadiosityView {
                 solved.solve_seconds,
                 last.map_or(f64::NAN, |p| p.residual),
             ));
+            ui.label(format!(
+                "Last change: {}, {}",
+                solved.reuse.describe(),
+                duration(solved.seconds)
+            ))
+            .on_hover_text(
+                "(I − ρF) depends on the geometry and the reflectances, not on the lights: a \
+                 light or emission change keeps F and the LU factors and solves only the new \
+                 E, a reflectance change keeps F, a geometry change redoes everything",
+            );
+            let (f, lu) = solved.kept_bytes();
+            let mib = |bytes: usize| bytes as f64 / f64::from(1 << 20);
+            let kept = match (lu, self.settings.solver) {
+                (0, Solver::Lu) => format!(
+                    "Kept for the next change: F {:.0} MiB (the LU factors, {:.0} MiB, pass \
+                     the {} MiB budget)",
+                    mib(f),
+                    mib(LuFactors::bytes_for(&solved.patches)),
+                    MAX_KEPT_FACTOR_BYTES >> 20
+                ),
+                (0, _) => format!(
+                    "Kept for the next change: F {:.0} MiB and the solution",
+                    mib(f)
+                ),
+                (lu, _) => format!(
+                    "Kept for the next change: F {:.0} MiB, LU factors {:.0} MiB",
+                    mib(f),
+                    mib(lu)
+                ),
+            };
+            ui.weak(kept);
             for warning in &solved.warnings {
                 ui.colored_label(ui.visuals().warn_fg_color, warning);
             }
@@ -558,6 +598,15 @@ fn time_left(fraction: f32, elapsed: Duration) -> String {
     }
     let left = elapsed.as_secs_f64() * f64::from((1.0 - fraction) / fraction);
     format!("about {left:.0} s left")
+}
+
+/// A time as the panel shows it: milliseconds below a second.
+fn duration(seconds: f64) -> String {
+    if seconds < 1.0 {
+        format!("{:.0} ms", seconds * 1e3)
+    } else {
+        format!("{seconds:.2} s")
+    }
 }
 
 #[cfg(test)]

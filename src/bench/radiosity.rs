@@ -405,3 +405,82 @@ pub fn plot(cases: &[Case], path: &Path) -> Result<(), String> {
         },
     )
 }
+/// What each kind of change costs radiosity at one patch count (issue 20):
+/// a full solve, a re-solve after the lights move (the animation's next
+/// thirtieth of a second), after a reflectance changes, and what a solve
+/// keeps for the next.
+#[derive(Clone, Debug)]
+pub struct ReuseRow {
+    pub patches: usize,
+    pub full_seconds: f64,
+    pub light_seconds: f64,
+    pub reflectance_seconds: f64,
+    /// F (f32) and the LU factors (f64) kept.
+    pub kept_bytes: (usize, usize),
+}
+
+/// [`ReuseRow`]s of `scene` at `counts` patches, by LU.
+pub fn reuse(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    counts: &[usize],
+) -> Result<Vec<ReuseRow>, String> {
+    let mut rows = Vec::new();
+    for &count in counts {
+        let (area, _) = area_for(scene, meshes, count)?;
+        let settings = Settings {
+            max_patch_area: Some(area),
+            ..Settings::default()
+        };
+        let solve = |scene: &Scene, time: f32, previous: Option<&radiosity::Solved>| {
+            radiosity::solve_scene_after(
+                scene,
+                meshes,
+                time,
+                settings,
+                previous,
+                &Progress::default(),
+            )
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| "the solve was cancelled".to_owned())
+        };
+        let full = solve(scene, 0.0, None)?;
+        let moved = solve(scene, 1.0 / 30.0, Some(&full))?;
+        let mut repainted = scene.clone();
+        for object in &mut repainted.objects {
+            object.material.diffuse *= 0.9;
+        }
+        let recoloured = solve(&repainted, 0.0, Some(&full))?;
+        rows.push(ReuseRow {
+            patches: full.patches.len(),
+            full_seconds: full.seconds,
+            light_seconds: moved.seconds,
+            reflectance_seconds: recoloured.seconds,
+            kept_bytes: full.kept_bytes(),
+        });
+    }
+    Ok(rows)
+}
+
+/// The rows as Markdown, the re-solves also as a share of the full solve.
+pub fn reuse_table(rows: &[ReuseRow]) -> String {
+    let mut out = String::from(
+        "| patches | full solve s | light moved s (share) | reflectance changed s (share) | \
+         kept: F MiB + LU MiB |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for row in rows {
+        let share = |s: f64| 100.0 * s / row.full_seconds.max(1e-9);
+        out.push_str(&format!(
+            "| {} | {:.3} | {:.3} ({:.1} %) | {:.3} ({:.0} %) | {:.0} + {:.0} |\n",
+            row.patches,
+            row.full_seconds,
+            row.light_seconds,
+            share(row.light_seconds),
+            row.reflectance_seconds,
+            share(row.reflectance_seconds),
+            mib(row.kept_bytes.0 as u64),
+            mib(row.kept_bytes.1 as u64),
+        ));
+    }
+    out
+}

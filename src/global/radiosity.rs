@@ -18,6 +18,7 @@
 
 use std::collections::HashMap;
 use std::f64::consts::FRAC_1_PI;
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
@@ -544,9 +545,26 @@ pub fn solve(
     max_iterations: usize,
     progress: &Progress,
 ) -> Solution {
+    let limits = (solver, tolerance, max_iterations);
+    solve_from(patches, factors, limits, None, 0, progress).0
+}
+
+/// [`solve`], the iterative solvers starting from `start` (the last
+/// solution of the same patches) where given, else from `E`; and the LU
+/// factors where they fit `keep_bytes`.
+fn solve_from(
+    patches: &[Patch],
+    factors: &FormFactors,
+    (solver, tolerance, max_iterations): (Solver, f64, usize),
+    start: Option<&[DVec3]>,
+    keep_bytes: usize,
+    progress: &Progress,
+) -> (Solution, Option<LuFactors>) {
     let started = Instant::now();
     let n = patches.len();
     let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
+    let first = || start.map_or_else(|| emission.clone(), <[DVec3]>::to_vec);
+    let mut kept = None;
     let mut history = Vec::new();
     let mut record = |iteration, radiance: &[DVec3]| {
         let r = residual(patches, factors, radiance);
@@ -561,12 +579,13 @@ pub fn solve(
     };
     let radiance = match solver {
         Solver::Lu => {
-            let radiance = solve_lu(patches, factors);
+            let (radiance, factored) = solve_lu(patches, factors, keep_bytes);
+            kept = factored;
             record(1, &radiance);
             radiance
         }
         Solver::Jacobi => {
-            let mut b = emission.clone();
+            let mut b = first();
             for iteration in 1..=max_iterations {
                 b = (0..n)
                     .into_par_iter()
@@ -579,7 +598,7 @@ pub fn solve(
             b
         }
         Solver::GaussSeidel => {
-            let mut b = emission.clone();
+            let mut b = first();
             for iteration in 1..=max_iterations {
                 for i in 0..n {
                     b[i] = emission[i] + patches[i].reflectance * gather(factors.row(i), &b);
@@ -624,40 +643,79 @@ pub fn solve(
             b
         }
     };
-    Solution { radiance, history }
+    (Solution { radiance, history }, kept)
 }
 
-/// The direct solve: `(I − diag(ρ_c) F) B_c = E_c` per channel `c`, by LU
-/// with partial pivoting (faer), factored in place: the matrix is the one
-/// `n²` block of f64 held (`PartialPivLu` would copy it, then split it).
-/// Channels whose reflectance agrees on every patch share a factorisation
-/// (a grey scene needs one, not three).
-fn solve_lu(patches: &[Patch], factors: &FormFactors) -> Vec<DVec3> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::lu::partial_pivoting::{factor, solve};
-    let n = patches.len();
-    let par = faer::get_global_parallelism();
-    let mut radiance = vec![DVec3::ZERO; n];
-    let mut solved = [false; 3];
-    for channel in 0..3 {
-        if solved[channel] {
-            continue;
+/// The most bytes of LU factors a solve keeps for the next: three channels
+/// to about 4,700 patches, one (a grey scene) to past 8,000. Past it only F
+/// is kept, and a change of light is a new factorization.
+pub const MAX_KEPT_FACTOR_BYTES: usize = 512 << 20;
+
+/// The direct solve's factors: `(I − diag(ρ_c) F) = P L U` by LU with
+/// partial pivoting (faer), factored in place, one per group of channels
+/// whose reflectance agrees on every patch (a grey scene needs one, not
+/// three). They depend on the geometry and the reflectances alone: a new
+/// `E` (lights moved, emission changed) is a forward and a back
+/// substitution, O(n²), not a new O(n³) factorization.
+pub struct LuFactors {
+    groups: Vec<FactoredGroup>,
+}
+
+struct FactoredGroup {
+    channels: Vec<usize>,
+    /// L (unit diagonal, below) and U (above) in one block.
+    lu: faer::Mat<f64>,
+    permutation: faer::perm::Perm<usize>,
+}
+
+impl LuFactors {
+    /// The channel groups: channels whose reflectance agrees on every patch.
+    fn groups(patches: &[Patch]) -> Vec<Vec<usize>> {
+        let mut grouped = [false; 3];
+        let mut groups = Vec::new();
+        for channel in 0..3 {
+            if grouped[channel] {
+                continue;
+            }
+            let group: Vec<usize> = (channel..3)
+                .filter(|&c| (patches.iter()).all(|p| p.reflectance[c] == p.reflectance[channel]))
+                .collect();
+            for &c in &group {
+                grouped[c] = true;
+            }
+            groups.push(group);
         }
-        let group: Vec<usize> = (channel..3)
-            .filter(|&c| {
-                patches
-                    .iter()
-                    .all(|p| p.reflectance[c] == p.reflectance[channel])
-            })
-            .collect();
+        groups
+    }
+
+    /// The bytes the factors of `patches` take.
+    pub fn bytes_for(patches: &[Patch]) -> usize {
+        Self::groups(patches).len() * patches.len() * patches.len() * size_of::<f64>()
+    }
+
+    pub fn bytes(&self) -> usize {
+        (self.groups.iter())
+            .map(|g| g.lu.nrows() * g.lu.ncols() * size_of::<f64>())
+            .sum()
+    }
+
+    /// Factors one channel group's matrix.
+    fn factor_group(
+        patches: &[Patch],
+        factors: &FormFactors,
+        channels: Vec<usize>,
+    ) -> FactoredGroup {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::factor;
+        let n = patches.len();
+        let par = faer::get_global_parallelism();
+        let channel = channels[0];
         let mut lu = faer::Mat::<f64>::from_fn(n, n, |i, j| {
             let identity = if i == j { 1.0 } else { 0.0 };
             identity - patches[i].reflectance[channel] * factors.get(i, j)
         });
-        let mut rhs =
-            faer::Mat::<f64>::from_fn(n, group.len(), |i, k| patches[i].emission[group[k]]);
         let (mut forward, mut backward) = (vec![0usize; n], vec![0usize; n]);
-        let (_, permutation) = factor::lu_in_place(
+        factor::lu_in_place(
             lu.as_mut(),
             &mut forward,
             &mut backward,
@@ -667,26 +725,76 @@ fn solve_lu(patches: &[Patch], factors: &FormFactors) -> Vec<DVec3> {
             )),
             Default::default(),
         );
-        // L (unit diagonal, below) and U (above) share the factored block.
-        solve::solve_in_place(
-            lu.as_ref(),
-            lu.as_ref(),
+        let permutation = faer::perm::Perm::new_checked(
+            forward.into_boxed_slice(),
+            backward.into_boxed_slice(),
+            n,
+        );
+        FactoredGroup {
+            channels,
+            lu,
             permutation,
+        }
+    }
+
+    /// Solves one group's channels for `emission` into `radiance`.
+    fn solve_group(group: &FactoredGroup, emission: &[DVec3], radiance: &mut [DVec3]) {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::solve;
+        let n = emission.len();
+        let par = faer::get_global_parallelism();
+        let channels = &group.channels;
+        let mut rhs = faer::Mat::<f64>::from_fn(n, channels.len(), |i, k| emission[i][channels[k]]);
+        solve::solve_in_place(
+            group.lu.as_ref(),
+            group.lu.as_ref(),
+            group.permutation.as_ref(),
             rhs.as_mut(),
             par,
             MemStack::new(&mut MemBuffer::new(solve::solve_in_place_scratch::<
                 usize,
                 f64,
-            >(n, group.len(), par))),
+            >(n, channels.len(), par))),
         );
-        for (k, &c) in group.iter().enumerate() {
+        for (k, &c) in channels.iter().enumerate() {
             for (i, b) in radiance.iter_mut().enumerate() {
                 b[c] = rhs[(i, k)];
             }
-            solved[c] = true;
         }
     }
-    radiance
+
+    /// The radiance for the emission `patches` hold, by forward and back
+    /// substitution.
+    pub fn solve(&self, patches: &[Patch]) -> Vec<DVec3> {
+        let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
+        let mut radiance = vec![DVec3::ZERO; patches.len()];
+        for group in &self.groups {
+            Self::solve_group(group, &emission, &mut radiance);
+        }
+        radiance
+    }
+}
+
+/// The direct solve, `(I − diag(ρ_c) F) B_c = E_c` per channel `c`, and its
+/// factors where they are within `keep_bytes`; past it each group's block
+/// is freed before the next is factored (one `n²` block of f64 at a time).
+fn solve_lu(
+    patches: &[Patch],
+    factors: &FormFactors,
+    keep_bytes: usize,
+) -> (Vec<DVec3>, Option<LuFactors>) {
+    let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
+    let mut radiance = vec![DVec3::ZERO; patches.len()];
+    let keep = LuFactors::bytes_for(patches) <= keep_bytes;
+    let mut kept = Vec::new();
+    for channels in LuFactors::groups(patches) {
+        let group = LuFactors::factor_group(patches, factors, channels);
+        LuFactors::solve_group(&group, &emission, &mut radiance);
+        if keep {
+            kept.push(group);
+        }
+    }
+    (radiance, keep.then_some(LuFactors { groups: kept }))
 }
 
 /// How a radiosity render is made.
@@ -714,6 +822,37 @@ impl Default for Settings {
     }
 }
 
+/// What a solve kept of the one before it, by what changed (the lecture's
+/// point: `(I − diag(ρ) F)` depends on the geometry and the reflectances,
+/// not on the lights or the camera).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reuse {
+    /// Nothing kept: the first solve, or the geometry, the patch area or
+    /// the form-factor settings changed. Patches, caster, F, the solve.
+    Nothing,
+    /// The reflectances changed: patches, caster and F kept; `E`, the
+    /// factorization and the solve redone.
+    FormFactors,
+    /// Only the lights or the emission changed: everything kept but `E`,
+    /// which one forward and back substitution with the kept factors solves.
+    Factorization,
+    /// An iterative solver: F kept, the sweeps started from the last
+    /// solution, so a small change converges in a sweep or two.
+    LastSolution,
+}
+
+impl Reuse {
+    /// What the change cost, in the panel's words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Nothing => "full solve: patches, form factors, solve",
+            Self::FormFactors => "reflectance changed: new factorization and solve (F kept)",
+            Self::Factorization => "light changed: E + back-substitution (F and LU kept)",
+            Self::LastSolution => "E + sweeps from the last solution (F kept)",
+        }
+    }
+}
+
 /// A scene's radiosity, view-independent: what the editor draws and the
 /// CLI renders from.
 pub struct Solved {
@@ -724,11 +863,29 @@ pub struct Solved {
     pub warnings: Vec<String>,
     pub patches: Vec<Patch>,
     /// The patches, indexed as they are: a hit's triangle is its patch.
-    pub caster: Caster,
-    pub factors: FormFactors,
+    pub caster: Arc<Caster>,
+    pub factors: Arc<FormFactors>,
+    /// The settings F was estimated with.
+    pub form_factor_options: FormFactorOptions,
+    /// The direct solve's factors, where they fit [`MAX_KEPT_FACTOR_BYTES`].
+    pub lu: Option<Arc<LuFactors>>,
     pub solution: Solution,
     pub form_factor_seconds: f64,
     pub solve_seconds: f64,
+    /// What this solve kept of the one before, and what it took in all.
+    pub reuse: Reuse,
+    pub seconds: f64,
+}
+
+impl Solved {
+    /// The bytes kept for the next solve: F (f32) and the LU factors.
+    pub fn kept_bytes(&self) -> (usize, usize) {
+        let n = self.factors.n;
+        (
+            n * n * size_of::<f32>(),
+            self.lu.as_ref().map_or(0, |lu| lu.bytes()),
+        )
+    }
 }
 
 /// Sweeps an iterative solve is expected to take, for the progress
@@ -745,6 +902,23 @@ pub fn solve_scene(
     settings: Settings,
     progress: &Progress,
 ) -> Result<Option<Solved>, RadiosityError> {
+    solve_scene_after(scene, meshes, time, settings, None, progress)
+}
+
+/// [`solve_scene`], keeping from `previous` (a solve of an earlier scene)
+/// what the change left valid, as [`Reuse`] says. What decides is the
+/// patches themselves: the same corners (and form-factor settings) keep
+/// the caster and F; the same reflectances too keep the factors. So no
+/// kept part ever serves a scene it does not fit, undo included.
+pub fn solve_scene_after(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    time: f32,
+    settings: Settings,
+    previous: Option<&Solved>,
+    progress: &Progress,
+) -> Result<Option<Solved>, RadiosityError> {
+    let started = Instant::now();
     let surfaces = surfaces(scene, meshes)?;
     let area = settings.max_patch_area.unwrap_or_else(|| {
         surfaces
@@ -754,28 +928,78 @@ pub fn solve_scene(
             / 1000.0
     });
     let mut patches = patches(&surfaces, area)?;
+    let same_geometry = previous.filter(|p| {
+        p.form_factor_options == settings.form_factors
+            && p.patches.len() == patches.len()
+            && (p.patches.iter().zip(&patches)).all(|(a, b)| a.corners == b.corners)
+    });
+    let same_matrix = same_geometry
+        .filter(|p| (p.patches.iter().zip(&patches)).all(|(a, b)| a.reflectance == b.reflectance));
     let sweeps = match settings.solver {
         Solver::Lu => 1,
         _ => EXPECTED_SWEEPS,
     };
-    progress.set_total(patches.len() as u64 + sweeps);
-    let started = Instant::now();
-    let caster = caster(&patches);
-    add_direct_light(&mut patches, &caster, scene, time);
-    let factors = form_factors(&patches, &caster, settings.form_factors, progress);
-    let form_factor_seconds = started.elapsed().as_secs_f64();
+    let rows = if same_geometry.is_some() {
+        0
+    } else {
+        patches.len() as u64
+    };
+    progress.set_total(rows + sweeps);
+    let (caster, factors, form_factor_seconds) = match same_geometry {
+        Some(p) => (Arc::clone(&p.caster), Arc::clone(&p.factors), 0.0),
+        None => {
+            let caster = caster(&patches);
+            let factors = form_factors(&patches, &caster, settings.form_factors, progress);
+            (
+                Arc::new(caster),
+                Arc::new(factors),
+                started.elapsed().as_secs_f64(),
+            )
+        }
+    };
     if progress.is_cancelled() {
         return Ok(None);
     }
-    let started = Instant::now();
-    let solution = solve(
-        &patches,
-        &factors,
-        settings.solver,
-        settings.tolerance,
-        settings.max_iterations,
-        progress,
-    );
+    add_direct_light(&mut patches, &caster, scene, time);
+    let solve_started = Instant::now();
+    let kept_lu = same_matrix.and_then(|p| p.lu.clone());
+    let (solution, lu, reuse) = match (settings.solver, kept_lu) {
+        (Solver::Lu, Some(lu)) => {
+            let radiance = lu.solve(&patches);
+            let residual = residual(&patches, &factors, &radiance);
+            progress.advance(1);
+            let history = vec![ResidualPoint {
+                iteration: 1,
+                seconds: solve_started.elapsed().as_secs_f64(),
+                residual,
+            }];
+            (
+                Solution { radiance, history },
+                Some(lu),
+                Reuse::Factorization,
+            )
+        }
+        (solver, _) => {
+            let start = same_geometry
+                .filter(|_| matches!(solver, Solver::Jacobi | Solver::GaussSeidel))
+                .map(|p| &p.solution.radiance[..]);
+            let limits = (solver, settings.tolerance, settings.max_iterations);
+            let (solution, lu) = solve_from(
+                &patches,
+                &factors,
+                limits,
+                start,
+                MAX_KEPT_FACTOR_BYTES,
+                progress,
+            );
+            let reuse = match (same_geometry, start) {
+                (None, _) => Reuse::Nothing,
+                (Some(_), Some(_)) => Reuse::LastSolution,
+                (Some(_), None) => Reuse::FormFactors,
+            };
+            (solution, lu.map(Arc::new), reuse)
+        }
+    };
     if progress.is_cancelled() {
         return Ok(None);
     }
@@ -786,9 +1010,13 @@ pub fn solve_scene(
         patches,
         caster,
         factors,
+        form_factor_options: settings.form_factors,
+        lu,
         solution,
         form_factor_seconds,
-        solve_seconds: started.elapsed().as_secs_f64(),
+        solve_seconds: solve_started.elapsed().as_secs_f64(),
+        reuse,
+        seconds: started.elapsed().as_secs_f64(),
     }))
 }
 
