@@ -874,12 +874,22 @@ fn reuse_report(
     box_scene: &Scene,
     box_meshes: &SceneMeshes,
 ) -> Result<(), String> {
-    let counts: &[usize] = if quick { &[400] } else { &[1000, 2816, 4000] };
+    // The lecture's scene has 2,816 triangles: its default patch count.
+    let (lecture_counts, box_counts): (&[usize], &[usize]) = if quick {
+        (&[2816], &[400])
+    } else {
+        (&[2816, 5632], &[1000, 2000, 4000])
+    };
     let lecture = Scene::default();
     let lecture_meshes = SceneMeshes::build(&lecture).map_err(|e| e.to_string())?;
-    for (name, scene, meshes) in [
-        ("the lecture's scene", &lecture, &lecture_meshes),
-        ("the Cornell box", box_scene, box_meshes),
+    for (name, scene, meshes, counts) in [
+        (
+            "the lecture's scene",
+            &lecture,
+            &lecture_meshes,
+            lecture_counts,
+        ),
+        ("the Cornell box", box_scene, box_meshes, box_counts),
     ] {
         say(
             report,

@@ -307,3 +307,32 @@ fn the_energy_warning_wraps_whole_in_the_side_panel() {
         "wrapped onto more than one line: {warning:?}"
     );
 }
+
+/// The lecture's scene in radiosity: a light's change keeps F and the LU
+/// factors, and the panel says so and what it cost (issue 20).
+#[test]
+fn the_panel_says_a_light_change_was_a_back_substitution() {
+    let mut harness = common::editor(Scene::default());
+    harness.state_mut().shared.method = Method::Radiosity;
+    harness
+        .get_by_label("Global illumination")
+        .click_accesskit();
+    harness.run();
+    wait_until(&mut harness, "the first solution", |app| {
+        app.radiosity_ready()
+    });
+    harness.run();
+    assert!(
+        harness
+            .query_by_label_contains("Last change: full solve")
+            .is_some()
+    );
+    harness.state_mut().shared.scene.lights[0].color = glam::Vec3::new(0.2, 0.4, 1.0);
+    wait_until(&mut harness, "the relit solution", |app| {
+        app.radiosity_ready()
+    });
+    harness.run();
+    let said = "Last change: light changed: E + back-substitution (F and LU kept)";
+    assert!(harness.query_by_label_contains(said).is_some());
+    assert!(harness.query_by_label_contains("LU factors").is_some());
+}

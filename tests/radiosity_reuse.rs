@@ -227,6 +227,24 @@ fn an_iterative_solve_starts_from_the_last_solution() {
     assert!(warm.lu.is_none(), "an iterative solve keeps no factors");
 }
 
+/// Past the factors' budget only F is kept, and a light change is solved
+/// by Gauss-Seidel from the last solution, to the solver's tolerance.
+#[test]
+fn past_the_budget_a_light_change_sweeps_from_the_last_solution() {
+    let scene = lecture();
+    let settings = Settings {
+        kept_factor_bytes: 0,
+        ..settings(&scene, Solver::Lu)
+    };
+    let first = full(&scene, 0.0, settings);
+    assert!(first.lu.is_none(), "no factors kept past the budget");
+    let kept = solve(&scene, 0.8, settings, Some(&first));
+    assert_eq!(kept.reuse, Reuse::LastSolution);
+    assert!(Arc::ptr_eq(&kept.factors, &first.factors));
+    let difference = relative_difference(&kept, &full(&scene, 0.8, settings));
+    assert!(difference < 1e-3, "{difference:e}");
+}
+
 #[test]
 fn what_is_kept_is_counted() {
     let scene = lecture();

@@ -13,8 +13,7 @@ use std::time::Duration;
 use super::background::in_background;
 use super::shared::Shared;
 use crate::global::radiosity::{
-    self, LuFactors, MAX_KEPT_FACTOR_BYTES, RadianceDisplay, Settings, Solved, Solver,
-    radiance_vertices,
+    self, LuFactors, RadianceDisplay, Reuse, Settings, Solved, Solver, radiance_vertices,
 };
 use crate::jobs::{JobStatus, LatestJob};
 use crate::scene::Scene;
@@ -424,11 +423,16 @@ impl RadiosityView {
         });
         if let Some(solved) = self.latest() {
             let last = solved.solution.history.last();
+            let form_factors = match solved.reuse {
+                Reuse::Nothing => format!(
+                    "form factors {:.2} s ({} rays)",
+                    solved.form_factor_seconds, solved.factors.rays
+                ),
+                _ => "form factors kept".to_owned(),
+            };
             ui.label(format!(
-                "Last solve: {} patches, form factors {:.2} s ({} rays), {} {:.2} s to residual {:.1e}",
+                "Last solve: {} patches, {form_factors}, {} {:.2} s to residual {:.1e}",
                 solved.patches.len(),
-                solved.form_factor_seconds,
-                solved.factors.rays,
                 self.settings.solver.name(),
                 solved.solve_seconds,
                 last.map_or(f64::NAN, |p| p.residual),
@@ -447,11 +451,12 @@ impl RadiosityView {
             let mib = |bytes: usize| bytes as f64 / f64::from(1 << 20);
             let kept = match (lu, self.settings.solver) {
                 (0, Solver::Lu) => format!(
-                    "Kept for the next change: F {:.0} MiB (the LU factors, {:.0} MiB, pass \
-                     the {} MiB budget)",
+                    "Kept for the next change: F {:.0} MiB and the solution (the LU factors, \
+                     {:.0} MiB, pass the {} MiB budget: a change of light sweeps Gauss-Seidel \
+                     from the last solution)",
                     mib(f),
                     mib(LuFactors::bytes_for(&solved.patches)),
-                    MAX_KEPT_FACTOR_BYTES >> 20
+                    self.settings.kept_factor_bytes >> 20
                 ),
                 (0, _) => format!(
                     "Kept for the next change: F {:.0} MiB and the solution",
@@ -515,9 +520,17 @@ fn patch_area_ui(ui: &mut egui::Ui, settings: &mut Settings, budget: &PatchBudge
             let n = *count as f64;
             let matrix = n * n * 4.0;
             let lu = n * n * 8.0;
+            let budget_bytes = settings.kept_factor_bytes as f64;
+            let kept = if 3.0 * lu <= budget_bytes {
+                "kept"
+            } else if lu <= budget_bytes {
+                "kept where they fit"
+            } else {
+                "freed once solved"
+            };
             let cost = match settings.solver {
                 Solver::Lu => format!(
-                    "F {} kept, LU {} more while it solves",
+                    "F {} kept, LU {} a channel, {kept}",
                     mebibytes(matrix),
                     mebibytes(lu)
                 ),
@@ -530,9 +543,11 @@ fn patch_area_ui(ui: &mut egui::Ui, settings: &mut Settings, budget: &PatchBudge
             ))
             .on_hover_text(format!(
                 "The form-factor matrix holds {count}² values in f32, kept with the solution \
-                 for the teaching views; LU factors (I − ρF) in f64, a copy of n² values per \
-                 channel freed as soon as it is solved. The iterative solvers need only vectors \
-                 beside F"
+                 for the teaching views and the next change; the LU factors of (I − ρF), n² \
+                 values in f64 for each group of channels whose reflectances differ, are kept \
+                 too while they fit {} MiB, so that a light change is a back-substitution. The \
+                 iterative solvers need only vectors beside F",
+                settings.kept_factor_bytes >> 20
             ));
         }
         Err(refused) => {

@@ -808,6 +808,10 @@ pub struct Settings {
     /// The residual a solver stops at (see [`residual`]).
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// The most bytes of LU factors a solve keeps for the next
+    /// ([`MAX_KEPT_FACTOR_BYTES`]); past it a change that keeps the
+    /// geometry is solved by Gauss-Seidel from the last solution instead.
+    pub kept_factor_bytes: usize,
 }
 
 impl Default for Settings {
@@ -818,6 +822,7 @@ impl Default for Settings {
             form_factors: FormFactorOptions::default(),
             tolerance: 1e-4,
             max_iterations: 1000,
+            kept_factor_bytes: MAX_KEPT_FACTOR_BYTES,
         }
     }
 }
@@ -836,8 +841,10 @@ pub enum Reuse {
     /// Only the lights or the emission changed: everything kept but `E`,
     /// which one forward and back substitution with the kept factors solves.
     Factorization,
-    /// An iterative solver: F kept, the sweeps started from the last
-    /// solution, so a small change converges in a sweep or two.
+    /// An iterative solver, or the direct one's factors past the budget
+    /// ([`Settings::kept_factor_bytes`]): F kept, Gauss-Seidel's sweeps
+    /// started from the last solution, so a small change converges in a
+    /// sweep or two.
     LastSolution,
 }
 
@@ -980,6 +987,14 @@ pub fn solve_scene_after(
             )
         }
         (solver, _) => {
+            // Factors past the budget are not kept: the same geometry is then
+            // solved from the last solution, in a few sweeps.
+            let unkept =
+                solver == Solver::Lu && LuFactors::bytes_for(&patches) > settings.kept_factor_bytes;
+            let solver = match same_geometry {
+                Some(_) if unkept => Solver::GaussSeidel,
+                _ => solver,
+            };
             let start = same_geometry
                 .filter(|_| matches!(solver, Solver::Jacobi | Solver::GaussSeidel))
                 .map(|p| &p.solution.radiance[..]);
@@ -989,7 +1004,7 @@ pub fn solve_scene_after(
                 &factors,
                 limits,
                 start,
-                MAX_KEPT_FACTOR_BYTES,
+                settings.kept_factor_bytes,
                 progress,
             );
             let reuse = match (same_geometry, start) {
