@@ -662,14 +662,7 @@ pub fn run(quick: bool, sections: Sections, out: &Path) -> Result<String, String
         written.push("rays.csv");
         report.push_str(&global::run(quick, out)?);
     }
-    let written: Vec<String> = written
-        .iter()
-        .map(|name| out.join(name).display().to_string())
-        .collect();
-    say(
-        &mut report,
-        format_args!("\nWrote {}.\n", written.join(", ")),
-    );
+    say_written(&mut report, out, &written);
     Ok(report)
 }
 
@@ -678,14 +671,16 @@ pub fn run_radiosity(quick: bool, out: &Path) -> Result<String, String> {
     let mut report = String::new();
     say(&mut report, format_args!("machine: {}\n", machine()));
     let written = radiosity_files(quick, out, &mut report)?;
-    let written: Vec<String> = (written.iter())
+    say_written(&mut report, out, &written);
+    Ok(report)
+}
+
+/// The report's last line: the files written into `out`.
+fn say_written(report: &mut String, out: &Path, names: &[&str]) {
+    let paths: Vec<String> = (names.iter())
         .map(|name| out.join(name).display().to_string())
         .collect();
-    say(
-        &mut report,
-        format_args!("\nWrote {}.\n", written.join(", ")),
-    );
-    Ok(report)
+    say(report, format_args!("\nWrote {}.\n", paths.join(", ")));
 }
 
 /// The radiosity section into `report`, its CSV and plot into `out`.

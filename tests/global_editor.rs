@@ -138,17 +138,21 @@ fn lit_pixels(harness: &Harness<'_, EditorApp>) -> usize {
     image.pixels().filter(|p| p.0[..3] != [0, 0, 0]).count()
 }
 
-#[test]
-fn the_patch_area_ends_at_the_budget_and_nothing_is_lost_at_its_edge() {
-    let mut harness = cornell_box_editor();
+/// Switches to radiosity with the Global illumination section open, and
+/// waits for the first solution.
+fn show_radiosity(harness: &mut Harness<'_, EditorApp>) {
     harness.state_mut().shared.method = Method::Radiosity;
     harness
         .get_by_label("Global illumination")
         .click_accesskit();
     harness.run();
-    wait_until(&mut harness, "the first solution", |app| {
-        app.radiosity_ready()
-    });
+    wait_until(harness, "the first solution", |app| app.radiosity_ready());
+}
+
+#[test]
+fn the_patch_area_ends_at_the_budget_and_nothing_is_lost_at_its_edge() {
+    let mut harness = cornell_box_editor();
+    show_radiosity(&mut harness);
     let lit = lit_pixels(&harness);
     assert!(lit > 1000, "the box is lit: {lit} pixels");
 
@@ -313,14 +317,7 @@ fn the_energy_warning_wraps_whole_in_the_side_panel() {
 #[test]
 fn the_panel_says_a_light_change_was_a_back_substitution() {
     let mut harness = common::editor(Scene::default());
-    harness.state_mut().shared.method = Method::Radiosity;
-    harness
-        .get_by_label("Global illumination")
-        .click_accesskit();
-    harness.run();
-    wait_until(&mut harness, "the first solution", |app| {
-        app.radiosity_ready()
-    });
+    show_radiosity(&mut harness);
     harness.run();
     assert!(
         harness

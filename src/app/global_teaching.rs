@@ -205,12 +205,7 @@ impl GlobalTeaching {
             );
             self.form_factor_texture = Some((id, texture));
         }
-        let names: Vec<String> = shared
-            .scene
-            .objects
-            .iter()
-            .map(|o| o.name.clone())
-            .collect();
+        let names = shared.scene.object_names();
         let area = shared.window_area;
         kept_in(egui::Window::new("Form factors"), area)
             .id(super::escape::window_id("Form factors"))
@@ -428,12 +423,7 @@ impl GlobalTeaching {
         let Some(hit) = self.probed_patch(shared, solved) else {
             return;
         };
-        let names: Vec<String> = shared
-            .scene
-            .objects
-            .iter()
-            .map(|o| o.name.clone())
-            .collect();
+        let names = shared.scene.object_names();
         let mut open = true;
         let mut window = kept_in(egui::Window::new("Patch"), shared.window_area)
             .id(super::escape::window_id("Patch"))

@@ -376,7 +376,7 @@ pub fn measure(
     let efficiency = efficiency(&subject, plan)?;
     Ok(SceneRun {
         name: name.into(),
-        objects: scene.objects.iter().map(|o| o.name.clone()).collect(),
+        objects: scene.object_names(),
         reference_seconds,
         reference_path,
         reference_noise: reference_noise(&subject.reference, |i| subject.kept(i, None)),

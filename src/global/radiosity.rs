@@ -785,9 +785,11 @@ fn solve_lu(
 ) -> (Vec<DVec3>, Option<LuFactors>) {
     let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
     let mut radiance = vec![DVec3::ZERO; patches.len()];
-    let keep = LuFactors::bytes_for(patches) <= keep_bytes;
+    let groups = LuFactors::groups(patches);
+    let n = patches.len();
+    let keep = groups.len() * n * n * size_of::<f64>() <= keep_bytes;
     let mut kept = Vec::new();
-    for channels in LuFactors::groups(patches) {
+    for channels in groups {
         let group = LuFactors::factor_group(patches, factors, channels);
         LuFactors::solve_group(&group, &emission, &mut radiance);
         if keep {

@@ -636,6 +636,14 @@ pub struct Scene {
     pub method: Option<Method>,
 }
 
+impl Scene {
+    /// The objects' names, in order: the object pickers and the teaching
+    /// windows' labels.
+    pub fn object_names(&self) -> Vec<String> {
+        self.objects.iter().map(|o| o.name.clone()).collect()
+    }
+}
+
 impl Default for Scene {
     /// The lecture's scene (SPEC.md section 7): a unit cube resting on a
     /// large plane, two point lights of different colors orbiting it at

@@ -17,12 +17,7 @@ const MIN_FIELD_SCALE: f32 = 1e-3;
 
 /// The Material section: which object, and its material.
 pub fn material_section(ui: &mut egui::Ui, shared: &mut Shared) {
-    let names: Vec<String> = shared
-        .scene
-        .objects
-        .iter()
-        .map(|o| o.name.clone())
-        .collect();
+    let names = shared.scene.object_names();
     shared.selected_object = shared.selected_object.min(names.len().saturating_sub(1));
     egui::ComboBox::from_label("Object to edit")
         .selected_text(
