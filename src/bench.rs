@@ -21,6 +21,7 @@
 //! frame's commands where the adapter has them (lavapipe does), otherwise
 //! from submit-and-wait wall time; the report says which.
 
+pub mod efficiency;
 pub mod global;
 pub mod radiosity;
 pub mod rays;

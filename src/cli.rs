@@ -12,6 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::{Compare, EditorApp, Method, ScreenshotRequest};
 
 use crate::geometry::InputError;
+use crate::global::sampler::SamplerKind;
 use crate::global::{MethodError, MethodSettings, pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::{SceneMeshError, SceneMeshes, with_object};
@@ -137,6 +138,15 @@ pub enum Command {
         /// sweep, the floors and the variants (on the GPU).
         #[arg(long)]
         local: bool,
+        /// Only the path tracer's efficiency 1/(MSE × time) on the Cornell
+        /// box at 256×256 and 256 samples a pixel, per sampler, each a
+        /// whole `render` process (no GPU needed).
+        #[arg(long, conflicts_with_all = ["local", "radiosity", "global"])]
+        efficiency: bool,
+        /// With --efficiency: another build's shadelab binary, run the same
+        /// way, round by round beside this one.
+        #[arg(long, value_name = "BINARY", requires = "efficiency")]
+        baseline: Option<PathBuf>,
         /// Where the sweeps' CSVs, Markdown table and plots go.
         #[arg(long, value_name = "DIR", default_value = "target/bench")]
         out: PathBuf,
@@ -219,6 +229,12 @@ pub struct RenderArgs {
     /// threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Ray tracing (its jitter), path tracing, photon mapping: Owen-scrambled
+    /// Sobol points, each decision of a path stratified over a pixel's
+    /// samples, or independent random numbers (plain Monte Carlo, to show
+    /// what stratification buys).
+    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol)]
+    pub sampler: SamplerArg,
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -245,6 +261,21 @@ impl From<MethodArg> for Method {
             MethodArg::Raytrace => Self::RayTracing,
             MethodArg::Path => Self::PathTracing,
             MethodArg::Photon => Self::PhotonMapping,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SamplerArg {
+    Sobol,
+    Independent,
+}
+
+impl From<SamplerArg> for SamplerKind {
+    fn from(arg: SamplerArg) -> Self {
+        match arg {
+            SamplerArg::Sobol => Self::Sobol,
+            SamplerArg::Independent => Self::Independent,
         }
     }
 }
@@ -471,11 +502,13 @@ fn method_settings(args: &RenderArgs, method: Method) -> Option<MethodSettings> 
             samples: args.spp.unwrap_or(1),
             light_samples: (args.light_samples).unwrap_or(raytrace::DEFAULT_LIGHT_SAMPLES),
             seed: args.seed,
+            sampler: args.sampler.into(),
         }),
         Method::PathTracing => MethodSettings::PathTracing(pathtrace::Settings {
             samples: args.spp.unwrap_or(PATH_SPP),
             depth: args.depth.unwrap_or(pathtrace::DEFAULT_DEPTH),
             seed: args.seed,
+            sampler: args.sampler.into(),
             ..Default::default()
         }),
         Method::PhotonMapping => MethodSettings::PhotonMapping(photon::Settings {
@@ -486,6 +519,7 @@ fn method_settings(args: &RenderArgs, method: Method) -> Option<MethodSettings> 
             light_samples: (args.light_samples).unwrap_or(photon::DEFAULT_LIGHT_SAMPLES),
             depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),
             seed: args.seed,
+            sampler: args.sampler.into(),
             samples: args.spp.unwrap_or(1),
         }),
     })

@@ -46,8 +46,12 @@ fn main() -> ExitCode {
             global,
             radiosity,
             local,
+            efficiency,
+            baseline,
             out,
-        }) => if *global {
+        }) => if *efficiency {
+            shadelab::bench::efficiency::run(*quick, baseline.as_deref(), out)
+        } else if *global {
             shadelab::bench::global::run(*quick, out)
         } else if *radiosity {
             shadelab::bench::run_radiosity(*quick, out)

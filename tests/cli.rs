@@ -362,7 +362,7 @@ fn render_by_path_tracing_writes_the_path_tracers_image() {
         stdout.contains("by path tracing: 4 paths a pixel, depth 8"),
         "{stdout}"
     );
-    assert!(stdout.contains("standard error"), "{stdout}");
+    assert!(stdout.contains("error at most"), "{stdout}");
     let linear = linear.expect("an EXR");
     let scene = shadelab::cli::scene_from_preset(Path::new("presets/cornell-box.toml"))
         .expect("the preset");

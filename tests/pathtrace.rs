@@ -12,6 +12,7 @@ use glam::{DVec3, Vec3};
 use shadelab::global::brdf::Brdf;
 use shadelab::global::image::Image;
 use shadelab::global::pathtrace::{self, Settings};
+use shadelab::global::sampler::SamplerKind;
 use shadelab::jobs::Progress;
 use shadelab::scene::{
     Camera, Light, Material, MeshSource, Object, Scene, SpecularModel, Transform,
@@ -33,7 +34,10 @@ fn the_furnace_gives_le_over_one_minus_rho() {
         "furnace: mean {mean:.5}, worst pixel off by {worst:.4}, standard error {:.2e}",
         image.standard_error()
     );
-    assert!((mean - 2.0).abs() <= 0.02, "mean {mean}, not 2 within 1 %");
+    assert!(
+        (mean - 2.0).abs() <= 0.002,
+        "mean {mean}, not 2 within 0.1 %"
+    );
     // About six standard errors of one pixel's mean (0.017 at 1,024 spp).
     assert!(worst <= 0.1, "a pixel is {worst} from 2");
 }
@@ -188,8 +192,16 @@ fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
         seed: 7,
         ..Settings::default()
     };
-    let on = |threads| on_threads(threads, || path_trace(&scene, settings, (24, 18)));
-    let (one, two) = (on(1), on(2));
+    let on = |threads, settings| on_threads(threads, || path_trace(&scene, settings, (24, 18)));
+    let independent = Settings {
+        sampler: SamplerKind::Independent,
+        ..settings
+    };
+    assert_eq!(
+        bits(&on(1, independent).pixels),
+        bits(&on(2, independent).pixels)
+    );
+    let (one, two) = (on(1, settings), on(2, settings));
     assert_eq!(bits(&one.pixels), bits(&two.pixels));
     assert!(
         one.pixels.iter().any(|c| c.max_element() > 0.0),
@@ -418,33 +430,111 @@ fn a_point_light_behind_the_cube_leaves_its_shadow_dark() {
 }
 
 #[test]
-fn the_furnace_error_falls_as_one_over_the_root_of_the_samples() {
+fn the_furnace_error_falls_at_least_as_fast_as_one_over_the_root_of_the_samples() {
     let scene = inward_box(lambertian(0.5, 1.0));
-    let points: Vec<(f64, f64)> = [4u32, 16, 64, 256, 1024]
-        .into_iter()
-        .map(|samples| {
-            let settings = Settings {
-                samples,
-                seed: 3,
-                ..Settings::default()
-            };
-            let image = path_trace(&scene, settings, (16, 16));
-            let squares: f64 = (image.pixels.iter())
-                .map(|c| (*c - DVec3::splat(2.0)).length_squared() / 3.0)
-                .sum();
-            let rmse = (squares / image.pixels.len() as f64).sqrt();
-            (f64::from(samples).ln(), rmse.ln())
-        })
-        .collect();
-    let n = points.len() as f64;
-    let (mx, my) = (
-        points.iter().map(|p| p.0).sum::<f64>() / n,
-        points.iter().map(|p| p.1).sum::<f64>() / n,
+    let slope = |sampler| {
+        let points: Vec<(f64, f64)> = [4u32, 16, 64, 256, 1024]
+            .into_iter()
+            .map(|samples| {
+                let settings = Settings {
+                    samples,
+                    seed: 3,
+                    sampler,
+                    ..Settings::default()
+                };
+                let image = path_trace(&scene, settings, (16, 16));
+                let squares: f64 = (image.pixels.iter())
+                    .map(|c| (*c - DVec3::splat(2.0)).length_squared() / 3.0)
+                    .sum();
+                let rmse = (squares / image.pixels.len() as f64).sqrt();
+                (f64::from(samples).ln(), rmse.ln())
+            })
+            .collect();
+        let n = points.len() as f64;
+        let (mx, my) = (
+            points.iter().map(|p| p.0).sum::<f64>() / n,
+            points.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+            / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
+    };
+    let (sobol, independent) = (slope(SamplerKind::Sobol), slope(SamplerKind::Independent));
+    eprintln!(
+        "furnace RMSE against 2, log-log slope over 4 to 1,024 spp: Sobol {sobol:.3}, \
+         independent {independent:.3}"
     );
-    let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
-        / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-    eprintln!("furnace RMSE against 2: log-log slope {slope:.3} over 4 to 1,024 spp");
-    assert!((slope + 0.5).abs() <= 0.1, "slope {slope}");
+    assert!(
+        (independent + 0.5).abs() <= 0.1,
+        "independent: slope {independent}"
+    );
+    assert!(sobol <= -0.45, "Sobol: slope {sobol}, slower than 1/√N");
+}
+
+/// The relative MSE of `image` against the converged `reference` over the
+/// pixels `mask` keeps, the reference's own variance taken off; and what
+/// the image's own variances estimate it to be.
+fn measured_and_estimated_mse(image: &Image, reference: &Image, mask: &[bool]) -> (f64, f64) {
+    let (mut error, mut estimate, mut norm) = (0.0, 0.0, 0.0);
+    for i in (0..mask.len()).filter(|&i| mask[i]) {
+        let r = reference.pixels[i];
+        error += (image.pixels[i] - r).length_squared() - reference.variances[i].element_sum();
+        estimate += image.variances[i].element_sum();
+        norm += r.length_squared();
+    }
+    (error / norm, estimate / norm)
+}
+
+#[test]
+fn on_the_cornell_box_sobol_points_have_at_most_six_tenths_of_the_error_and_both_say_it_truly() {
+    let (scene, meshes) = shadelab::bench::rays::cornell_box().expect("the Cornell box");
+    let size = (32, 32);
+    let trace = |samples, seed, sampler| {
+        let settings = Settings {
+            samples,
+            seed,
+            sampler,
+            ..Settings::default()
+        };
+        pathtrace::render(&scene, &meshes, 0.0, settings, size, &Progress::default())
+            .expect("a render")
+            .expect("not cancelled")
+    };
+    let reference = trace(4096, 99, SamplerKind::Independent);
+    let mask = shadelab::bench::global::interior_mask(&scene, &meshes, size);
+    let [sobol, independent] = [SamplerKind::Sobol, SamplerKind::Independent].map(|sampler| {
+        // Eight seeds: one image's measured MSE is off by some 10 %.
+        let runs = [1, 2, 3, 4, 5, 6, 7, 8]
+            .map(|seed| measured_and_estimated_mse(&trace(256, seed, sampler), &reference, &mask));
+        let mean = |f: fn(&(f64, f64)) -> f64| runs.iter().map(f).sum::<f64>() / 8.0;
+        (mean(|r| r.0), mean(|r| r.1))
+    });
+    eprintln!(
+        "Cornell box 32², 256 spp (8 seeds), relative RMSE measured (estimated): Sobol {:.2} % ({:.2} %), \
+         independent {:.2} % ({:.2} %); MSE ratio {:.2}",
+        sobol.0.sqrt() * 100.0,
+        sobol.1.sqrt() * 100.0,
+        independent.0.sqrt() * 100.0,
+        independent.1.sqrt() * 100.0,
+        sobol.0 / independent.0
+    );
+    assert!(
+        sobol.0 <= 0.6 * independent.0,
+        "Sobol's MSE is {:.2} of independent sampling's",
+        sobol.0 / independent.0
+    );
+    // Independent numbers: the samples' variance is the error.
+    let ratio = independent.0 / independent.1;
+    assert!(
+        (0.7..1.4).contains(&ratio),
+        "independent: measured / estimated MSE {ratio:.2}"
+    );
+    // Sobol points: it is a bound (what the editor and `render` say).
+    assert!(
+        sobol.0 <= sobol.1,
+        "Sobol: measured {} over the bound {}",
+        sobol.0,
+        sobol.1
+    );
 }
 
 #[test]

@@ -14,8 +14,9 @@ use std::time::Instant;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::tracing::{TraceKey, display_image};
+use super::tracing::{TraceKey, display_image, sampler_choice};
 use crate::global::photon::{self, PhotonMaps};
+use crate::global::sampler::SamplerKind;
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
 use crate::scene::Scene;
@@ -30,7 +31,7 @@ const CAUSTIC_COLOR: egui::Color32 = egui::Color32::from_rgb(80, 220, 255);
 
 /// What photon maps were built for: the lit scene, the time,
 /// [`photon::Settings::maps_key`] and the meshes.
-type MapsKey = (Scene, f32, (u32, u32, u64), u64);
+type MapsKey = (Scene, f32, (u32, u32, u64, SamplerKind), u64);
 
 /// Photon maps, what they were built for and how long they took.
 pub struct Maps {
@@ -284,6 +285,7 @@ pub fn photon_panel(
             .on_hover_text("Where the photons' random numbers come from");
         ui.label("seed");
     });
+    sampler_choice(ui, "photon", &mut settings.sampler);
     ui.checkbox(show_photons, "Show photons")
         .on_hover_text(SHOW_PHOTONS_TOOLTIP);
     if let Some(maps) = maps {

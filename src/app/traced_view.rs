@@ -20,7 +20,8 @@ use std::time::Instant;
 use super::background::in_background;
 use super::photon_view::{self, Maps, MapsCache};
 use super::shared::Shared;
-use super::tracing::{TraceKey, Tracer, display_image};
+use super::tracing::{TraceKey, Tracer, display_image, sampler_choice};
+use crate::global::sampler::SamplerKind;
 use crate::global::{self, MethodSettings, pathtrace, photon, raytrace};
 use crate::jobs::{JobStatus, LatestJob, Progress};
 use crate::mesh::SceneMeshes;
@@ -48,6 +49,8 @@ pub struct PathSettings {
     pub nee: bool,
     /// [`pathtrace::Settings::mis`].
     pub mis: bool,
+    /// [`pathtrace::Settings::sampler`].
+    pub sampler: SamplerKind,
 }
 
 impl Default for PathSettings {
@@ -59,6 +62,7 @@ impl Default for PathSettings {
             seed: defaults.seed,
             nee: defaults.nee,
             mis: defaults.mis,
+            sampler: defaults.sampler,
         }
     }
 }
@@ -216,6 +220,7 @@ impl TracedView {
                     seed: view.path.seed,
                     nee: view.path.nee,
                     mis: view.path.mis,
+                    sampler: view.path.sampler,
                     ..Default::default()
                 },
                 restarts: view.restarts,
@@ -460,7 +465,7 @@ impl TracedView {
                 } else {
                     ""
                 };
-                Some(path_note(traced, state, self.path.target, false))
+                Some(path_note(traced, state, &self.path, false))
             }
             _ => match status {
                 JobStatus::Running { fraction, elapsed } => Some(format!(
@@ -497,6 +502,9 @@ impl TracedView {
              tracing): soft shadows, direct light only; 0 leaves the area lights out, as in \
              Whitted's tracer, so only point, spot and directional lights light the scene",
         );
+        ui.add_enabled_ui(settings.samples > 1, |ui| {
+            sampler_choice(ui, "ray", &mut settings.sampler);
+        });
     }
 
     /// The Path tracing settings of the side panel, and where the image
@@ -517,9 +525,9 @@ impl TracedView {
                     .text("samples per pixel"),
             )
             .on_hover_text(
-                "Each pass adds one sample (a path through a random point of the pixel) to \
-                 every pixel; the standard error falls as 1/√samples. Raising the target goes \
-                 on from the samples so far",
+                "Each pass adds one sample (a path through a point of the pixel) to every \
+                 pixel; the error falls as 1/√samples, or faster with Sobol points. Raising the \
+                 target goes on from the samples so far",
             );
             path.target = limited.then_some(target);
         });
@@ -550,6 +558,7 @@ impl TracedView {
         )
         .on_hover_text(mis)
         .on_disabled_hover_text(format!("{mis}. Greyed out: it needs next-event estimation"));
+        sampler_choice(ui, "path", &mut view.path.sampler);
         ui.horizontal(|ui| {
             ui.add(egui::DragValue::new(&mut view.path.seed))
                 .on_hover_text("Where the random numbers come from: another seed, other noise");
@@ -573,11 +582,13 @@ impl TracedView {
             matches!(key.tracer, Tracer::Path { .. }) && Some(key) == wanted.as_ref()
         });
         if let Some((_, traced)) = shown {
-            ui.label(path_note(&traced, "", view.path.target, true))
+            ui.label(path_note(&traced, "", &view.path, true))
                 .on_hover_text(
                     "Samples a pixel so far; tracing time; the estimated standard error of a \
-                     pixel's mean (root mean square over the pixels) over the mean radiance; \
-                     rays (camera, bounce and shadow) a second",
+                     pixel's mean (root mean square over the pixels) over the mean radiance, \
+                     from the samples' variance: exact for independent numbers, an upper bound \
+                     for Sobol points, whose error is lower; rays (camera, bounce and shadow) a \
+                     second",
                 );
         }
     }
@@ -585,16 +596,21 @@ impl TracedView {
 
 /// Where a path-traced image stands: in a short line over the viewport
 /// (a pane may be narrow), or in full in the panel.
-fn path_note(traced: &Traced, state: &str, target: Option<u32>, full: bool) -> String {
-    let target = target.map_or("no limit".to_owned(), |t| t.to_string());
+fn path_note(traced: &Traced, state: &str, path: &PathSettings, full: bool) -> String {
+    let target = path.target.map_or("no limit".to_owned(), |t| t.to_string());
     let samples = format!("{state}{} / {target}", traced.samples);
     let (error, seconds) = (traced.relative_error(), traced.seconds);
+    // The samples' variance is plain Monte Carlo's error: with Sobol points
+    // the true error is below it.
+    let bound = path.sampler == SamplerKind::Sobol;
     if !full {
-        let error = error.map_or(String::new(), |e| format!(" · ±{:.1} %", e * 100.0));
+        let sign = if bound { "≤" } else { "±" };
+        let error = error.map_or(String::new(), |e| format!(" · {sign}{:.1} %", e * 100.0));
         return format!("{samples} spp · {seconds:.1} s{error}");
     }
-    let error = error.map_or("error: 2 samples needed".to_owned(), |e| {
-        format!("standard error {:.2} % of the mean", e * 100.0)
+    let error = error.map_or("error: 2 samples needed".to_owned(), |e| match bound {
+        true => format!("error at most {:.2} % of the mean", e * 100.0),
+        false => format!("standard error {:.2} % of the mean", e * 100.0),
     });
     format!(
         "{samples} samples per pixel · {seconds:.1} s · {error} · {:.2} Mrays/s",

@@ -1,6 +1,7 @@
 //! What the traced methods (traced_view.rs, photon_view.rs) share: what an
 //! image is traced for, and how its pixels are shown.
 
+use crate::global::sampler::SamplerKind;
 use crate::global::{pathtrace, photon, raytrace};
 use crate::scene::Scene;
 
@@ -53,4 +54,26 @@ pub fn display_image(encoded: &[glam::DVec3], (width, height): (u32, u32)) -> eg
         })
         .collect();
     egui::ColorImage::new([width as usize, height as usize], pixels)
+}
+
+/// The panels' choice of sampler (ray tracing's jitter, path tracing,
+/// photon mapping), with what each is for.
+pub fn sampler_choice(ui: &mut egui::Ui, id: &str, sampler: &mut SamplerKind) {
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_id_salt(("sampler", id))
+            .selected_text(sampler.name())
+            .show_ui(ui, |ui| {
+                for kind in SamplerKind::ALL {
+                    ui.selectable_value(sampler, kind, kind.name());
+                }
+            })
+            .response
+            .on_hover_text(
+                "Sobol (Owen-scrambled): each decision of a sample (the point in the pixel, \
+                 the light sample, each bounce's direction) is spread evenly over a pixel's \
+                 samples, so the same samples give less noise. Independent: plain random \
+                 numbers, to see what that buys. Both give the same image on any thread count",
+            );
+        ui.label("sampler");
+    });
 }

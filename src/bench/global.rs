@@ -25,6 +25,7 @@ use glam::DVec3;
 
 use crate::global::MethodSettings;
 use crate::global::image::Image;
+use crate::global::sampler::SamplerKind;
 use crate::global::world::World;
 use crate::global::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
@@ -294,6 +295,69 @@ fn write_cache(path: &Path, pixels: &[DVec3]) -> Result<(), String> {
 /// theirs.
 const REFERENCE_SEED: u64 = 0x5245_4645_5245_4e43;
 
+/// How a reference is path traced but for its samples: its own seed, and
+/// independent numbers, whose variance estimate is exact (the error
+/// measures take it off).
+pub fn reference_settings() -> pathtrace::Settings {
+    pathtrace::Settings {
+        seed: REFERENCE_SEED,
+        sampler: SamplerKind::Independent,
+        ..pathtrace::Settings::default()
+    }
+}
+
+/// The reference of `scene` at `size` by `settings`: read from the cache,
+/// else path traced (and its time) and cached.
+fn reference_timed(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    settings: pathtrace::Settings,
+    size: (u32, u32),
+) -> Result<(Reference, Option<f64>), String> {
+    let path = cache_path(scene, &settings, size);
+    let pixels = (size.0 * size.1) as usize;
+    if let Some(mut cached) = read_cache(&path, 2 * pixels) {
+        let variances = cached.split_off(pixels);
+        let reference = Reference {
+            pixels: cached,
+            variances,
+        };
+        return Ok((reference, None));
+    }
+    let (image, seconds) = path_traced(scene, meshes, settings, size)?;
+    write_cache(&path, &[&image.pixels[..], &image.variances[..]].concat())?;
+    let reference = Reference {
+        pixels: image.pixels,
+        variances: image.variances,
+    };
+    Ok((reference, Some(seconds)))
+}
+
+/// [`reference_timed`] without the time.
+pub fn reference(
+    scene: &Scene,
+    meshes: &SceneMeshes,
+    settings: pathtrace::Settings,
+    size: (u32, u32),
+) -> Result<Reference, String> {
+    Ok(reference_timed(scene, meshes, settings, size)?.0)
+}
+
+/// The pixels of `scene` at `size` that the error measures compare
+/// ([`interior`]).
+pub fn interior_mask(scene: &Scene, meshes: &SceneMeshes, size: (u32, u32)) -> Vec<bool> {
+    let (ids, normals) = first_hits(scene, meshes, size);
+    interior_of(scene, &ids, &normals, size)
+}
+
+/// [`interior`] with `scene`'s emitters left out.
+fn interior_of(scene: &Scene, ids: &[u32], normals: &[DVec3], size: (u32, u32)) -> Vec<bool> {
+    let emitter: Vec<bool> = (scene.objects.iter())
+        .map(|o| o.material.emissive.max_element() > 0.0)
+        .collect();
+    interior(ids, normals, size, &emitter)
+}
+
 /// Measures every method on `scene` (named `name`) by `plan`.
 pub fn measure(
     name: &str,
@@ -305,38 +369,12 @@ pub fn measure(
     let progress = Progress::default();
     let reference_settings = pathtrace::Settings {
         samples: plan.reference_spp,
-        seed: REFERENCE_SEED,
-        ..pathtrace::Settings::default()
+        ..reference_settings()
     };
     let reference_path = cache_path(scene, &reference_settings, size);
-    let pixels = (size.0 * size.1) as usize;
-    let (reference, reference_seconds) = match read_cache(&reference_path, 2 * pixels) {
-        Some(mut cached) => {
-            let variances = cached.split_off(pixels);
-            let reference = Reference {
-                pixels: cached,
-                variances,
-            };
-            (reference, None)
-        }
-        None => {
-            let (image, seconds) = path_traced(scene, meshes, reference_settings, size)?;
-            write_cache(
-                &reference_path,
-                &[&image.pixels[..], &image.variances[..]].concat(),
-            )?;
-            let reference = Reference {
-                pixels: image.pixels,
-                variances: image.variances,
-            };
-            (reference, Some(seconds))
-        }
-    };
+    let (reference, reference_seconds) = reference_timed(scene, meshes, reference_settings, size)?;
     let (ids, normals) = first_hits(scene, meshes, size);
-    let emitter: Vec<bool> = (scene.objects.iter())
-        .map(|o| o.material.emissive.max_element() > 0.0)
-        .collect();
-    let interior = self::interior(&ids, &normals, size, &emitter);
+    let interior = interior_of(scene, &ids, &normals, size);
     let subject = Subject {
         scene,
         meshes,

@@ -29,6 +29,10 @@ pub struct Brdf {
     wo: DVec3,
     /// The chance of sampling the diffuse lobe rather than the specular.
     diffuse_share: f64,
+    /// Whether `Ks` is not black: without a glossy lobe nothing of it is
+    /// evaluated (its `pow` was a sixth of a path's time on the Cornell
+    /// box, whose every `Ks` is 0).
+    glossy: bool,
 }
 
 impl Brdf {
@@ -52,7 +56,14 @@ impl Brdf {
             n,
             wo,
             diffuse_share: wd / (wd + ws),
+            glossy: ks != DVec3::ZERO,
         })
+    }
+
+    /// Whether both the diffuse and the glossy lobe are there, so that
+    /// [`Self::sample`] chooses between them by its first number.
+    pub fn has_two_lobes(&self) -> bool {
+        self.diffuse_share > 0.0 && self.diffuse_share < 1.0
     }
 
     /// `(s + 8) / 8π` (Blinn-Phong) or `(s + 2) / 2π` (Phong).
@@ -65,7 +76,11 @@ impl Brdf {
 
     /// `f_r(wi, wo)`.
     pub fn eval(&self, wi: DVec3) -> DVec3 {
-        self.diffuse() + self.glossy(wi)
+        if self.glossy {
+            self.diffuse() + self.glossy(wi)
+        } else {
+            self.diffuse()
+        }
     }
 
     /// `Kd/π`, the diffuse part of [`Self::eval`].
@@ -84,7 +99,10 @@ impl Brdf {
         if cos <= 0.0 {
             return 0.0;
         }
-        let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * c.max(0.0).powf(self.s);
+        if self.diffuse_share == 1.0 {
+            return cos / PI;
+        }
+        let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * power(c.max(0.0), self.s);
         let specular = match self.model {
             SpecularModel::Phong => power_pdf(reflect(-self.wo, self.n).dot(wi)),
             SpecularModel::BlinnPhong => {
@@ -128,6 +146,17 @@ impl Brdf {
         };
         let pdf = self.pdf(wi);
         (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * self.n.dot(wi) / pdf))
+    }
+}
+
+/// `c^s`, by squaring where `s` is a whole number (as a material's
+/// shininess usually is): a few multiplications instead of `pow`'s `exp2`
+/// and `log2`, to within an ulp or two.
+pub fn power(c: f64, s: f64) -> f64 {
+    if s.fract() == 0.0 && s <= 1024.0 {
+        c.powi(s as i32)
+    } else {
+        c.powf(s)
     }
 }
 

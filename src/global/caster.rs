@@ -30,6 +30,19 @@ const STACK: usize = 3 * MAX_DEPTH + 4;
 /// tenth of the caster's time in a profile of `tools/bvh-compare`.
 const SHALLOW_DEPTH: usize = 20;
 const SHALLOW_STACK: usize = 3 * SHALLOW_DEPTH + 1;
+/// A room's tree (the Cornell box's) takes a stack small enough to be
+/// zeroed in a few vector stores rather than by `memset`, which was 5 % of
+/// the path tracer's time there with the shallow stack.
+const SMALL_DEPTH: usize = 5;
+const SMALL_STACK: usize = 3 * SMALL_DEPTH + 1;
+
+/// Which stack a tree's traversal takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Depth {
+    Small,
+    Shallow,
+    Deep,
+}
 
 /// A triangle laid out for the intersection test: a corner and the edges
 /// from it.
@@ -120,8 +133,8 @@ pub struct Caster {
     packets: Vec<Packet>,
     indices: Vec<u32>,
     len: usize,
-    /// Whether the wide tree is at most [`SHALLOW_DEPTH`] deep.
-    shallow: bool,
+    /// How deep the wide tree is.
+    depth: Depth,
 }
 
 #[derive(Clone, Copy)]
@@ -215,8 +228,15 @@ impl Caster {
                 }
             }
         }
+        let deepest = depths.iter().copied().max().unwrap_or(0);
         Self {
-            shallow: depths.iter().all(|&d| d <= SHALLOW_DEPTH),
+            depth: if deepest <= SMALL_DEPTH {
+                Depth::Small
+            } else if deepest <= SHALLOW_DEPTH {
+                Depth::Shallow
+            } else {
+                Depth::Deep
+            },
             nodes,
             packets,
             indices,
@@ -252,11 +272,7 @@ impl Caster {
                 Visit::Miss
             }
         };
-        if self.shallow {
-            self.traverse::<SHALLOW_STACK>(origin, dir, t_max, visit);
-        } else {
-            self.traverse::<STACK>(origin, dir, t_max, visit);
-        }
+        self.traverse(origin, dir, t_max, visit);
         best
     }
 
@@ -271,11 +287,7 @@ impl Caster {
             }
             Visit::Miss
         };
-        if self.shallow {
-            self.traverse::<SHALLOW_STACK>(origin, dir, t_max, visit);
-        } else {
-            self.traverse::<STACK>(origin, dir, t_max, visit);
-        }
+        self.traverse(origin, dir, t_max, visit);
         found
     }
 
@@ -288,13 +300,28 @@ impl Caster {
         self.len == 0
     }
 
+    /// [`Self::traverse_with`] on the stack the tree's depth needs.
+    fn traverse(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_max: f32,
+        visit: impl FnMut(usize, f32) -> Visit,
+    ) {
+        match self.depth {
+            Depth::Small => self.traverse_with::<SMALL_STACK>(origin, dir, t_max, visit),
+            Depth::Shallow => self.traverse_with::<SHALLOW_STACK>(origin, dir, t_max, visit),
+            Depth::Deep => self.traverse_with::<STACK>(origin, dir, t_max, visit),
+        }
+    }
+
     /// Visits the packets of every leaf the ray reaches before the limit
     /// (`t_max`, then each nearer hit's), nearer boxes first. Each box is
     /// tested once, with its siblings, and its entry distance kept on the
     /// stack: one entered beyond a limit that shrank since is skipped.
     /// `N`, the stack's length, is at least `3 · depth + 1` for the tree's
     /// depth: each wide node on the way down leaves at most three siblings.
-    fn traverse<const N: usize>(
+    fn traverse_with<const N: usize>(
         &self,
         origin: Vec3,
         dir: Vec3,
@@ -678,10 +705,10 @@ mod tests {
             .collect();
         triangles.extend(shifted);
         let caster = Caster::new(&triangles);
-        assert!(caster.shallow);
+        assert_eq!(caster.depth, Depth::Shallow);
         // The same tree through the long stack deep trees take.
         let deep = Caster {
-            shallow: false,
+            depth: Depth::Deep,
             ..Caster::new(&triangles)
         };
         let mut rng = 0x2545_f491_4f6c_dd1du64;
@@ -715,6 +742,34 @@ mod tests {
             }
         }
         assert!(hits > 1000, "most rays hit ({hits})");
+    }
+
+    #[test]
+    fn a_small_tree_on_its_small_stack_finds_what_the_long_stack_finds() {
+        let mesh = crate::mesh::sphere(6).expect("a sphere");
+        let triangles: Vec<[Vec3; 3]> = (mesh.triangles.iter())
+            .map(|t| t.map(|i| mesh.positions[i as usize]))
+            .collect();
+        let small = Caster::new(&triangles);
+        assert_eq!(small.depth, Depth::Small);
+        let deep = Caster {
+            depth: Depth::Deep,
+            ..Caster::new(&triangles)
+        };
+        let mut hits = 0;
+        for k in 0..500 {
+            let a = k as f32 * 0.37;
+            let origin = Vec3::new(a.cos(), a.sin(), (a * 0.3).cos()) * 3.0;
+            let dir = Vec3::new((a * 1.7).sin(), (a * 2.3).cos(), a.sin()) * 0.4 - origin;
+            let found = small.nearest(origin, dir, f32::INFINITY);
+            assert_eq!(found, deep.nearest(origin, dir, f32::INFINITY));
+            assert_eq!(
+                found.map(|h| h.triangle),
+                brute_nearest(&triangles, origin, dir).map(|e| e.1)
+            );
+            hits += usize::from(found.is_some());
+        }
+        assert!(hits > 250, "most rays hit ({hits})");
     }
 
     #[test]

@@ -22,8 +22,25 @@ pub fn point_on_triangle([a, b, c]: &[DVec3; 3], su: f64, sv: f64) -> DVec3 {
 /// with chance its weight over the total (the last where rounding reaches
 /// past it); `None` when there is none.
 pub fn pick_from(cumulative: &[f64], u: f64) -> Option<usize> {
+    Some(pick_and_rescale(cumulative, u)?.0)
+}
+
+/// [`pick_from`], and where `u` fell within the entry's share, again
+/// uniform in `[0, 1)`: one number picks the entry and starts what comes
+/// next, so that a stratified pair stays stratified over the union of the
+/// entries (the two triangles of a quad light, say).
+pub fn pick_and_rescale(cumulative: &[f64], u: f64) -> Option<(usize, f64)> {
     let total = *cumulative.last()?;
-    Some((cumulative.partition_point(|&c| c <= u * total)).min(cumulative.len() - 1))
+    let at = u * total;
+    let k = (cumulative.partition_point(|&c| c <= at)).min(cumulative.len() - 1);
+    let start = if k == 0 { 0.0 } else { cumulative[k - 1] };
+    let width = cumulative[k] - start;
+    let within = if width > 0.0 {
+        (at - start) / width
+    } else {
+        0.0
+    };
+    Some((k, within.clamp(0.0, 1.0 - f64::EPSILON)))
 }
 
 /// A scene's emitting triangles (those with a plane whose `Ke` has power;
@@ -70,23 +87,18 @@ impl Emitters {
         self.indices.is_empty()
     }
 
-    /// A point on an emitter from three uniform numbers: the triangle
-    /// picked by power, the point uniform over it; the triangle's index
-    /// and the point, `None` in a scene without emitters.
-    pub fn point(
-        &self,
-        triangles: &[WorldTriangle],
-        [u, su, sv]: [f64; 3],
-    ) -> Option<(usize, DVec3)> {
-        let index = self.indices[pick_from(&self.cumulative, u)?];
-        Some((
-            index,
-            point_on_triangle(&triangles[index].positions, su, sv),
-        ))
+    /// A point on an emitter from two uniform numbers: the triangle
+    /// picked by power (by the first, rescaled to start the point), the
+    /// point uniform over it; the triangle's index and the point, `None` in
+    /// a scene without emitters.
+    pub fn point(&self, triangles: &[WorldTriangle], [u, v]: [f64; 2]) -> Option<(usize, DVec3)> {
+        let (k, su) = pick_and_rescale(&self.cumulative, u)?;
+        let index = self.indices[k];
+        Some((index, point_on_triangle(&triangles[index].positions, su, v)))
     }
 
     /// A shadow ray's target seen from `p`: a point picked as by
-    /// [`Self::point`] from three uniform numbers, with the unit direction
+    /// [`Self::point`] from two uniform numbers, with the unit direction
     /// to it, its squared distance and the cosine at the emitter; `None`
     /// without emitters, on `p` itself, or where the point's front faces
     /// away from `p` (it emits nothing that way).
@@ -94,7 +106,7 @@ impl Emitters {
         &self,
         triangles: &[WorldTriangle],
         p: DVec3,
-        u: [f64; 3],
+        u: [f64; 2],
     ) -> Option<LightSample> {
         let (index, q) = self.point(triangles, u)?;
         let to = q - p;

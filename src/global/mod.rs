@@ -19,7 +19,7 @@ mod kdtree;
 pub mod lights;
 mod method;
 mod rows;
-pub(crate) mod sampler;
+pub mod sampler;
 
 pub mod pathtrace;
 pub mod photon;

@@ -13,16 +13,18 @@
 //! Past [`ROULETTE_AFTER`] bounces Russian roulette ends paths in
 //! proportion to what they can still carry.
 //!
-//! Every sample of every pixel draws its random numbers from a generator
-//! seeded by the settings' seed, the pixel and the sample index alone: the
-//! image is the same, bit for bit, on any thread count.
+//! Every sample of every pixel draws its numbers from [`Sampler`], keyed
+//! by the settings' seed, the pixel and the sample index alone: the image
+//! is the same, bit for bit, on any thread count. Each bounce's light
+//! sample and scatter are decisions of their own, stratified over the
+//! pixel's samples by the Sobol sampler.
 
 use glam::DVec3;
 
 use super::brdf::power_heuristic;
 use super::image::{Image, PixelSamples};
 use super::rows::trace_rows;
-use super::sampler::Rng;
+use super::sampler::{Decision, Sampler, SamplerKind};
 use super::surface::Surface;
 use super::world::World;
 use crate::geometry::{InputError, PixelRays, check_inputs};
@@ -69,6 +71,8 @@ pub struct Settings {
     /// emission a BRDF-sampled bounce hits is ignored: unbiased too, each
     /// light path counted once. Without `nee` it changes nothing.
     pub mis: bool,
+    /// Where the numbers come from.
+    pub sampler: SamplerKind,
 }
 
 impl Default for Settings {
@@ -80,6 +84,7 @@ impl Default for Settings {
             first_sample: 0,
             nee: true,
             mis: true,
+            sampler: SamplerKind::default(),
         }
     }
 }
@@ -121,10 +126,11 @@ pub fn render(
         let mut samples = PixelSamples::default();
         let first = settings.first_sample;
         for k in first..first.saturating_add(settings.samples) {
-            let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
-            let (px, py) = (f64::from(x) + rng.next(), f64::from(y) + rng.next());
-            let (origin, dir) = rays.ray_through(px, py);
-            samples.add(tracer.radiance(origin, dir, settings.depth, &mut rng, count));
+            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
+            let [u, v, light_u, light_v] = sampler.get(Decision::Pixel);
+            let (origin, dir) = rays.ray_through(f64::from(x) + u, f64::from(y) + v);
+            let light = [light_u, light_v];
+            samples.add(tracer.radiance(origin, dir, settings.depth, (&sampler, light), count));
         }
         samples.mean_and_variance(settings.samples)
     });
@@ -162,13 +168,15 @@ struct Bounce {
 
 impl PathTracer<'_> {
     /// One path's estimate of the radiance along the camera ray
-    /// `origin + t · dir`, `t` in `(0, 1)` (near to far plane).
+    /// `origin + t · dir`, `t` in `(0, 1)` (near to far plane), drawing
+    /// from `sampler`; `light` picks the point on the lights seen from the
+    /// first hit (the pixel decision's last two numbers).
     fn radiance(
         &self,
         origin: DVec3,
         dir: DVec3,
         depth: u32,
-        rng: &mut Rng,
+        (sampler, mut light): (&Sampler, [f64; 2]),
         count: &mut u64,
     ) -> DVec3 {
         let (mut origin, mut dir, mut t_max) = (origin, dir, 1.0f32);
@@ -227,11 +235,22 @@ impl PathTracer<'_> {
             let brdf_share = weights[0] / sum;
             if let (Some(brdf), true) = (&s.brdf, self.nee) {
                 let share = self.mis.then_some(brdf_share);
-                total += throughput * self.world.direct(brdf, s.p, s.above(), share, rng, count);
+                total += throughput * self.world.direct(brdf, s.p, s.above(), share, light, count);
             }
-
-            let pick = rng.next() * sum;
-            let u = [rng.next(), rng.next(), rng.next()];
+            // Drawn only where there is something to choose: a surface of
+            // one lobe, before roulette starts, takes none.
+            let lobes = weights.iter().filter(|&&w| w > 0.0).count();
+            let two_brdf_lobes = s.brdf.is_some_and(|b| b.has_two_lobes());
+            let [pick, lobe, roulette, _] =
+                match lobes > 1 || two_brdf_lobes || bounce >= ROULETTE_AFTER {
+                    true => sampler.get(Decision::Choices { vertex: bounce }),
+                    false => [0.0; 4],
+                };
+            // This vertex's direction and the next one's point on the
+            // lights: one set, so that the two are stratified together.
+            let [dir_u, dir_v, next_u, next_v] = sampler.get(Decision::Bounce { vertex: bounce });
+            light = [next_u, next_v];
+            let (pick, u) = (pick * sum, [lobe, dir_u, dir_v]);
             if pick < weights[0] {
                 let Some(brdf) = &s.brdf else { break };
                 let Some((wi, pdf, weight)) = brdf.sample(u) else {
@@ -263,7 +282,7 @@ impl PathTracer<'_> {
             t_max = f32::INFINITY;
             if bounce >= ROULETTE_AFTER {
                 let survival = throughput.max_element().min(MAX_SURVIVAL);
-                if rng.next() >= survival {
+                if roulette >= survival {
                     break;
                 }
                 throughput /= survival;

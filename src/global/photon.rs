@@ -43,6 +43,7 @@
 //! on any thread count.
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -54,7 +55,7 @@ use super::kdtree::{KdTree, Nearest};
 use super::lights::{pick_from, triangle_area};
 use super::raytrace::image_of;
 use super::rows::trace_rows;
-use super::sampler::Rng;
+use super::sampler::{Decision, Sampler, SamplerKind};
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
@@ -110,6 +111,9 @@ pub struct Settings {
     /// mirrors and glass.
     pub depth: u32,
     pub seed: u64,
+    /// Where the numbers come from (photons, camera samples, light samples
+    /// and gather rays).
+    pub sampler: SamplerKind,
     /// Camera samples per pixel: 1 is the pixel center; more are uniform
     /// over the pixel and averaged.
     pub samples: u32,
@@ -129,6 +133,7 @@ impl Default for Settings {
             final_gather: 0,
             depth: DEFAULT_DEPTH,
             seed: 0,
+            sampler: SamplerKind::default(),
             samples: 1,
             light_samples: DEFAULT_LIGHT_SAMPLES,
         }
@@ -136,14 +141,14 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// What [`PhotonMaps::build`] reads (photons, depth, seed): maps built
-    /// with equal keys for the same scene and time are the same, whatever
-    /// the other fields.
-    pub fn maps_key(&self) -> (u32, u32, u64) {
-        (self.photons, self.depth, self.seed)
+    /// What [`PhotonMaps::build`] reads (photons, depth, seed, sampler):
+    /// maps built with equal keys for the same scene and time are the same,
+    /// whatever the other fields.
+    pub fn maps_key(&self) -> (u32, u32, u64, SamplerKind) {
+        (self.photons, self.depth, self.seed, self.sampler)
     }
 
-    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32, u32) {
+    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32, u32, SamplerKind) {
         (
             self.photons,
             self.k,
@@ -153,6 +158,7 @@ impl Settings {
             self.seed,
             self.samples,
             self.light_samples,
+            self.sampler,
         )
     }
 
@@ -238,7 +244,7 @@ pub struct PhotonMaps {
     emitted: u32,
     /// The caster the photons were traced with, kept to say which a camera
     /// sees ([`PhotonMaps::visible_from`]).
-    caster: Caster,
+    caster: Arc<Caster>,
 }
 
 impl PhotonMaps {
@@ -372,14 +378,15 @@ pub fn render_with(
         let mut samples = PixelSamples::default();
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
-            let mut rng = Rng::new([settings.seed, x.into(), y.into(), k.into()]);
+            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
             let (px, py) = if settings.samples == 1 {
                 (f64::from(x) + 0.5, f64::from(y) + 0.5)
             } else {
-                (f64::from(x) + rng.next(), f64::from(y) + rng.next())
+                let [u, v, ..] = sampler.get(Decision::Pixel);
+                (f64::from(x) + u, f64::from(y) + v)
             };
             let (origin, dir) = rays.ray_through(px, py);
-            let (c, hit) = camera.radiance(origin, dir, &mut rng, count);
+            let (c, hit) = camera.radiance(origin, dir, &sampler, count);
             samples.add(c);
             if object == BACKGROUND {
                 object = hit;
@@ -520,10 +527,17 @@ impl<'a> Shooter<'a> {
 
     /// Traces photon `index`, storing it where it lands on surfaces.
     fn trace(&self, index: u32, stores: &mut Stores) {
-        let mut rng = Rng::new([self.settings.seed, index.into(), PHOTON_STREAM, 0]);
+        // The photon index is the sample index: the photons are one
+        // sequence, each decision stratified over them.
+        let sampler = Sampler::new(
+            self.settings.sampler,
+            [self.settings.seed, PHOTON_STREAM, 0],
+            index,
+        );
+        let [su, sv, source_pick, _] = sampler.get(Decision::Emission { draw: 0 });
         let (Some(&total), Some(k)) = (
             self.cumulative.last(),
-            pick_from(&self.cumulative, rng.next()),
+            pick_from(&self.cumulative, source_pick),
         ) else {
             return;
         };
@@ -532,7 +546,10 @@ impl<'a> Shooter<'a> {
         }
         let (source, power) = self.sources[k];
         let chance = power.element_sum() / total;
-        let Some((mut origin, mut dir, mut power, light)) = self.emit(source, power, &mut rng)
+        let direction = sampler.get(Decision::Emission { draw: 1 });
+        let (point, direction) = ([su, sv], [direction[0], direction[1]]);
+        let Some((mut origin, mut dir, mut power, light)) =
+            self.emit(source, power, point, direction)
         else {
             return;
         };
@@ -566,11 +583,14 @@ impl<'a> Shooter<'a> {
             let (km, kt, _) = s.delta_weights();
             let albedo = [s.brdf_weight(), km.element_sum(), kt.element_sum()].map(|a| a / 3.0);
             let scale = albedo.iter().sum::<f64>().max(1.0);
-            let u = rng.next() * scale;
+            let [dir_u, dir_v, u, lobe] = sampler.get(Decision::Scatter {
+                vertex: bounce,
+                draw: 0,
+            });
+            let (u, lobe) = (u * scale, [lobe, dir_u, dir_v]);
             if u < albedo[0] {
                 let Some(brdf) = &s.brdf else { return };
-                let Some((wi, _, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()])
-                else {
+                let Some((wi, _, weight)) = brdf.sample(lobe) else {
                     return;
                 };
                 if wi.dot(s.side.face) <= 0.0 {
@@ -599,20 +619,21 @@ impl<'a> Shooter<'a> {
 
     /// A photon's start, unit direction and power (the source's, before
     /// dividing by the photons it sends), and the delta light whose falloff
-    /// scales it at its first hit.
+    /// scales it at its first hit; `point` picks the point on an emitter,
+    /// `[u, v]` the direction.
     fn emit(
         &self,
         source: Source,
         power: DVec3,
-        rng: &mut Rng,
+        point: [f64; 2],
+        [u, v]: [f64; 2],
     ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
         let Source::Delta(i) = source else {
             let world = &self.scenery.world;
-            let (index, q) =
-                (world.emitters).point(&world.triangles, [rng.next(), rng.next(), rng.next()])?;
+            let (index, q) = (world.emitters).point(&world.triangles, point)?;
             let t = &world.triangles[index];
             let face = t.face_normal?;
-            let dir = cosine_around(face, rng.next(), rng.next());
+            let dir = cosine_around(face, u, v);
             let offset = ray_offset(&t.positions);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
@@ -624,7 +645,6 @@ impl<'a> Shooter<'a> {
             return Some((q + face * offset, dir, colour * power.element_sum(), None));
         };
         let light = &self.scenery.world.lights[i];
-        let (u, v) = (rng.next(), rng.next());
         match light.geometry {
             LightGeometry::Directional { direction } => {
                 let (r, phi) = (u.sqrt() * self.radius, 2.0 * PI * v);
@@ -692,15 +712,22 @@ enum Photons {
 impl CameraPass<'_> {
     /// The radiance along the camera ray `origin + t · dir`, `t` in
     /// `(0, 1)`, and the object it hits first.
-    fn radiance(&self, origin: DVec3, dir: DVec3, rng: &mut Rng, count: &mut u64) -> (DVec3, u32) {
+    fn radiance(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        sampler: &Sampler,
+        count: &mut u64,
+    ) -> (DVec3, u32) {
         let mut total = DVec3::ZERO;
+        let mut lobe = |vertex| sampler.get(Decision::Scatter { vertex, draw: 0 })[2];
         let first = self.walk(
             origin,
             dir,
             1.0,
-            rng,
+            &mut lobe,
             count,
-            &mut |s, throughput, rng, count| {
+            &mut |s, throughput, vertex, count| {
                 let mut c = if s.side.front {
                     s.shading.ke
                 } else {
@@ -708,13 +735,15 @@ impl CameraPass<'_> {
                 };
                 if let Some(brdf) = &s.brdf {
                     let n = self.settings.light_samples;
-                    let direct: DVec3 = (0..n).map(|_| self.direct(s, brdf, rng, count)).sum();
+                    let direct: DVec3 = (0..n)
+                        .map(|draw| self.direct(s, brdf, sampler, vertex, draw, count))
+                        .sum();
                     c += direct / f64::from(n);
                     c += self.estimate(&self.maps.caustic, s, brdf, Photons::All);
                     c += if self.settings.final_gather == 0 {
                         self.estimate(&self.maps.global, s, brdf, Photons::Indirect)
                     } else {
-                        self.gather(s, brdf, rng, count)
+                        self.gather(s, brdf, sampler, vertex, count)
                     };
                 }
                 total += throughput * c;
@@ -729,15 +758,31 @@ impl CameraPass<'_> {
     /// The direct light at `s` as the path tracer finds it: light sampling,
     /// and the emission a BRDF sample hits, weighed by multiple importance
     /// sampling (light sampling alone has a heavy tail where an emitter
-    /// meets the surface, as in a room's corners).
-    fn direct(&self, s: &Surface, brdf: &Brdf, rng: &mut Rng, count: &mut u64) -> DVec3 {
+    /// meets the surface, as in a room's corners). The light sample `draw`
+    /// of the walk's `vertex`.
+    fn direct(
+        &self,
+        s: &Surface,
+        brdf: &Brdf,
+        sampler: &Sampler,
+        vertex: u32,
+        draw: u32,
+        count: &mut u64,
+    ) -> DVec3 {
         let world = &self.scenery.world;
-        let mut c = world.direct(brdf, s.p, s.above(), Some(1.0), rng, count);
-        let Some((wi, pdf, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
-            return c;
+        let [su, sv, ..] = sampler.get(Decision::Light { vertex, draw });
+        let mut light = world.direct(brdf, s.p, s.above(), Some(1.0), [su, sv], count);
+        // Scatter draw 0 is the walk's lobe; the light samples' BRDF
+        // samples follow.
+        let [dir_u, dir_v, _, lobe] = sampler.get(Decision::Scatter {
+            vertex,
+            draw: 1 + draw,
+        });
+        let Some((wi, pdf, weight)) = brdf.sample([lobe, dir_u, dir_v]) else {
+            return light;
         };
         if wi.dot(s.side.face) <= 0.0 {
-            return c;
+            return light;
         }
         *count += 1;
         if let Some((y, hit)) = self.scenery.hit(s.above(), wi, f32::INFINITY)
@@ -745,30 +790,44 @@ impl CameraPass<'_> {
             && y.shading.ke != DVec3::ZERO
         {
             let light_pdf = (world.emitters).pdf(&world.triangles, hit.triangle, s.p, y.p);
-            c += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
+            light += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
         }
-        c
+        light
     }
 
     /// The indirect light at `s` by final gathering: the mean over
     /// BRDF-sampled rays of what the maps estimate where each lands
-    /// (through mirrors and glass), its emission left out (light sampling
-    /// and the caustic map count the light that comes that way).
-    fn gather(&self, s: &Surface, brdf: &Brdf, rng: &mut Rng, count: &mut u64) -> DVec3 {
+    /// (through mirrors and glass, their lobes picked by hashed numbers),
+    /// its emission left out (light sampling and the caustic map count the
+    /// light that comes that way).
+    fn gather(
+        &self,
+        s: &Surface,
+        brdf: &Brdf,
+        sampler: &Sampler,
+        vertex: u32,
+        count: &mut u64,
+    ) -> DVec3 {
         let mut sum = DVec3::ZERO;
-        for _ in 0..self.settings.final_gather {
-            let Some((wi, _, weight)) = brdf.sample([rng.next(), rng.next(), rng.next()]) else {
+        for ray in 0..self.settings.final_gather {
+            let decision = Decision::Scatter {
+                vertex,
+                draw: 1 + self.settings.light_samples + ray,
+            };
+            let [dir_u, dir_v, _, lobe] = sampler.get(decision);
+            let Some((wi, _, weight)) = brdf.sample([lobe, dir_u, dir_v]) else {
                 continue;
             };
             if wi.dot(s.side.face) <= 0.0 {
                 continue;
             }
             let mut found = DVec3::ZERO;
+            let mut stream = sampler.stream(decision);
             self.walk(
                 s.above(),
                 wi,
                 f32::INFINITY,
-                rng,
+                &mut |_| stream.next(),
                 count,
                 &mut |y, throughput, _, _| {
                     if let Some(b) = &y.brdf {
@@ -784,16 +843,17 @@ impl CameraPass<'_> {
     }
 
     /// Follows the ray through mirrors and glass (one lobe by weight at
-    /// each hit) for up to `depth` bounces, calling `at` with every surface
-    /// it meets and the throughput to it; the first object hit.
+    /// each hit, by `lobe(vertex)`, a uniform number) for up to `depth`
+    /// bounces, calling `at` with every surface it meets, the throughput to
+    /// it and its vertex; the first object hit.
     fn walk(
         &self,
         mut origin: DVec3,
         dir: DVec3,
         mut t_max: f32,
-        rng: &mut Rng,
+        lobe: &mut dyn FnMut(u32) -> f64,
         count: &mut u64,
-        at: &mut dyn FnMut(&Surface, DVec3, &mut Rng, &mut u64),
+        at: &mut dyn FnMut(&Surface, DVec3, u32, &mut u64),
     ) -> Option<u32> {
         // A camera ray's direction spans the near to far plane: `t_max` of
         // it, in units of its length.
@@ -808,12 +868,12 @@ impl CameraPass<'_> {
                 break;
             };
             first.get_or_insert(hit.object);
-            at(&s, throughput, rng, count);
+            at(&s, throughput, bounce, count);
             let (km, kt, sum) = s.delta_weights();
             if bounce == self.settings.depth || sum <= 0.0 {
                 break;
             }
-            let glass = rng.next() * sum >= km.element_sum();
+            let glass = lobe(bounce) * sum >= km.element_sum();
             let k = if glass { kt } else { km };
             throughput *= k * sum / k.element_sum();
             (origin, dir) = s.delta(glass);

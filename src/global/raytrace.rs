@@ -19,7 +19,7 @@ use super::brdf::Brdf;
 use super::image::{Image, PixelSamples};
 use super::lights::LightSample;
 use super::rows::trace_rows;
-use super::sampler::{Rng, split_mix, unit_interval};
+use super::sampler::{Decision, Rng, Sampler, SamplerKind};
 use super::surface::{Side, ray_offset};
 use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs};
@@ -58,6 +58,9 @@ pub struct Settings {
     /// Where the jitter and the light samples come from: each pixel's
     /// follow from it and the pixel alone, whatever the thread count.
     pub seed: u64,
+    /// Where the jitter over the pixel comes from (the area lights' samples
+    /// are hashed numbers either way).
+    pub sampler: SamplerKind,
 }
 
 impl Default for Settings {
@@ -67,6 +70,7 @@ impl Default for Settings {
             samples: 1,
             light_samples: DEFAULT_LIGHT_SAMPLES,
             seed: 0,
+            sampler: SamplerKind::default(),
         }
     }
 }
@@ -102,7 +106,7 @@ pub fn coverage(
         depth: 0,
         samples: 1,
         light_samples: 0,
-        seed: 0,
+        ..Settings::default()
     };
     let image = render(scene, meshes, time, settings, size, progress)?;
     Ok(image.and_then(|image| image.object_ids))
@@ -139,9 +143,9 @@ pub fn render(
         let mut samples = PixelSamples::default();
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
-            let (px, py) = sample_position(settings, x, y, k);
-            // Another stream than the jitter's, which is a hash of the same key.
-            let mut rng = Rng::new([!settings.seed, x.into(), y.into(), k.into()]);
+            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
+            let (px, py) = sample_position(settings.samples, &sampler, x, y);
+            let mut rng = sampler.stream(Decision::Light { vertex: 0, draw: 0 });
             let (origin, dir) = rays.ray_through(px, py);
             // From the near plane (t = 0) to the far plane (t = 1), as on the GPU.
             let camera = Ray {
@@ -185,18 +189,16 @@ pub(crate) fn image_of(
     }
 }
 
-/// Where sample `k` of pixel `(x, y)` looks, in pixels from the image's top
-/// left: the center for one sample, else uniform over the pixel from a hash
-/// of the seed, the pixel and `k` (no state shared between pixels).
-fn sample_position(settings: Settings, x: u32, y: u32, k: u32) -> (f64, f64) {
+/// Where a sample of pixel `(x, y)` looks, in pixels from the image's top
+/// left: the center for one sample, else over the pixel by `sampler`'s
+/// pixel decision.
+fn sample_position(samples: u32, sampler: &Sampler, x: u32, y: u32) -> (f64, f64) {
     let (x, y) = (f64::from(x), f64::from(y));
-    if settings.samples == 1 {
+    if samples == 1 {
         return (x + 0.5, y + 0.5);
     }
-    let key = [x as u64, y as u64, u64::from(k)]
-        .into_iter()
-        .fold(settings.seed, |h, v| split_mix(h ^ v));
-    (x + unit_interval(key), y + unit_interval(split_mix(key)))
+    let [u, v, ..] = sampler.get(Decision::Pixel);
+    (x + u, y + v)
 }
 
 /// `origin + t · dir` for `t` in `(0, t_max)`.
@@ -377,7 +379,7 @@ impl Whitted<'_> {
     ) -> (DVec3, DVec3) {
         let (mut diffuse, mut glossy) = (DVec3::ZERO, DVec3::ZERO);
         for _ in 0..self.light_samples {
-            let u = [rng.next(), rng.next(), rng.next()];
+            let u = [rng.next(), rng.next()];
             let Some(LightSample {
                 index,
                 q,
@@ -465,14 +467,12 @@ mod tests {
 
     #[test]
     fn jitter_stays_in_the_pixel_and_one_sample_is_the_center() {
-        let one = Settings::default();
-        assert_eq!(sample_position(one, 3, 4, 0), (3.5, 4.5));
-        let many = Settings {
-            samples: 16,
-            seed: 7,
-            ..one
+        let at = |samples, seed, k| {
+            let sampler = Sampler::new(SamplerKind::Sobol, [seed, 3, 4], k);
+            sample_position(samples, &sampler, 3, 4)
         };
-        let positions: Vec<_> = (0..16).map(|k| sample_position(many, 3, 4, k)).collect();
+        assert_eq!(at(1, 0, 0), (3.5, 4.5));
+        let positions: Vec<_> = (0..16).map(|k| at(16, 7, k)).collect();
         for &(x, y) in &positions {
             assert!(
                 (3.0..4.0).contains(&x) && (4.0..5.0).contains(&y),
@@ -480,8 +480,7 @@ mod tests {
             );
         }
         assert_ne!(positions[0], positions[1]);
-        let reseeded = Settings { seed: 8, ..many };
-        assert_ne!(sample_position(reseeded, 3, 4, 0), positions[0]);
+        assert_ne!(at(16, 8, 0), positions[0]);
     }
 
     #[test]

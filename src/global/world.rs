@@ -1,25 +1,34 @@
-//! The world the tracers trace, built once per lit scene: its triangles in
-//! world space, their BVH, the delta lights where the time puts them, and
-//! the emitters' table; and the direct light at a point (next-event
-//! estimation), which path tracing and photon mapping's gather share.
+//! The world the tracers trace: its triangles in world space, their BVH,
+//! the delta lights where the time puts them, and the emitters' table; and
+//! the direct light at a point (next-event estimation), which path tracing
+//! and photon mapping's gather share.
+//!
+//! The triangles and their BVH, which only the objects' meshes and
+//! transforms decide, are built once and kept ([`Geometry`]) for every
+//! world of the same shapes that follows, whichever method asks: the
+//! editor's path-tracing passes, photon mapping's two passes, the coverage
+//! pass, and every light move, camera move, material or setting change
+//! between them. The lights and the emitters' table (linear in the
+//! triangles, no tree) are made per world.
 
+use std::cell::RefCell;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use glam::DVec3;
 
 use super::brdf::{Brdf, power_heuristic};
 use super::caster::Caster;
 use super::lights::{Emitters, LightSample};
-use super::sampler::Rng;
 use crate::geometry::{WorldTriangle, world_triangles};
-use crate::mesh::SceneMeshes;
-use crate::scene::Scene;
+use crate::mesh::{Mesh, SceneMeshes};
+use crate::scene::{Scene, Transform};
 use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff};
 
 pub(crate) struct World<'a> {
     pub(crate) scene: &'a Scene,
-    pub(crate) triangles: Vec<WorldTriangle>,
-    pub(crate) caster: Caster,
+    pub(crate) triangles: Arc<[WorldTriangle]>,
+    pub(crate) caster: Arc<Caster>,
     pub(crate) lights: Vec<ShadingLight>,
     /// The emitting triangles light sampling picks from (none without
     /// `area_lights`).
@@ -36,13 +45,9 @@ impl<'a> World<'a> {
         time: f32,
         area_lights: bool,
     ) -> Self {
-        let triangles = world_triangles(scene, meshes, |_| true);
-        let caster = Caster::new(
-            &triangles
-                .iter()
-                .map(|t| t.positions.map(|p| p.as_vec3()))
-                .collect::<Vec<_>>(),
-        );
+        let Geometry {
+            triangles, caster, ..
+        } = Geometry::of(scene, meshes);
         let emitters = match area_lights {
             true => Emitters::new(scene, &triangles),
             false => Emitters::new(scene, &[]),
@@ -58,18 +63,26 @@ impl<'a> World<'a> {
         }
     }
 
+    /// Whether this world's triangles and BVH were kept from an earlier
+    /// world (the same meshes and transforms) rather than built.
+    #[cfg(test)]
+    pub(crate) fn shares_geometry_with(&self, other: &World) -> bool {
+        Arc::ptr_eq(&self.caster, &other.caster)
+    }
+
     /// Next-event estimation at `p` (whose shadow rays leave from `above`):
     /// every delta light (SPEC.md 8.1's `f_r · π · C · att · spot · N·L ·
     /// vis`) and one point on an emissive triangle, weighted against the
     /// BRDF's sampling, chosen with chance `brdf_share`, by the power
-    /// heuristic (no share: the light sample counts in full).
+    /// heuristic (no share: the light sample counts in full); `u` picks the
+    /// emitter and the point on it ([`Emitters::point`]).
     pub(crate) fn direct(
         &self,
         brdf: &Brdf,
         p: DVec3,
         above: DVec3,
         brdf_share: Option<f64>,
-        rng: &mut Rng,
+        u: [f64; 2],
         count: &mut u64,
     ) -> DVec3 {
         let mut sum = DVec3::ZERO;
@@ -99,7 +112,6 @@ impl<'a> World<'a> {
                 sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
             }
         }
-        let u = [rng.next(), rng.next(), rng.next()];
         let Some(LightSample {
             index,
             q,
@@ -130,5 +142,81 @@ impl<'a> World<'a> {
             None => 1.0,
         };
         sum + brdf.eval(wi) * cos * ke * weight / light_pdf
+    }
+}
+
+/// What decides a world's triangles: per object its transform and mesh
+/// (by identity: a mesh is never changed in place once shared).
+type GeometryKey = Vec<(Transform, Arc<Mesh>)>;
+
+/// A scene's triangles in world space and their BVH.
+#[derive(Clone)]
+struct Geometry {
+    key: GeometryKey,
+    triangles: Arc<[WorldTriangle]>,
+    caster: Arc<Caster>,
+}
+
+thread_local! {
+    /// The last geometry this thread built: the next world of the same
+    /// shapes takes it. Per thread, because each of the editor's workers
+    /// traces one scene after another, while other threads (tests, the
+    /// bench) may trace other scenes at the same time.
+    static LAST_GEOMETRY: RefCell<Option<Geometry>> = const { RefCell::new(None) };
+}
+
+impl Geometry {
+    /// `scene`'s geometry: the last one built if that was of the same
+    /// meshes and transforms, else a new one (then kept in its place).
+    fn of(scene: &Scene, meshes: &SceneMeshes) -> Self {
+        let key: GeometryKey = (scene.objects.iter())
+            .zip(&meshes.0)
+            .map(|(o, m)| (o.transform.clone(), Arc::clone(m)))
+            .collect();
+        let same = |g: &&Geometry| {
+            g.key.len() == key.len()
+                && (g.key.iter().zip(&key)).all(|(a, b)| a.0 == b.0 && Arc::ptr_eq(&a.1, &b.1))
+        };
+        if let Some(kept) = LAST_GEOMETRY.with_borrow(|last| last.as_ref().filter(same).cloned()) {
+            return kept;
+        }
+        let triangles: Arc<[WorldTriangle]> = world_triangles(scene, meshes, |_| true).into();
+        let caster = Arc::new(Caster::new(
+            &(triangles.iter())
+                .map(|t| t.positions.map(|p| p.as_vec3()))
+                .collect::<Vec<_>>(),
+        ));
+        let built = Self {
+            key,
+            triangles,
+            caster,
+        };
+        LAST_GEOMETRY.set(Some(built.clone()));
+        built
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::SceneMeshes;
+
+    #[test]
+    fn a_world_of_the_same_shapes_keeps_the_triangles_and_bvh_and_a_moved_object_does_not() {
+        let mut scene = Scene::default();
+        let meshes = SceneMeshes::build(&scene).expect("the default scene's meshes");
+        let original = scene.clone();
+        let first = World::new(&original, &meshes, 0.0, true);
+        // Another time (the lights move), camera and material: the same shapes.
+        scene.camera.distance *= 1.5;
+        scene.objects[0].material.diffuse *= 0.5;
+        let later = World::new(&scene, &meshes, 3.0, true);
+        assert!(later.shares_geometry_with(&first));
+        let mut moved_scene = scene.clone();
+        moved_scene.objects[0].transform.translation.x += 0.25;
+        let moved = World::new(&moved_scene, &meshes, 3.0, true);
+        assert!(!moved.shares_geometry_with(&first));
+        let x = |w: &World| w.triangles[0].positions[0].x;
+        assert!((x(&moved) - x(&first) - 0.25).abs() < 1e-6);
     }
 }

@@ -1,0 +1,242 @@
+//! `shadelab bench --efficiency [--baseline BINARY]` (issue 19): the path
+//! tracer's efficiency `1 / (MSE × time)` on the Cornell box at 256×256 and
+//! 256 samples a pixel, per sampler, and, given another build's binary,
+//! that build's beside it, measured in one run.
+//!
+//! Every contender is a whole `render` process (start-up, scene, world,
+//! tracing and writing the EXR: what a user waits for), timed by the wall
+//! clock, run in turn round after round so that the machine's load falls on
+//! all alike. Each round has its own seed, so the rounds' errors are
+//! independent. The error is the relative RMSE of the EXR's linear
+//! radiance against a converged reference (path tracing with independent
+//! numbers, whose variance estimate is exact, taken off the error), over
+//! the interior pixels of [`super::global::interior`].
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use glam::DVec3;
+
+use super::global;
+use super::rays::{Workload, time_cast};
+use super::report::machine;
+use crate::global::pathtrace;
+use crate::global::sampler::SamplerKind;
+use crate::jobs::Progress;
+
+/// The measured case and how hard to measure it.
+pub struct Plan {
+    pub size: u32,
+    pub spp: u32,
+    pub rounds: u32,
+    pub reference_spp: u32,
+}
+
+impl Plan {
+    pub fn new(quick: bool) -> Self {
+        if quick {
+            Self {
+                size: 64,
+                spp: 64,
+                rounds: 2,
+                reference_spp: 1024,
+            }
+        } else {
+            Self {
+                size: 256,
+                spp: 256,
+                rounds: 3,
+                reference_spp: 4096,
+            }
+        }
+    }
+}
+
+/// One program rendering the case.
+struct Contender {
+    label: String,
+    program: PathBuf,
+    /// `--sampler`, for builds that have it.
+    sampler: Option<SamplerKind>,
+    seconds: Vec<f64>,
+    errors: Vec<f64>,
+}
+
+impl Contender {
+    fn median_seconds(&self) -> f64 {
+        let mut s = self.seconds.clone();
+        s.sort_by(f64::total_cmp);
+        s[s.len() / 2]
+    }
+
+    /// The mean over the rounds of the relative MSE.
+    fn mse(&self) -> f64 {
+        self.errors.iter().map(|e| e * e).sum::<f64>() / self.errors.len() as f64
+    }
+
+    fn efficiency(&self) -> f64 {
+        1.0 / (self.mse() * self.median_seconds())
+    }
+}
+
+/// The built-in Cornell box's name, as `render --preset` takes it.
+const SCENE: &str = "cornell-box";
+
+/// Runs the comparison and returns its report as Markdown (also written to
+/// `out/efficiency.md`).
+pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, String> {
+    let plan = Plan::new(quick);
+    let (scene, meshes) = super::rays::cornell_box()?;
+    let size = (plan.size, plan.size);
+    let reference_settings = pathtrace::Settings {
+        samples: plan.reference_spp,
+        sampler: SamplerKind::Independent,
+        ..global::reference_settings()
+    };
+    let reference = global::reference(&scene, &meshes, reference_settings, size)?;
+    let mask = global::interior_mask(&scene, &meshes, size);
+    let this = std::env::current_exe().map_err(|e| format!("this program's path: {e}"))?;
+    let mut contenders: Vec<Contender> = baseline
+        .map(|program| Contender {
+            label: format!("baseline ({})", program.display()),
+            program: program.to_owned(),
+            sampler: None,
+            seconds: Vec::new(),
+            errors: Vec::new(),
+        })
+        .into_iter()
+        .collect();
+    for sampler in SamplerKind::ALL {
+        contenders.push(Contender {
+            label: format!("this build, {}", sampler.name()),
+            program: this.clone(),
+            sampler: Some(sampler),
+            seconds: Vec::new(),
+            errors: Vec::new(),
+        });
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let exr = out.join("efficiency-render.exr");
+    for round in 0..plan.rounds {
+        for c in &mut contenders {
+            let seconds = render(c, &plan, u64::from(round), out, &exr)?;
+            let pixels = read_exr(&exr, size)?;
+            c.seconds.push(seconds);
+            c.errors
+                .push(global::relative_rmse(&pixels, &reference, |i| mask[i]));
+        }
+    }
+    let mut report = format!(
+        "## Path tracing's efficiency (bench --efficiency)\n\nmachine: {}\n\n\
+         Cornell box {}×{}, {} samples a pixel, `render` as a whole process, {} rounds \
+         (a seed each), against path tracing at {} samples a pixel with independent \
+         numbers; interior pixels (no light, edges or creases).\n\n\
+         | program | median time | relative RMSE (mean of rounds) | efficiency 1/(MSE·t) | \
+         against the first |\n| --- | --- | --- | --- | --- |\n",
+        machine(),
+        plan.size,
+        plan.size,
+        plan.spp,
+        plan.rounds,
+        plan.reference_spp,
+    );
+    let first = contenders[0].efficiency();
+    for c in &contenders {
+        report.push_str(&format!(
+            "| {} | {:.2} s | {:.2} % | {:.0} | {:.2}× |\n",
+            c.label,
+            c.median_seconds(),
+            c.mse().sqrt() * 100.0,
+            c.efficiency(),
+            c.efficiency() / first,
+        ));
+    }
+    report.push_str(&shading_share(&scene, &meshes, &plan)?);
+    let path = out.join("efficiency.md");
+    std::fs::write(&path, &report).map_err(|e| format!("{}: {e}", path.display()))?;
+    let _ = std::fs::remove_file(&exr);
+    report.push_str(&format!("\nWrote {}.\n", path.display()));
+    Ok(report)
+}
+
+/// Runs `c`'s program on the case with seed `round`, writing `exr`; the
+/// wall time of the whole process.
+fn render(c: &Contender, plan: &Plan, round: u64, out: &Path, exr: &Path) -> Result<f64, String> {
+    let (size, spp) = (plan.size.to_string(), plan.spp.to_string());
+    let mut command = Command::new(&c.program);
+    command.args(["render", "--preset", SCENE, "--method", "path"]);
+    command.args(["--width", &size, "--height", &size, "--spp", &spp]);
+    command.args(["--seed", &(1000 + round).to_string()]);
+    if let Some(sampler) = c.sampler {
+        let name = match sampler {
+            SamplerKind::Sobol => "sobol",
+            SamplerKind::Independent => "independent",
+        };
+        command.args(["--sampler", name]);
+    }
+    command.arg("--out").arg(out.join("efficiency-render.png"));
+    command.arg("--out-exr").arg(exr);
+    let started = Instant::now();
+    let output = (command.output()).map_err(|e| format!("{}: {e}", c.program.display()))?;
+    let seconds = started.elapsed().as_secs_f64();
+    if !output.status.success() {
+        return Err(format!(
+            "{} failed: {}",
+            c.program.display(),
+            String::from_utf8_lossy(&output.stderr).trim()
+        ));
+    }
+    let _ = std::fs::remove_file(out.join("efficiency-render.png"));
+    Ok(seconds)
+}
+
+/// The linear radiance of an EXR of `size`.
+fn read_exr(path: &Path, (w, h): (u32, u32)) -> Result<Vec<DVec3>, String> {
+    let image = image::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let rgb = image.to_rgb32f();
+    if rgb.dimensions() != (w, h) {
+        return Err(format!(
+            "{}: {:?}, not {w}×{h}",
+            path.display(),
+            rgb.dimensions()
+        ));
+    }
+    Ok(rgb
+        .pixels()
+        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+        .collect())
+}
+
+/// The path tracer's rays a second (in this process, Sobol, 16 samples a
+/// pixel) beside the caster's incoherent rays a second on the same scene:
+/// the share of a ray's time that is the cast.
+fn shading_share(
+    scene: &crate::scene::Scene,
+    meshes: &crate::mesh::SceneMeshes,
+    plan: &Plan,
+) -> Result<String, String> {
+    let settings = pathtrace::Settings {
+        samples: 16,
+        ..pathtrace::Settings::default()
+    };
+    let size = (plan.size, plan.size);
+    let started = Instant::now();
+    let image = pathtrace::render(scene, meshes, 0.0, settings, size, &Progress::default())
+        .map_err(|e| e.to_string())?
+        .ok_or("cancelled")?;
+    let path_rays = image.rays as f64 / started.elapsed().as_secs_f64();
+    let workload = Workload::new("Cornell box", scene, meshes, plan.size, 1);
+    let caster = crate::global::caster::Caster::new(&workload.triangles);
+    let cast = time_cast(&workload.incoherent, 1.0, |r| {
+        caster.nearest(r.origin, r.dir, r.t_max).is_some()
+    });
+    Ok(format!(
+        "\nPath tracer: {:.2} Mrays/s (camera, bounce and shadow rays, 16 samples a pixel); \
+         the caster alone: {:.2} M incoherent rays/s on the same box: the path tracer \
+         reaches {:.0} % of the caster's rate.\n",
+        path_rays / 1e6,
+        cast.rays_per_second / 1e6,
+        path_rays / cast.rays_per_second * 100.0
+    ))
+}
