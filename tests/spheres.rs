@@ -83,21 +83,33 @@ fn the_mirror_sphere_shows_the_red_wall_where_geometry_says() {
         .expect("not cancelled");
     let rays = PixelRays::new(&scene.camera, size.0, size.1);
     let (mut red, mut green) = (Vec::new(), Vec::new());
+    // The wall the mirror shows at a point of the image, if geometry says.
+    let wall_at = |px: f64, py: f64| {
+        let (origin, dir) = rays.ray_through(px, py);
+        let dir = dir.normalize();
+        // Well inside the tessellated sphere's outline, off grazing
+        // angles, where its interpolated normals are near the true ones.
+        sphere_hit(MIRROR_CENTER, 0.85 * RADIUS, origin, dir)?;
+        let t = sphere_hit(MIRROR_CENTER, RADIUS, origin, dir).expect("inside the outline");
+        let p = origin + t * dir;
+        let n = (p - MIRROR_CENTER) / RADIUS;
+        side_wall(p, dir - 2.0 * dir.dot(n) * n, 0.04)
+    };
     for y in 0..size.1 {
         for x in 0..size.0 {
-            let (origin, dir) = rays.ray(x, y);
-            let dir = dir.normalize();
-            // Well inside the tessellated sphere's outline, off grazing
-            // angles, where its interpolated normals are near the true ones.
-            if sphere_hit(MIRROR_CENTER, 0.85 * RADIUS, origin, dir).is_none() {
+            // The path tracer's samples spread over the pixel: its center
+            // and its four corners must all show the wall.
+            let (cx, cy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let wall = wall_at(cx, cy);
+            let corners = [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)];
+            if corners
+                .iter()
+                .any(|(dx, dy)| wall_at(cx + dx, cy + dy) != wall)
+            {
                 continue;
             }
-            let t = sphere_hit(MIRROR_CENTER, RADIUS, origin, dir).expect("inside the outline");
-            let p = origin + t * dir;
-            let n = (p - MIRROR_CENTER) / RADIUS;
-            let reflected = dir - 2.0 * dir.dot(n) * n;
             let pixel = image.pixels[(y * size.0 + x) as usize];
-            match side_wall(p, reflected, 0.04) {
+            match wall {
                 Some(Wall::Red) => red.push(((x, y), pixel)),
                 Some(Wall::Green) => green.push(((x, y), pixel)),
                 None => {}

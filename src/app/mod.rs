@@ -641,6 +641,12 @@ impl eframe::App for EditorApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        let input =
+            ctx.input(|i| i.pointer.is_moving() || i.pointer.any_down() || !i.events.is_empty());
+        if input {
+            // The path tracer's passes leave a core to the window.
+            background::note_input();
+        }
         self.route_escape(&ctx);
         self.shortcuts(&ctx);
         self.apply_history();

@@ -17,7 +17,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::background::in_background;
+use super::background::{in_background, tracing_in_background};
 use super::photon_view::{self, Maps, MapsCache};
 use super::shared::Shared;
 use super::tracing::{TraceKey, Tracer, display_image, sampler_choice};
@@ -395,8 +395,14 @@ impl TracedView {
             }
             self.full_in_flight = is_full;
             let maps = self.maps.clone();
+            let progressive = matches!(key.0.tracer, Tracer::Path { .. });
             job.request(key.clone(), move |progress| {
-                in_background(|| trace(&key, &meshes, previous, &maps, progress))
+                let work = || trace(&key, &meshes, previous, &maps, progress);
+                if progressive {
+                    tracing_in_background(work)
+                } else {
+                    in_background(work)
+                }
             });
         }
         if escape && matches!(job.status(), JobStatus::Running { .. }) {

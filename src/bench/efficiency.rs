@@ -18,37 +18,22 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use super::global;
-use super::rays::{Workload, time_cast};
+use super::global::{self, SamplerCase, shading_share};
 use super::report::machine;
 use crate::global::pathtrace;
 use crate::global::sampler::SamplerKind;
-use crate::jobs::Progress;
 
 /// The measured case and how hard to measure it.
 pub struct Plan {
-    pub size: u32,
-    pub spp: u32,
+    pub case: SamplerCase,
     pub rounds: u32,
-    pub reference_spp: u32,
 }
 
 impl Plan {
     pub fn new(quick: bool) -> Self {
-        if quick {
-            Self {
-                size: 64,
-                spp: 64,
-                rounds: 2,
-                reference_spp: 1024,
-            }
-        } else {
-            Self {
-                size: 256,
-                spp: 256,
-                rounds: 3,
-                reference_spp: 4096,
-            }
+        Self {
+            case: SamplerCase::new(quick),
+            rounds: if quick { 2 } else { 3 },
         }
     }
 }
@@ -87,11 +72,11 @@ const SCENE: &str = "cornell-box";
 /// `out/efficiency.md`).
 pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, String> {
     let plan = Plan::new(quick);
+    let case = &plan.case;
     let (scene, meshes) = super::rays::cornell_box()?;
-    let size = (plan.size, plan.size);
+    let size = (case.size, case.size);
     let reference_settings = pathtrace::Settings {
-        samples: plan.reference_spp,
-        sampler: SamplerKind::Independent,
+        samples: case.reference_spp,
         ..global::reference_settings()
     };
     let reference = global::reference(&scene, &meshes, reference_settings, size)?;
@@ -135,16 +120,16 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
          | program | median time | relative RMSE (mean of rounds) | efficiency 1/(MSE·t) | \
          against the first |\n| --- | --- | --- | --- | --- |\n",
         machine(),
-        plan.size,
-        plan.size,
-        plan.spp,
+        case.size,
+        case.size,
+        case.spp,
         plan.rounds,
-        plan.reference_spp,
+        case.reference_spp,
     );
     let first = contenders[0].efficiency();
     for c in &contenders {
         report.push_str(&format!(
-            "| {} | {:.2} s | {:.2} % | {:.0} | {:.2}× |\n",
+            "| {} | {:.2} s | {:.2} % | {:.1} | {:.2}× |\n",
             c.label,
             c.median_seconds(),
             c.mse().sqrt() * 100.0,
@@ -152,7 +137,7 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
             c.efficiency() / first,
         ));
     }
-    report.push_str(&shading_share(&scene, &meshes, &plan)?);
+    report.push_str(&shading_share(&scene, &meshes, size)?);
     let path = out.join("efficiency.md");
     std::fs::write(&path, &report).map_err(|e| format!("{}: {e}", path.display()))?;
     let _ = std::fs::remove_file(&exr);
@@ -163,7 +148,7 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
 /// Runs `c`'s program on the case with seed `round`, writing `exr`; the
 /// wall time of the whole process.
 fn render(c: &Contender, plan: &Plan, round: u64, out: &Path, exr: &Path) -> Result<f64, String> {
-    let (size, spp) = (plan.size.to_string(), plan.spp.to_string());
+    let (size, spp) = (plan.case.size.to_string(), plan.case.spp.to_string());
     let mut command = Command::new(&c.program);
     command.args(["render", "--preset", SCENE, "--method", "path"]);
     command.args(["--width", &size, "--height", &size, "--spp", &spp]);
@@ -206,37 +191,4 @@ fn read_exr(path: &Path, (w, h): (u32, u32)) -> Result<Vec<DVec3>, String> {
         .pixels()
         .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
         .collect())
-}
-
-/// The path tracer's rays a second (in this process, Sobol, 16 samples a
-/// pixel) beside the caster's incoherent rays a second on the same scene:
-/// the share of a ray's time that is the cast.
-fn shading_share(
-    scene: &crate::scene::Scene,
-    meshes: &crate::mesh::SceneMeshes,
-    plan: &Plan,
-) -> Result<String, String> {
-    let settings = pathtrace::Settings {
-        samples: 16,
-        ..pathtrace::Settings::default()
-    };
-    let size = (plan.size, plan.size);
-    let started = Instant::now();
-    let image = pathtrace::render(scene, meshes, 0.0, settings, size, &Progress::default())
-        .map_err(|e| e.to_string())?
-        .ok_or("cancelled")?;
-    let path_rays = image.rays as f64 / started.elapsed().as_secs_f64();
-    let workload = Workload::new("Cornell box", scene, meshes, plan.size, 1);
-    let caster = crate::global::caster::Caster::new(&workload.triangles);
-    let cast = time_cast(&workload.incoherent, 1.0, |r| {
-        caster.nearest(r.origin, r.dir, r.t_max).is_some()
-    });
-    Ok(format!(
-        "\nPath tracer: {:.2} Mrays/s (camera, bounce and shadow rays, 16 samples a pixel); \
-         the caster alone: {:.2} M incoherent rays/s on the same box: the path tracer \
-         reaches {:.0} % of the caster's rate.\n",
-        path_rays / 1e6,
-        cast.rays_per_second / 1e6,
-        path_rays / cast.rays_per_second * 100.0
-    ))
 }

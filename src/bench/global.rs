@@ -899,6 +899,7 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
     for run in &runs {
         report.push_str(&self::report(run, &plan));
     }
+    report.push_str(&samplers(quick)?);
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let write = |name: &str, bytes: &[u8]| {
         let path = out.join(name);
@@ -912,6 +913,126 @@ pub fn run(quick: bool, out: &Path) -> Result<String, String> {
         out.display()
     ));
     Ok(report)
+}
+
+/// The Cornell box case that compares the samplers (`bench --global`'s
+/// last section, and `bench --efficiency`).
+pub struct SamplerCase {
+    pub size: u32,
+    pub spp: u32,
+    pub reference_spp: u32,
+}
+
+impl SamplerCase {
+    pub fn new(quick: bool) -> Self {
+        if quick {
+            Self {
+                size: 64,
+                spp: 64,
+                reference_spp: 1024,
+            }
+        } else {
+            Self {
+                size: 256,
+                spp: 256,
+                reference_spp: 4096,
+            }
+        }
+    }
+}
+
+/// The Cornell box at the plan's size (256×256; `quick`: 64×64) per
+/// sampler: path tracing's error at 1 to the plan's samples a pixel, the
+/// time each sampler needs to reach 5, 2 and 1 % (interpolated on the
+/// log-log curve), and its efficiency at the most samples; then the path
+/// tracer's rays a second beside the caster's. In this process, so the
+/// times are of the tracing alone.
+pub fn samplers(quick: bool) -> Result<String, String> {
+    let plan = SamplerCase::new(quick);
+    let (scene, meshes) = super::rays::cornell_box()?;
+    let size = (plan.size, plan.size);
+    let reference_settings = pathtrace::Settings {
+        samples: plan.reference_spp,
+        ..reference_settings()
+    };
+    let reference = reference(&scene, &meshes, reference_settings, size)?;
+    let mask = interior_mask(&scene, &meshes, size);
+    let mut report = format!(
+        "\n### Cornell box {0}×{0}, path tracing per sampler\n\n| sampler | relative RMSE at          1 / 4 / … / {1} spp | time to 5 / 2 / 1 % | efficiency 1/(MSE·t) at {1} spp |\n         | --- | --- | --- | --- |\n",
+        plan.size, plan.spp
+    );
+    for sampler in SamplerKind::ALL {
+        let mut points = Vec::new();
+        let mut spp = 1;
+        while spp <= plan.spp {
+            let settings = pathtrace::Settings {
+                samples: spp,
+                sampler,
+                seed: 11,
+                ..pathtrace::Settings::default()
+            };
+            let started = Instant::now();
+            let image =
+                pathtrace::render(&scene, &meshes, 0.0, settings, size, &Progress::default())
+                    .map_err(|e| e.to_string())?
+                    .ok_or("cancelled")?;
+            let seconds = started.elapsed().as_secs_f64();
+            points.push((
+                seconds,
+                relative_rmse(&image.pixels, &reference, |i| mask[i]),
+            ));
+            spp *= 4;
+        }
+        let errors: Vec<String> = points
+            .iter()
+            .map(|p| format!("{:.2} %", p.1 * 100.0))
+            .collect();
+        let times: Vec<String> = (TARGETS.iter())
+            .map(|&t| time_to_error(&points, t).map_or("—".into(), |s| format!("{s:.2} s")))
+            .collect();
+        let (seconds, error) = points[points.len() - 1];
+        report.push_str(&format!(
+            "| {} | {} | {} | {:.1} |\n",
+            sampler.name(),
+            errors.join(" / "),
+            times.join(" / "),
+            1.0 / (error * error * seconds)
+        ));
+    }
+    report.push_str(&shading_share(&scene, &meshes, size)?);
+    Ok(report)
+}
+
+/// The path tracer's rays a second (in this process, Sobol, 16 samples a
+/// pixel) beside the caster's incoherent rays a second on the same scene:
+/// the share of a ray's time that is the cast.
+pub fn shading_share(
+    scene: &crate::scene::Scene,
+    meshes: &crate::mesh::SceneMeshes,
+    size: (u32, u32),
+) -> Result<String, String> {
+    let settings = pathtrace::Settings {
+        samples: 16,
+        ..pathtrace::Settings::default()
+    };
+    let started = Instant::now();
+    let image = pathtrace::render(scene, meshes, 0.0, settings, size, &Progress::default())
+        .map_err(|e| e.to_string())?
+        .ok_or("cancelled")?;
+    let path_rays = image.rays as f64 / started.elapsed().as_secs_f64();
+    let workload = super::rays::Workload::new("Cornell box", scene, meshes, size.0, 1);
+    let caster = crate::global::caster::Caster::new(&workload.triangles);
+    let cast = super::rays::time_cast(&workload.incoherent, 1.0, |r| {
+        caster.nearest(r.origin, r.dir, r.t_max).is_some()
+    });
+    Ok(format!(
+        "\nPath tracer: {:.2} Mrays/s (camera, bounce and shadow rays, 16 samples a pixel); \
+         the caster alone: {:.2} M incoherent rays/s on the same box: the path tracer \
+         reaches {:.0} % of the caster's rate.\n",
+        path_rays / 1e6,
+        cast.rays_per_second / 1e6,
+        path_rays / cast.rays_per_second * 100.0
+    ))
 }
 
 #[cfg(test)]

@@ -145,6 +145,10 @@ impl Brdf {
             }
         };
         let pdf = self.pdf(wi);
+        if !self.glossy && pdf > 0.0 {
+            // `Kd/π · cos / (cos/π)`: the weight of a cosine sample is Kd.
+            return Some((wi, pdf, self.kd));
+        }
         (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * self.n.dot(wi) / pdf))
     }
 }
@@ -177,8 +181,15 @@ pub fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
 /// hemisphere (Malley's method).
 pub fn cosine_around(axis: DVec3, u: f64, v: f64) -> DVec3 {
     let r = u.sqrt();
-    let phi = 2.0 * PI * v;
-    around(axis, r * phi.cos(), r * phi.sin(), (1.0 - u).sqrt())
+    // The angle in f32: its sine and cosine are a third of a path's libm
+    // time in f64, and a direction good to 1e-7 is far inside the noise.
+    let (sin, cos) = (std::f32::consts::TAU * v as f32).sin_cos();
+    around(
+        axis,
+        r * f64::from(cos),
+        r * f64::from(sin),
+        (1.0 - u).sqrt(),
+    )
 }
 
 /// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
