@@ -251,7 +251,7 @@ impl TracedView {
     }
 
     /// The status bar's words for a traced method: where its image of the
-    /// scene as it is now stands ("Path tracing · 23/256 spp · ±29 %").
+    /// scene as it is now stands ("Path tracing · 23/256 spp · ≤29 %").
     pub fn state(&mut self, shared: &Shared, method: Method) -> String {
         let name = method.name();
         let finished = self.finished(shared);
@@ -259,8 +259,9 @@ impl TracedView {
         match (method, self.current(shared)) {
             (Method::PathTracing, Some((key, traced))) => {
                 let target = (self.path.target).map_or("no limit".to_owned(), |t| t.to_string());
+                let sign = error_sign(self.path.sampler);
                 let error = (traced.relative_error())
-                    .map_or(String::new(), |e| format!(" · ±{:.0} %", e * 100.0));
+                    .map_or(String::new(), |e| format!(" · {sign}{:.0} %", e * 100.0));
                 let state = match (finished, self.stopped.as_ref() == Some(&key)) {
                     (_, true) => " · stopped",
                     (true, false) => " · done",
@@ -600,17 +601,25 @@ impl TracedView {
     }
 }
 
+/// How the short notes mark the error: "±" a standard error, "≤" a bound
+/// (the samples' variance is plain Monte Carlo's error: with Sobol points
+/// the true error is below it).
+fn error_sign(sampler: SamplerKind) -> &'static str {
+    match sampler {
+        SamplerKind::Sobol => "≤",
+        SamplerKind::Independent => "±",
+    }
+}
+
 /// Where a path-traced image stands: in a short line over the viewport
 /// (a pane may be narrow), or in full in the panel.
 fn path_note(traced: &Traced, state: &str, path: &PathSettings, full: bool) -> String {
     let target = path.target.map_or("no limit".to_owned(), |t| t.to_string());
     let samples = format!("{state}{} / {target}", traced.samples);
     let (error, seconds) = (traced.relative_error(), traced.seconds);
-    // The samples' variance is plain Monte Carlo's error: with Sobol points
-    // the true error is below it.
     let bound = path.sampler == SamplerKind::Sobol;
     if !full {
-        let sign = if bound { "≤" } else { "±" };
+        let sign = error_sign(path.sampler);
         let error = error.map_or(String::new(), |e| format!(" · {sign}{:.1} %", e * 100.0));
         return format!("{samples} spp · {seconds:.1} s{error}");
     }
