@@ -17,7 +17,7 @@ const PARALLEL: usize = 1 << 14;
 /// and a tree of `u32` indices is at most 32 levels deep.
 const STACK: usize = 64;
 
-pub(crate) struct KdTree<T> {
+pub struct KdTree<T> {
     points: Vec<Vec3>,
     items: Vec<T>,
     /// The splitting axis of the range whose middle is at this index.
@@ -26,13 +26,19 @@ pub(crate) struct KdTree<T> {
 
 /// The neighbours a query found: a max-heap on squared distance, so that
 /// the farthest is at the root.
-pub(crate) struct Nearest {
+pub struct Nearest {
     heap: [(f32, u32); MAX_K],
     len: usize,
 }
 
+impl Default for Nearest {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl Nearest {
-    pub(crate) fn new() -> Self {
+    pub fn new() -> Self {
         Self {
             heap: [(0.0, 0); MAX_K],
             len: 0,
@@ -40,7 +46,7 @@ impl Nearest {
     }
 
     /// `(squared distance, index)` of each neighbour; the farthest first.
-    pub(crate) fn found(&self) -> &[(f32, u32)] {
+    pub fn found(&self) -> &[(f32, u32)] {
         &self.heap[..self.len]
     }
 
@@ -78,7 +84,7 @@ impl Nearest {
 }
 
 impl<T: Send> KdTree<T> {
-    pub(crate) fn build(mut entries: Vec<(Vec3, T)>) -> Self {
+    pub fn build(mut entries: Vec<(Vec3, T)>) -> Self {
         let mut axes = vec![0u8; entries.len()];
         split(&mut entries, &mut axes);
         let (points, items) = entries.into_iter().unzip();
@@ -106,7 +112,7 @@ impl<T> KdTree<T> {
     /// The (at most `k`) nearest points to `x` strictly within squared
     /// distance `r2_max` that `keep` accepts (given the point and its
     /// item), into `out`.
-    pub(crate) fn nearest(
+    pub fn nearest(
         &self,
         x: Vec3,
         k: usize,

@@ -15,7 +15,7 @@
 pub mod brdf;
 pub mod caster;
 pub mod image;
-mod kdtree;
+pub mod kdtree;
 pub mod lights;
 mod method;
 mod rows;
