@@ -958,7 +958,10 @@ pub fn samplers(quick: bool) -> Result<String, String> {
     let reference = reference(&scene, &meshes, reference_settings, size)?;
     let mask = interior_mask(&scene, &meshes, size);
     let mut report = format!(
-        "\n### Cornell box {0}×{0}, path tracing per sampler\n\n| sampler | relative RMSE at          1 / 4 / … / {1} spp | time to 5 / 2 / 1 % | efficiency 1/(MSE·t) at {1} spp |\n         | --- | --- | --- | --- |\n",
+        "\n### Cornell box {0}×{0}, path tracing per sampler\n\n\
+         | sampler | relative RMSE at 1 / 4 / … / {1} spp | time to 5 / 2 / 1 % (≈: past the \
+         last point, as 1/√t) | efficiency 1/(MSE·t) at {1} spp |\n\
+         | --- | --- | --- | --- |\n",
         plan.size, plan.spp
     );
     for sampler in SamplerKind::ALL {
@@ -987,10 +990,15 @@ pub fn samplers(quick: bool) -> Result<String, String> {
             .iter()
             .map(|p| format!("{:.2} %", p.1 * 100.0))
             .collect();
-        let times: Vec<String> = (TARGETS.iter())
-            .map(|&t| time_to_error(&points, t).map_or("—".into(), |s| format!("{s:.2} s")))
-            .collect();
         let (seconds, error) = points[points.len() - 1];
+        // Past the last point the error falls as 1/√t (Monte Carlo's rate,
+        // which Sobol's at least keeps).
+        let times: Vec<String> = (TARGETS.iter())
+            .map(|&t| match time_to_error(&points, t) {
+                Some(s) => format!("{s:.2} s"),
+                None => format!("≈{:.0} s", seconds * (error / t).powi(2)),
+            })
+            .collect();
         report.push_str(&format!(
             "| {} | {} | {} | {:.1} |\n",
             sampler.name(),
