@@ -82,6 +82,17 @@ fn relative_difference(a: &Solved, b: &Solved) -> f64 {
         / scale
 }
 
+/// Asserts that `kept`, a solve after a change, is the full solve of
+/// `scene` at `time` to 1e-9 relative.
+fn assert_full_solves_answer(
+    kept: &Solved,
+    (scene, time, settings): (&Scene, f32, Settings),
+    what: &str,
+) {
+    let difference = relative_difference(kept, &full(scene, time, settings));
+    assert!(difference <= 1e-9, "{what}: {difference:e}");
+}
+
 #[test]
 fn a_delta_light_change_is_a_back_substitution_with_the_full_solves_answer() {
     let scene = lecture();
@@ -106,9 +117,7 @@ fn a_delta_light_change_is_a_back_substitution_with_the_full_solves_answer() {
         let kept = solve(changed, time, settings, Some(&first));
         assert_eq!(kept.reuse, Reuse::Factorization, "{what}");
         assert!(Arc::ptr_eq(&kept.factors, &first.factors), "{what}: F kept");
-        let whole = full(changed, time, settings);
-        let difference = relative_difference(&kept, &whole);
-        assert!(difference <= 1e-9, "{what}: {difference:e}");
+        assert_full_solves_answer(&kept, (changed, time, settings), what);
         assert!(
             relative_difference(&kept, &first) > 1e-3,
             "{what}: the change shows"
@@ -125,8 +134,7 @@ fn an_emission_change_is_a_back_substitution_too() {
     glowing.objects[1].material.emissive = Vec3::new(0.3, 0.1, 0.0);
     let kept = solve(&glowing, 0.0, settings, Some(&first));
     assert_eq!(kept.reuse, Reuse::Factorization);
-    let difference = relative_difference(&kept, &full(&glowing, 0.0, settings));
-    assert!(difference <= 1e-9, "{difference:e}");
+    assert_full_solves_answer(&kept, (&glowing, 0.0, settings), "emission");
 }
 
 #[test]
@@ -143,8 +151,7 @@ fn a_reflectance_change_keeps_f_and_factors_again() {
         kept.lu.as_ref().expect("kept"),
         first.lu.as_ref().expect("kept")
     ));
-    let difference = relative_difference(&kept, &full(&repainted, 0.0, settings));
-    assert!(difference <= 1e-9, "{difference:e}");
+    assert_full_solves_answer(&kept, (&repainted, 0.0, settings), "Kd");
 }
 
 #[test]
@@ -167,8 +174,7 @@ fn a_geometry_or_patch_change_solves_everything_again() {
         let kept = solve(scene, 0.0, settings, Some(&first));
         assert_eq!(kept.reuse, Reuse::Nothing, "{what}");
         assert!(!Arc::ptr_eq(&kept.factors, &first.factors), "{what}");
-        let difference = relative_difference(&kept, &full(scene, 0.0, settings));
-        assert!(difference <= 1e-9, "{what}: {difference:e}");
+        assert_full_solves_answer(&kept, (scene, 0.0, settings), what);
     }
 }
 

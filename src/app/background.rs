@@ -44,11 +44,11 @@ pub fn threads(cores: usize, progressive: bool, in_use: bool) -> usize {
     }
 }
 
-/// A pool of `threads` threads, built once per count.
-fn pool(threads: usize) -> Option<&'static rayon::ThreadPool> {
+/// The pool of `threads` threads on a machine of `cores`: one of two, all
+/// of them or one fewer, each built once.
+fn pool(threads: usize, cores: usize) -> Option<&'static rayon::ThreadPool> {
     static ALL: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
     static ALL_BUT_ONE: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let slot = if threads >= cores { &ALL } else { &ALL_BUT_ONE };
     slot.get_or_init(|| {
         rayon::ThreadPoolBuilder::new()
@@ -63,7 +63,7 @@ fn pool(threads: usize) -> Option<&'static rayon::ThreadPool> {
 
 fn run_on<R: Send>(progressive: bool, work: impl FnOnce() -> R + Send) -> R {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    match pool(threads(cores, progressive, window_in_use())) {
+    match pool(threads(cores, progressive, window_in_use()), cores) {
         Some(pool) => pool.install(work),
         None => work(),
     }

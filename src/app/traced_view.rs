@@ -601,13 +601,13 @@ impl TracedView {
     }
 }
 
-/// How the short notes mark the error: "±" a standard error, "≤" a bound
-/// (the samples' variance is plain Monte Carlo's error: with Sobol points
-/// the true error is below it).
+/// How the short notes mark the error: "≤" a bound, "±" a standard error
+/// ([`SamplerKind::error_is_bound`]).
 fn error_sign(sampler: SamplerKind) -> &'static str {
-    match sampler {
-        SamplerKind::Sobol => "≤",
-        SamplerKind::Independent => "±",
+    if sampler.error_is_bound() {
+        "≤"
+    } else {
+        "±"
     }
 }
 
@@ -617,15 +617,16 @@ fn path_note(traced: &Traced, state: &str, path: &PathSettings, full: bool) -> S
     let target = path.target.map_or("no limit".to_owned(), |t| t.to_string());
     let samples = format!("{state}{} / {target}", traced.samples);
     let (error, seconds) = (traced.relative_error(), traced.seconds);
-    let bound = path.sampler == SamplerKind::Sobol;
     if !full {
         let sign = error_sign(path.sampler);
         let error = error.map_or(String::new(), |e| format!(" · {sign}{:.1} %", e * 100.0));
         return format!("{samples} spp · {seconds:.1} s{error}");
     }
-    let error = error.map_or("error: 2 samples needed".to_owned(), |e| match bound {
-        true => format!("error at most {:.2} % of the mean", e * 100.0),
-        false => format!("standard error {:.2} % of the mean", e * 100.0),
+    let error = error.map_or("error: 2 samples needed".to_owned(), |e| {
+        match path.sampler.error_is_bound() {
+            true => format!("error at most {:.2} % of the mean", e * 100.0),
+            false => format!("standard error {:.2} % of the mean", e * 100.0),
+        }
     });
     format!(
         "{samples} samples per pixel · {seconds:.1} s · {error} · {:.2} Mrays/s",

@@ -18,9 +18,8 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use super::global::{self, SamplerCase, shading_share};
+use super::global::{Point, SamplerCase, shading_share};
 use super::report::machine;
-use crate::global::pathtrace;
 use crate::global::sampler::SamplerKind;
 
 /// The measured case and how hard to measure it.
@@ -45,10 +44,21 @@ struct Contender {
     /// `--sampler`, for builds that have it.
     sampler: Option<SamplerKind>,
     seconds: Vec<f64>,
-    errors: Vec<f64>,
+    /// Each round's error, whole and per object.
+    points: Vec<Point>,
 }
 
 impl Contender {
+    fn new(label: String, program: &Path, sampler: Option<SamplerKind>) -> Self {
+        Self {
+            label,
+            program: program.to_owned(),
+            sampler,
+            seconds: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+
     fn median_seconds(&self) -> f64 {
         let mut s = self.seconds.clone();
         s.sort_by(f64::total_cmp);
@@ -57,7 +67,19 @@ impl Contender {
 
     /// The mean over the rounds of the relative MSE.
     fn mse(&self) -> f64 {
-        self.errors.iter().map(|e| e * e).sum::<f64>() / self.errors.len() as f64
+        self.points.iter().map(|p| p.error * p.error).sum::<f64>() / self.points.len() as f64
+    }
+
+    /// Per object, the root of the mean over the rounds of the squared
+    /// relative RMSE.
+    fn per_object(&self) -> Vec<f64> {
+        let objects = self.points[0].per_object.len();
+        (0..objects)
+            .map(|o| {
+                let squares: f64 = self.points.iter().map(|p| p.per_object[o].powi(2)).sum();
+                (squares / self.points.len() as f64).sqrt()
+            })
+            .collect()
     }
 
     fn efficiency(&self) -> f64 {
@@ -74,32 +96,14 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
     let plan = Plan::new(quick);
     let case = &plan.case;
     let (scene, meshes) = super::rays::cornell_box()?;
-    let size = (case.size, case.size);
-    let reference_settings = pathtrace::Settings {
-        samples: case.reference_spp,
-        ..global::reference_settings()
-    };
-    let reference = global::reference(&scene, &meshes, reference_settings, size)?;
-    let mask = global::interior_mask(&scene, &meshes, size);
+    let size = case.dimensions();
+    let subject = case.subject(&scene, &meshes)?;
     let this = std::env::current_exe().map_err(|e| format!("this program's path: {e}"))?;
-    let mut contenders: Vec<Contender> = baseline
-        .map(|program| Contender {
-            label: format!("baseline ({})", program.display()),
-            program: program.to_owned(),
-            sampler: None,
-            seconds: Vec::new(),
-            errors: Vec::new(),
-        })
-        .into_iter()
-        .collect();
+    let baseline = baseline.map(|p| Contender::new(format!("baseline ({})", p.display()), p, None));
+    let mut contenders: Vec<Contender> = baseline.into_iter().collect();
     for sampler in SamplerKind::ALL {
-        contenders.push(Contender {
-            label: format!("this build, {}", sampler.name()),
-            program: this.clone(),
-            sampler: Some(sampler),
-            seconds: Vec::new(),
-            errors: Vec::new(),
-        });
+        let label = format!("this build, {}", sampler.name());
+        contenders.push(Contender::new(label, &this, Some(sampler)));
     }
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let exr = out.join("efficiency-render.exr");
@@ -108,8 +112,8 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
             let seconds = render(c, &plan, u64::from(round), out, &exr)?;
             let pixels = read_exr(&exr, size)?;
             c.seconds.push(seconds);
-            c.errors
-                .push(global::relative_rmse(&pixels, &reference, |i| mask[i]));
+            c.points
+                .push(subject.point(format!("round {round}"), seconds, &pixels));
         }
     }
     let mut report = format!(
@@ -137,6 +141,11 @@ pub fn run(quick: bool, baseline: Option<&Path>, out: &Path) -> Result<String, S
             c.efficiency() / first,
         ));
     }
+    let per_object: Vec<(String, Vec<f64>)> = (contenders.iter())
+        .map(|c| (c.label.clone(), c.per_object()))
+        .collect();
+    report.push_str("\nPer object (relative RMSE, over the rounds):\n\n");
+    report.push_str(&subject.per_object_table(&per_object));
     report.push_str(&shading_share(&scene, &meshes, size)?);
     let path = out.join("efficiency.md");
     std::fs::write(&path, &report).map_err(|e| format!("{}: {e}", path.display()))?;

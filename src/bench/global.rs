@@ -200,7 +200,7 @@ pub struct SceneRun {
 }
 
 /// A scene and what the comparison needs of it.
-struct Subject<'a> {
+pub(super) struct Subject<'a> {
     scene: &'a Scene,
     meshes: &'a SceneMeshes,
     size: (u32, u32),
@@ -212,12 +212,57 @@ struct Subject<'a> {
     interior: Vec<bool>,
 }
 
-impl Subject<'_> {
+impl<'a> Subject<'a> {
+    /// `scene` at `size` against `reference`: which object each pixel
+    /// center shows, and the pixels compared ([`interior`]).
+    fn new(
+        scene: &'a Scene,
+        meshes: &'a SceneMeshes,
+        size: (u32, u32),
+        reference: Reference,
+    ) -> Self {
+        let (ids, normals) = first_hits(scene, meshes, size);
+        let interior = interior_of(scene, &ids, &normals, size);
+        Self {
+            scene,
+            meshes,
+            size,
+            reference,
+            ids,
+            interior,
+        }
+    }
+
     fn kept(&self, i: usize, object: Option<u32>) -> bool {
         self.interior[i] && object.is_none_or(|o| o == self.ids[i])
     }
 
-    fn point(&self, label: String, seconds: f64, image: &[DVec3]) -> Point {
+    /// A Markdown table of each row's relative RMSE per object (the
+    /// objects with compared pixels; `rows` of [`Point::per_object`]).
+    pub(super) fn per_object_table(&self, rows: &[(String, Vec<f64>)]) -> String {
+        let objects: Vec<usize> = (0..self.scene.objects.len())
+            .filter(|&o| (0..self.interior.len()).any(|i| self.kept(i, Some(o as u32))))
+            .collect();
+        let names = self.scene.object_names();
+        let mut table = format!(
+            "| | {} |\n|{}\n",
+            (objects.iter())
+                .map(|&o| names[o].as_str())
+                .collect::<Vec<_>>()
+                .join(" | "),
+            " --- |".repeat(objects.len() + 1)
+        );
+        for (label, per_object) in rows {
+            let errors: Vec<String> = (objects.iter())
+                .map(|&o| format!("{:.2} %", per_object[o] * 100.0))
+                .collect();
+            table.push_str(&format!("| {label} | {} |\n", errors.join(" | ")));
+        }
+        table
+    }
+
+    /// The error of `image` over the compared pixels, and per object.
+    pub(super) fn point(&self, label: String, seconds: f64, image: &[DVec3]) -> Point {
         let error = relative_rmse(image, &self.reference, |i| self.kept(i, None));
         let per_object = (0..self.scene.objects.len() as u32)
             .map(|o| relative_rmse(image, &self.reference, |i| self.kept(i, Some(o))))
@@ -298,7 +343,7 @@ const REFERENCE_SEED: u64 = 0x5245_4645_5245_4e43;
 /// How a reference is path traced but for its samples: its own seed, and
 /// independent numbers, whose variance estimate is exact (the error
 /// measures take it off).
-pub fn reference_settings() -> pathtrace::Settings {
+fn reference_settings() -> pathtrace::Settings {
     pathtrace::Settings {
         seed: REFERENCE_SEED,
         sampler: SamplerKind::Independent,
@@ -333,16 +378,6 @@ fn reference_timed(
     Ok((reference, Some(seconds)))
 }
 
-/// [`reference_timed`] without the time.
-pub fn reference(
-    scene: &Scene,
-    meshes: &SceneMeshes,
-    settings: pathtrace::Settings,
-    size: (u32, u32),
-) -> Result<Reference, String> {
-    Ok(reference_timed(scene, meshes, settings, size)?.0)
-}
-
 /// The pixels of `scene` at `size` that the error measures compare
 /// ([`interior`]).
 pub fn interior_mask(scene: &Scene, meshes: &SceneMeshes, size: (u32, u32)) -> Vec<bool> {
@@ -373,16 +408,7 @@ pub fn measure(
     };
     let reference_path = cache_path(scene, &reference_settings, size);
     let (reference, reference_seconds) = reference_timed(scene, meshes, reference_settings, size)?;
-    let (ids, normals) = first_hits(scene, meshes, size);
-    let interior = interior_of(scene, &ids, &normals, size);
-    let subject = Subject {
-        scene,
-        meshes,
-        size,
-        reference,
-        ids,
-        interior,
-    };
+    let subject = Subject::new(scene, meshes, size, reference);
     let mut curves = vec![path_curve(&subject, plan)?];
     curves.push(radiosity_curve(&subject, plan));
     curves.extend(photon_curves(&subject, plan));
@@ -924,6 +950,27 @@ pub struct SamplerCase {
 }
 
 impl SamplerCase {
+    /// The size as `(width, height)`.
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.size, self.size)
+    }
+
+    /// `scene` at this size against its reference (cached): the errors of
+    /// its images, whole and per object.
+    pub(super) fn subject<'a>(
+        &self,
+        scene: &'a Scene,
+        meshes: &'a SceneMeshes,
+    ) -> Result<Subject<'a>, String> {
+        let settings = pathtrace::Settings {
+            samples: self.reference_spp,
+            ..reference_settings()
+        };
+        let size = self.dimensions();
+        let (reference, _) = reference_timed(scene, meshes, settings, size)?;
+        Ok(Subject::new(scene, meshes, size, reference))
+    }
+
     pub fn new(quick: bool) -> Self {
         if quick {
             Self {
@@ -950,13 +997,8 @@ impl SamplerCase {
 pub fn samplers(quick: bool) -> Result<String, String> {
     let plan = SamplerCase::new(quick);
     let (scene, meshes) = super::rays::cornell_box()?;
-    let size = (plan.size, plan.size);
-    let reference_settings = pathtrace::Settings {
-        samples: plan.reference_spp,
-        ..reference_settings()
-    };
-    let reference = reference(&scene, &meshes, reference_settings, size)?;
-    let mask = interior_mask(&scene, &meshes, size);
+    let size = plan.dimensions();
+    let subject = plan.subject(&scene, &meshes)?;
     let mut report = format!(
         "\n### Cornell box {0}×{0}, path tracing per sampler\n\n\
          | sampler | relative RMSE at 1 / 4 / … / {1} spp | time to 5 / 2 / 1 % (≈: past the \
@@ -964,6 +1006,7 @@ pub fn samplers(quick: bool) -> Result<String, String> {
          | --- | --- | --- | --- |\n",
         plan.size, plan.spp
     );
+    let mut last = Vec::new();
     for sampler in SamplerKind::ALL {
         let mut points = Vec::new();
         let mut spp = 1;
@@ -974,27 +1017,19 @@ pub fn samplers(quick: bool) -> Result<String, String> {
                 seed: 11,
                 ..pathtrace::Settings::default()
             };
-            let started = Instant::now();
-            let image =
-                pathtrace::render(&scene, &meshes, 0.0, settings, size, &Progress::default())
-                    .map_err(|e| e.to_string())?
-                    .ok_or("cancelled")?;
-            let seconds = started.elapsed().as_secs_f64();
-            points.push((
-                seconds,
-                relative_rmse(&image.pixels, &reference, |i| mask[i]),
-            ));
+            let (image, seconds) = path_traced(&scene, &meshes, settings, size)?;
+            points.push(subject.point(format!("{spp} spp"), seconds, &image.pixels));
             spp *= 4;
         }
-        let errors: Vec<String> = points
-            .iter()
-            .map(|p| format!("{:.2} %", p.1 * 100.0))
+        let errors: Vec<String> = (points.iter())
+            .map(|p| format!("{:.2} %", p.error * 100.0))
             .collect();
-        let (seconds, error) = points[points.len() - 1];
+        let curve: Vec<(f64, f64)> = points.iter().map(|p| (p.seconds, p.error)).collect();
+        let (seconds, error) = curve[curve.len() - 1];
         // Past the last point the error falls as 1/√t (Monte Carlo's rate,
         // which Sobol's at least keeps).
         let times: Vec<String> = (TARGETS.iter())
-            .map(|&t| match time_to_error(&points, t) {
+            .map(|&t| match time_to_error(&curve, t) {
                 Some(s) => format!("{s:.2} s"),
                 None => format!("≈{:.0} s", seconds * (error / t).powi(2)),
             })
@@ -1006,7 +1041,14 @@ pub fn samplers(quick: bool) -> Result<String, String> {
             times.join(" / "),
             1.0 / (error * error * seconds)
         ));
+        last.extend(
+            points
+                .pop()
+                .map(|p| (sampler.name().to_owned(), p.per_object)),
+        );
     }
+    report.push_str(&format!("\nPer object at {} spp:\n\n", plan.spp));
+    report.push_str(&subject.per_object_table(&last));
     report.push_str(&shading_share(&scene, &meshes, size)?);
     Ok(report)
 }
@@ -1023,11 +1065,8 @@ pub fn shading_share(
         samples: 16,
         ..pathtrace::Settings::default()
     };
-    let started = Instant::now();
-    let image = pathtrace::render(scene, meshes, 0.0, settings, size, &Progress::default())
-        .map_err(|e| e.to_string())?
-        .ok_or("cancelled")?;
-    let path_rays = image.rays as f64 / started.elapsed().as_secs_f64();
+    let (image, seconds) = path_traced(scene, meshes, settings, size)?;
+    let path_rays = image.rays as f64 / seconds;
     let workload = super::rays::Workload::new("Cornell box", scene, meshes, size.0, 1);
     let caster = crate::global::caster::Caster::new(&workload.triangles);
     let cast = super::rays::time_cast(&workload.incoherent, 1.0, |r| {

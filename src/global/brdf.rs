@@ -29,10 +29,6 @@ pub struct Brdf {
     wo: DVec3,
     /// The chance of sampling the diffuse lobe rather than the specular.
     diffuse_share: f64,
-    /// Whether `Ks` is not black: without a glossy lobe nothing of it is
-    /// evaluated (its `pow` was a sixth of a path's time on the Cornell
-    /// box, whose every `Ks` is 0).
-    glossy: bool,
 }
 
 impl Brdf {
@@ -56,12 +52,18 @@ impl Brdf {
             n,
             wo,
             diffuse_share: wd / (wd + ws),
-            glossy: ks != DVec3::ZERO,
         })
     }
 
+    /// Whether `Ks` is not black: without a glossy lobe nothing of it is
+    /// evaluated (its `pow` was a sixth of a path's time on the Cornell
+    /// box, whose every `Ks` is 0).
+    fn has_glossy(&self) -> bool {
+        self.ks != DVec3::ZERO
+    }
+
     /// Whether both the diffuse and the glossy lobe are there, so that
-    /// [`Self::sample`] chooses between them by its first number.
+    /// [`Self::sample`] chooses between them by its third number.
     pub fn has_two_lobes(&self) -> bool {
         self.diffuse_share > 0.0 && self.diffuse_share < 1.0
     }
@@ -76,7 +78,7 @@ impl Brdf {
 
     /// `f_r(wi, wo)`.
     pub fn eval(&self, wi: DVec3) -> DVec3 {
-        if self.glossy {
+        if self.has_glossy() {
             self.diffuse() + self.glossy(wi)
         } else {
             self.diffuse()
@@ -118,16 +120,17 @@ impl Brdf {
         self.diffuse_share * cos / PI + (1.0 - self.diffuse_share) * specular
     }
 
-    /// A direction `wi` from three uniform numbers, its density, and the
+    /// A direction `wi` from three uniform numbers (the first two place it
+    /// in its lobe, the third picks the lobe), its density, and the
     /// estimate's weight `f_r · cos / pdf`; `None` where the sample leaves
     /// below the surface (it carries nothing).
-    pub fn sample(&self, u: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
-        let wi = if u[0] < self.diffuse_share {
-            cosine_around(self.n, u[1], u[2])
+    pub fn sample(&self, [u, v, lobe]: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
+        let wi = if lobe < self.diffuse_share {
+            cosine_around(self.n, u, v)
         } else {
-            let cos = u[1].powf(1.0 / (self.s + 1.0));
+            let cos = u.powf(1.0 / (self.s + 1.0));
             let sin = (1.0 - cos * cos).max(0.0).sqrt();
-            let phi = 2.0 * PI * u[2];
+            let phi = 2.0 * PI * v;
             match self.model {
                 SpecularModel::Phong => around(
                     reflect(-self.wo, self.n),
@@ -145,7 +148,7 @@ impl Brdf {
             }
         };
         let pdf = self.pdf(wi);
-        if !self.glossy && pdf > 0.0 {
+        if !self.has_glossy() && pdf > 0.0 {
             // `Kd/π · cos / (cos/π)`: the weight of a cosine sample is Kd.
             return Some((wi, pdf, self.kd));
         }

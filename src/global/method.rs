@@ -8,7 +8,6 @@ use std::time::Instant;
 use glam::DVec3;
 
 use super::image::Image;
-use super::sampler::SamplerKind;
 use super::{pathtrace, photon, radiosity, raytrace};
 use crate::jobs::Progress;
 use crate::mesh::SceneMeshes;
@@ -159,17 +158,13 @@ fn path_render(
     let mean =
         image.pixels.iter().map(|p| p.element_sum()).sum::<f64>() / (3 * image.pixels.len()) as f64;
     let relative = image.standard_error() / mean * 100.0;
-    let error = match (image.samples, settings.sampler) {
+    let error = match (image.samples, settings.sampler.error_is_bound()) {
         (..2, _) => "no standard error from one path a pixel".to_owned(),
-        // The samples' variance is plain Monte Carlo's error: with Sobol
-        // points the true error is below it.
-        (_, SamplerKind::Sobol) => format!(
+        (_, true) => format!(
             "error at most {relative:.2} % of the mean radiance (the independent-sampling \
              estimate; Sobol points do better)"
         ),
-        (_, SamplerKind::Independent) => {
-            format!("standard error {relative:.2} % of the mean radiance")
-        }
+        (_, false) => format!("standard error {relative:.2} % of the mean radiance"),
     };
     Ok(Some(Rendered {
         shown: super::image::encoded(&image.pixels, &object_ids, scene.encoding),

@@ -250,7 +250,7 @@ impl PathTracer<'_> {
             // lights: one set, so that the two are stratified together.
             let [dir_u, dir_v, next_u, next_v] = sampler.get(Decision::Bounce { vertex: bounce });
             light = [next_u, next_v];
-            let (pick, u) = (pick * sum, [lobe, dir_u, dir_v]);
+            let (pick, u) = (pick * sum, [dir_u, dir_v, lobe]);
             if pick < weights[0] {
                 let Some(brdf) = &s.brdf else { break };
                 let Some((wi, pdf, weight)) = brdf.sample(u) else {

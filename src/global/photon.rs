@@ -53,7 +53,7 @@ use super::caster::Caster;
 use super::image::{Image, PixelSamples};
 use super::kdtree::{KdTree, Nearest};
 use super::lights::{pick_from, triangle_area};
-use super::raytrace::image_of;
+use super::raytrace::{image_of, sample_position};
 use super::rows::trace_rows;
 use super::sampler::{Decision, Sampler, SamplerKind};
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
@@ -379,12 +379,7 @@ pub fn render_with(
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
             let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
-            let (px, py) = if settings.samples == 1 {
-                (f64::from(x) + 0.5, f64::from(y) + 0.5)
-            } else {
-                let [u, v, ..] = sampler.get(Decision::Pixel);
-                (f64::from(x) + u, f64::from(y) + v)
-            };
+            let (px, py) = sample_position(settings.samples, &sampler, x, y);
             let (origin, dir) = rays.ray_through(px, py);
             let (c, hit) = camera.radiance(origin, dir, &sampler, count);
             samples.add(c);
@@ -583,14 +578,14 @@ impl<'a> Shooter<'a> {
             let (km, kt, _) = s.delta_weights();
             let albedo = [s.brdf_weight(), km.element_sum(), kt.element_sum()].map(|a| a / 3.0);
             let scale = albedo.iter().sum::<f64>().max(1.0);
-            let [dir_u, dir_v, u, lobe] = sampler.get(Decision::Scatter {
+            let [brdf_u @ .., u] = sampler.get(Decision::Scatter {
                 vertex: bounce,
                 draw: 0,
             });
-            let (u, lobe) = (u * scale, [lobe, dir_u, dir_v]);
+            let u = u * scale;
             if u < albedo[0] {
                 let Some(brdf) = &s.brdf else { return };
-                let Some((wi, _, weight)) = brdf.sample(lobe) else {
+                let Some((wi, _, weight)) = brdf.sample(brdf_u) else {
                     return;
                 };
                 if wi.dot(s.side.face) <= 0.0 {
@@ -720,7 +715,7 @@ impl CameraPass<'_> {
         count: &mut u64,
     ) -> (DVec3, u32) {
         let mut total = DVec3::ZERO;
-        let mut lobe = |vertex| sampler.get(Decision::Scatter { vertex, draw: 0 })[2];
+        let mut lobe = |vertex| sampler.get(Decision::Scatter { vertex, draw: 0 })[3];
         let first = self.walk(
             origin,
             dir,
@@ -774,11 +769,11 @@ impl CameraPass<'_> {
         let mut light = world.direct(brdf, s.p, s.above(), Some(1.0), [su, sv], count);
         // Scatter draw 0 is the walk's lobe; the light samples' BRDF
         // samples follow.
-        let [dir_u, dir_v, _, lobe] = sampler.get(Decision::Scatter {
+        let [brdf_u @ .., _] = sampler.get(Decision::Scatter {
             vertex,
             draw: 1 + draw,
         });
-        let Some((wi, pdf, weight)) = brdf.sample([lobe, dir_u, dir_v]) else {
+        let Some((wi, pdf, weight)) = brdf.sample(brdf_u) else {
             return light;
         };
         if wi.dot(s.side.face) <= 0.0 {
@@ -814,8 +809,8 @@ impl CameraPass<'_> {
                 vertex,
                 draw: 1 + self.settings.light_samples + ray,
             };
-            let [dir_u, dir_v, _, lobe] = sampler.get(decision);
-            let Some((wi, _, weight)) = brdf.sample([lobe, dir_u, dir_v]) else {
+            let [brdf_u @ .., _] = sampler.get(decision);
+            let Some((wi, _, weight)) = brdf.sample(brdf_u) else {
                 continue;
             };
             if wi.dot(s.side.face) <= 0.0 {

@@ -690,7 +690,12 @@ impl LuFactors {
 
     /// The bytes the factors of `patches` take.
     pub fn bytes_for(patches: &[Patch]) -> usize {
-        Self::groups(patches).len() * patches.len() * patches.len() * size_of::<f64>()
+        Self::group_bytes(Self::groups(patches).len(), patches.len())
+    }
+
+    /// The bytes of `groups` factored `n × n` blocks of f64.
+    fn group_bytes(groups: usize, n: usize) -> usize {
+        groups * n * n * size_of::<f64>()
     }
 
     pub fn bytes(&self) -> usize {
@@ -786,8 +791,7 @@ fn solve_lu(
     let emission: Vec<DVec3> = patches.iter().map(|p| p.emission).collect();
     let mut radiance = vec![DVec3::ZERO; patches.len()];
     let groups = LuFactors::groups(patches);
-    let n = patches.len();
-    let keep = groups.len() * n * n * size_of::<f64>() <= keep_bytes;
+    let keep = LuFactors::group_bytes(groups.len(), patches.len()) <= keep_bytes;
     let mut kept = Vec::new();
     for channels in groups {
         let group = LuFactors::factor_group(patches, factors, channels);

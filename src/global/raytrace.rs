@@ -192,7 +192,7 @@ pub(crate) fn image_of(
 /// Where a sample of pixel `(x, y)` looks, in pixels from the image's top
 /// left: the center for one sample, else over the pixel by `sampler`'s
 /// pixel decision.
-fn sample_position(samples: u32, sampler: &Sampler, x: u32, y: u32) -> (f64, f64) {
+pub(crate) fn sample_position(samples: u32, sampler: &Sampler, x: u32, y: u32) -> (f64, f64) {
     let (x, y) = (f64::from(x), f64::from(y));
     if samples == 1 {
         return (x + 0.5, y + 0.5);

@@ -81,6 +81,13 @@ impl SamplerKind {
             Self::Independent => "independent",
         }
     }
+
+    /// Whether the samples' variance over their count, plain Monte Carlo's
+    /// error, only bounds this sampler's error: with Sobol points the true
+    /// error is below it; with independent numbers it is the error.
+    pub fn error_is_bound(self) -> bool {
+        self == Self::Sobol
+    }
 }
 
 /// One set of four dimensions a sample draws (SPEC.md 8.4 lists them).
@@ -106,8 +113,9 @@ pub(crate) enum Decision {
     /// tracing average several): the point on the lights, and the emitter
     /// picked by the first.
     Light { vertex: u32, draw: u32 },
-    /// The `draw`-th scatter of a vertex (photon mapping): the BRDF's
-    /// direction, the lobe and the BRDF's lobe.
+    /// The `draw`-th scatter of a vertex (photon mapping): the three
+    /// numbers of [`super::brdf::Brdf::sample`] (its direction, then its
+    /// lobe), and the lobe beside mirror and glass.
     Scatter { vertex: u32, draw: u32 },
     /// A photon's start: the point on an emitter and the source (draw 0),
     /// and its direction (draw 1, two dimensions used).

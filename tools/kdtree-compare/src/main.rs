@@ -89,21 +89,20 @@ fn compare(stored: &[Vec3], queries: &[Vec3]) {
         }
         sum
     });
-    let (mutable_d, mutable_query) = timed(1.0, || {
-        let mut sum = 0.0f64;
-        for q in queries {
-            let found = mutable.nearest_n_within::<SquaredEuclidean>(&q.to_array(), r2, k, false);
-            sum += found.iter().map(|f| f64::from(f.distance)).sum::<f64>();
-        }
-        sum
-    });
-    let (immutable_d, immutable_query) = timed(1.0, || {
-        let mut sum = 0.0f64;
-        for q in queries {
-            let found = immutable.nearest_n_within::<SquaredEuclidean>(&q.to_array(), r2, k, false);
-            sum += found.iter().map(|f| f64::from(f.distance)).sum::<f64>();
-        }
-        sum
+    // kiddo's two trees answer through one closure each: the sum of the
+    // squared distances a query finds.
+    let kiddo_sum = |found: Vec<kiddo::NearestNeighbour<f32, u64>>| {
+        found.iter().map(|f| f64::from(f.distance)).sum::<f64>()
+    };
+    let over_queries = |query: &dyn Fn(&[f32; 3]) -> f64| {
+        timed(1.0, || {
+            queries.iter().map(|q| query(&q.to_array())).sum::<f64>()
+        })
+    };
+    let (mutable_d, mutable_query) =
+        over_queries(&|q| kiddo_sum(mutable.nearest_n_within::<SquaredEuclidean>(q, r2, k, false)));
+    let (immutable_d, immutable_query) = over_queries(&|q| {
+        kiddo_sum(immutable.nearest_n_within::<SquaredEuclidean>(q, r2, k, false))
     });
     // Neighbour sets compared by their distances, query by query.
     let mut differ = 0;
