@@ -56,6 +56,13 @@ pub(crate) struct WorldTriangle {
     pub(crate) colors: [DVec3; 3],
     pub(crate) centroid_color: DVec3,
     pub(crate) object: usize,
+    /// Whether every corner's normal is the face normal: a flat facet,
+    /// whose interpolated normal is the face normal with nothing to
+    /// interpolate (every wall of a room).
+    pub(crate) flat: bool,
+    /// The largest magnitude of a corner's coordinate: the scale of the
+    /// rounding of a point on the triangle.
+    pub(crate) reach: f64,
 }
 
 /// The triangles of the objects `drawn` selects, in object order.
@@ -78,10 +85,14 @@ pub(crate) fn world_triangles(
         let corners: Vec<_> = mesh.corners().collect();
         for tri in corners.chunks_exact(3) {
             let face_normal = normal(tri[0].face_normal);
+            let positions = [0, 1, 2].map(|k| point(tri[k].position));
+            let normals = [0, 1, 2].map(|k| normal(tri[k].normal).or(face_normal));
             triangles.push(WorldTriangle {
-                positions: [0, 1, 2].map(|k| point(tri[k].position)),
-                normals: [0, 1, 2].map(|k| normal(tri[k].normal).or(face_normal)),
+                positions,
+                normals,
                 face_normal,
+                flat: normals.iter().all(|&n| n == face_normal),
+                reach: (positions.iter()).fold(0.0, |m: f64, c| m.max(c.abs().max_element())),
                 centroid: point(tri[0].centroid),
                 colors: [0, 1, 2].map(|k| tri[k].color.as_dvec3()),
                 centroid_color: tri[0].centroid_color.as_dvec3(),
@@ -97,11 +108,33 @@ impl WorldTriangle {
     /// renormalized interpolated normal (the face normal where that is
     /// degenerate), and the interpolated vertex color.
     pub(crate) fn phong_inputs(&self, b: DVec3) -> (DVec3, Option<DVec3>, DVec3) {
-        let mix = |v: [DVec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
-        let normals = self.normals.map(|n| n.unwrap_or(DVec3::ZERO));
-        let n = unit_normal(mix(normals)).or(self.face_normal);
-        (mix(self.positions), n, mix(self.colors))
+        (self.point(b), self.normal(b), self.color(b))
     }
+
+    /// The point at barycentric `b`.
+    pub(crate) fn point(&self, b: DVec3) -> DVec3 {
+        mix(self.positions, b)
+    }
+
+    /// The renormalized interpolated normal at barycentric `b` (the face
+    /// normal where that is degenerate, or where the facet is flat).
+    pub(crate) fn normal(&self, b: DVec3) -> Option<DVec3> {
+        if self.flat {
+            return self.face_normal;
+        }
+        let normals = self.normals.map(|n| n.unwrap_or(DVec3::ZERO));
+        unit_normal(mix(normals, b)).or(self.face_normal)
+    }
+
+    /// The interpolated vertex color at barycentric `b`.
+    pub(crate) fn color(&self, b: DVec3) -> DVec3 {
+        mix(self.colors, b)
+    }
+}
+
+/// The corners' values `v` weighted by the barycentric `b`.
+fn mix(v: [DVec3; 3], b: DVec3) -> DVec3 {
+    v[0] * b.x + v[1] * b.y + v[2] * b.z
 }
 
 /// The rays through the pixel centers of a `width × height` image seen by

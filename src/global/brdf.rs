@@ -3,7 +3,7 @@
 //! ([`reflect`]), Snell's law ([`refract`]), frames about a normal, and the
 //! power heuristic that weighs two ways of sampling one light.
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_1_PI, PI};
 
 use glam::DVec3;
 
@@ -87,7 +87,7 @@ impl Brdf {
 
     /// `Kd/π`, the diffuse part of [`Self::eval`].
     pub fn diffuse(&self) -> DVec3 {
-        self.kd / PI
+        self.kd * FRAC_1_PI
     }
 
     /// `Ks · lobe`, the glossy part of [`Self::eval`].
@@ -102,7 +102,7 @@ impl Brdf {
             return 0.0;
         }
         if self.diffuse_share == 1.0 {
-            return cos / PI;
+            return cos * FRAC_1_PI;
         }
         let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * power(c.max(0.0), self.s);
         let specular = match self.model {
@@ -117,7 +117,7 @@ impl Brdf {
                 }
             }
         };
-        self.diffuse_share * cos / PI + (1.0 - self.diffuse_share) * specular
+        self.diffuse_share * cos * FRAC_1_PI + (1.0 - self.diffuse_share) * specular
     }
 
     /// A direction `wi` from three uniform numbers (the first two place it
@@ -152,7 +152,7 @@ impl Brdf {
             // `Kd/π · cos / (cos/π)`: the weight of a cosine sample is Kd.
             return Some((wi, pdf, self.kd));
         }
-        (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * self.n.dot(wi) / pdf))
+        (pdf > 0.0).then(|| (wi, pdf, self.eval(wi) * (self.n.dot(wi) / pdf)))
     }
 }
 
@@ -167,16 +167,18 @@ pub fn power(c: f64, s: f64) -> f64 {
     }
 }
 
-/// `x · t + y · b + z · axis` in an orthonormal frame `(t, b, axis)`
-/// around the unit `axis` (Duff et al., "Building an orthonormal basis,
-/// revisited", 2017).
+/// The unit vector `x · t + y · b + z · axis` in an orthonormal frame
+/// `(t, b, axis)` around the unit `axis` (Duff et al., "Building an
+/// orthonormal basis, revisited", 2017), for `(x, y, z)` of unit length:
+/// the frame keeps it unit to rounding, and every caller's is (a sine and
+/// cosine pair), so no square root and division renormalize it.
 pub fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
     let sign = 1.0f64.copysign(axis.z);
     let a = -1.0 / (sign + axis.z);
     let b = axis.x * axis.y * a;
     let t = DVec3::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
     let bt = DVec3::new(b, sign + axis.y * axis.y * a, -axis.y);
-    (x * t + y * bt + z * axis).normalize()
+    x * t + y * bt + z * axis
 }
 
 /// A direction about the unit `axis` of density `cos θ / π` from two

@@ -114,7 +114,7 @@ impl Emitters {
         if d2 == 0.0 {
             return None;
         }
-        let wi = to / d2.sqrt();
+        let wi = to * d2.sqrt().recip();
         let cos_light = -triangles[index].face_normal.map_or(0.0, |f| f.dot(wi));
         (cos_light > 0.0).then_some(LightSample {
             index,

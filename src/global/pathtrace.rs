@@ -24,7 +24,7 @@ use glam::DVec3;
 use super::brdf::power_heuristic;
 use super::image::{Image, PixelSamples};
 use super::rows::trace_rows;
-use super::sampler::{Decision, Sampler, SamplerKind};
+use super::sampler::{Decision, Sampler, SamplerKind, Sequence};
 use super::surface::Surface;
 use super::world::World;
 use crate::geometry::{InputError, PixelRays, check_inputs};
@@ -124,9 +124,10 @@ pub fn render(
     let rays = PixelRays::new(&scene.camera, width, height);
     let traced = trace_rows((width, height), progress, |x, y, count| {
         let mut samples = PixelSamples::default();
+        let sequence = Sequence::new(settings.sampler, [settings.seed, x.into(), y.into()]);
         let first = settings.first_sample;
         for k in first..first.saturating_add(settings.samples) {
-            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
+            let sampler = sequence.sample(k);
             let [u, v, light_u, light_v] = sampler.get(Decision::Pixel);
             let (origin, dir) = rays.ray_through(f64::from(x) + u, f64::from(y) + v);
             let light = [light_u, light_v];
@@ -259,7 +260,7 @@ impl PathTracer<'_> {
                 if wi.dot(s.side.face) <= 0.0 {
                     break;
                 }
-                throughput *= weight / brdf_share;
+                throughput *= weight * brdf_share.recip();
                 (origin, dir) = (s.above(), wi);
                 last = Bounce {
                     pdf: Some(pdf * brdf_share),
@@ -272,7 +273,7 @@ impl PathTracer<'_> {
                 } else {
                     (km, weights[1])
                 };
-                throughput *= k / (weight / sum);
+                throughput *= k * (sum / weight);
                 (origin, dir) = s.delta(glass);
                 last = Bounce {
                     pdf: None,
@@ -285,7 +286,7 @@ impl PathTracer<'_> {
                 if roulette >= survival {
                     break;
                 }
-                throughput /= survival;
+                throughput *= survival.recip();
             }
         }
         total

@@ -55,7 +55,7 @@ use super::kdtree::{KdTree, Nearest};
 use super::lights::{pick_from, triangle_area};
 use super::raytrace::{image_of, sample_position};
 use super::rows::trace_rows;
-use super::sampler::{Decision, Sampler, SamplerKind};
+use super::sampler::{Decision, Sampler, SamplerKind, Sequence};
 use super::surface::{RAY_OFFSET, Surface, ray_offset};
 use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
@@ -376,9 +376,10 @@ pub fn render_with(
     let rays = PixelRays::new(&scene.camera, width, height);
     let traced = trace_rows((width, height), progress, |x, y, count| {
         let mut samples = PixelSamples::default();
+        let sequence = Sequence::new(settings.sampler, [settings.seed, x.into(), y.into()]);
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
-            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
+            let sampler = sequence.sample(k);
             let (px, py) = sample_position(settings.samples, &sampler, x, y);
             let (origin, dir) = rays.ray_through(px, py);
             let (c, hit) = camera.radiance(origin, dir, &sampler, count);
@@ -629,7 +630,7 @@ impl<'a> Shooter<'a> {
             let t = &world.triangles[index];
             let face = t.face_normal?;
             let dir = cosine_around(face, u, v);
-            let offset = ray_offset(&t.positions);
+            let offset = ray_offset(t);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
             let ke = self.scenery.world.scene.objects[t.object]

@@ -19,7 +19,7 @@ use super::brdf::Brdf;
 use super::image::{Image, PixelSamples};
 use super::lights::LightSample;
 use super::rows::trace_rows;
-use super::sampler::{Decision, Rng, Sampler, SamplerKind};
+use super::sampler::{Decision, Rng, Sampler, SamplerKind, Sequence};
 use super::surface::{Side, ray_offset};
 use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, WorldTriangle, check_inputs};
@@ -141,9 +141,10 @@ pub fn render(
     let eye = scene.camera.eye().as_dvec3();
     let traced = trace_rows((width, height), progress, |x, y, count| {
         let mut samples = PixelSamples::default();
+        let sequence = Sequence::new(settings.sampler, [settings.seed, x.into(), y.into()]);
         let mut object = BACKGROUND;
         for k in 0..settings.samples {
-            let sampler = Sampler::new(settings.sampler, [settings.seed, x.into(), y.into()], k);
+            let sampler = sequence.sample(k);
             let (px, py) = sample_position(settings.samples, &sampler, x, y);
             let mut rng = sampler.stream(Decision::Light { vertex: 0, draw: 0 });
             let (origin, dir) = rays.ray_through(px, py);
@@ -256,7 +257,7 @@ impl Whitted<'_> {
             emissive: if front { shading.ke } else { DVec3::ZERO },
             ..Terms::default()
         };
-        let offset = ray_offset(&triangle.positions);
+        let offset = ray_offset(triangle);
         let shadow_origin = self.shadow_origin(triangle, b, p, side.sign) + face * offset;
         for light in &self.world.lights {
             if n.is_some_and(|n| !self.sees(light, p, n, shadow_origin, count)) {

@@ -20,6 +20,12 @@
 //! sequence is 2¹⁶ points long; sample indices past it start another
 //! scramble (each block of 2¹⁶ samples stratified in itself).
 
+use std::cell::OnceCell;
+
+use sobol_burley::parts::{
+    Int4, hash as hash32, hash_int4, owen_scramble_int4_rev, owen_scramble_rev,
+};
+
 const GOLDEN_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 
 /// SplitMix64's step and output: a well-mixed 64-bit hash of `z`.
@@ -140,11 +146,13 @@ impl Decision {
 /// The numbers of one sample (of a pixel, or one photon): four for each
 /// [`Decision`].
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Sampler {
+pub(crate) struct Sampler<'a> {
     kind: SamplerKind,
     /// A hash of the seed and the pixel (or the photon stream).
     key: u64,
     index: u32,
+    /// The scrambles of the decisions [`Sequence`] keeps, where there is one.
+    kept: Option<&'a [OnceCell<Scramble>; KEPT]>,
 }
 
 /// Sobol points a scramble: the longest sequence `sobol_burley` gives.
@@ -157,31 +165,95 @@ const SOBOL_POINTS: u32 = 1 << 16;
 /// sampling's MSE, at the first two 0.54, at the first alone 0.56.
 pub const SOBOL_VERTICES: u32 = 2;
 
-impl Sampler {
+/// The decisions whose scrambles a [`Sequence`] keeps: the pixel, and the
+/// path tracer's bounce and choices at each Sobol vertex.
+const KEPT: usize = 1 + 2 * SOBOL_VERTICES as usize;
+
+impl Decision {
+    /// Where a [`Sequence`] keeps this decision's scramble, if it does.
+    fn kept_at(self) -> Option<usize> {
+        match self {
+            Self::Pixel => Some(0),
+            Self::Bounce { vertex } if vertex < SOBOL_VERTICES => Some(1 + vertex as usize),
+            Self::Choices { vertex } if vertex < SOBOL_VERTICES => {
+                Some((1 + SOBOL_VERTICES + vertex) as usize)
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether this decision is past the Sobol vertices (hashed numbers).
+    fn is_deep(self) -> bool {
+        match self {
+            Self::Light { vertex, .. }
+            | Self::Scatter { vertex, .. }
+            | Self::Bounce { vertex }
+            | Self::Choices { vertex } => vertex >= SOBOL_VERTICES,
+            Self::Pixel | Self::Emission { .. } => false,
+        }
+    }
+}
+
+/// The samples of one pixel: its key hashed once, and the Sobol scrambles
+/// of the decisions every path takes ([`KEPT`]), each made the first time
+/// a sample asks for it and then kept for the pixel's other samples (a
+/// scramble is most of a Sobol set's cost, and depends on the pixel and
+/// the decision, not on the sample).
+pub(crate) struct Sequence {
+    kind: SamplerKind,
+    key: u64,
+    kept: [OnceCell<Scramble>; KEPT],
+}
+
+impl Sequence {
+    pub(crate) fn new(kind: SamplerKind, key: [u64; 3]) -> Self {
+        Self {
+            kind,
+            key: hash(&key),
+            kept: Default::default(),
+        }
+    }
+
+    /// Sample `index`: the numbers [`Sampler::new`] gives it.
+    pub(crate) fn sample(&self, index: u32) -> Sampler<'_> {
+        Sampler {
+            kind: self.kind,
+            key: self.key,
+            index,
+            kept: Some(&self.kept),
+        }
+    }
+}
+
+impl Sampler<'static> {
     /// Sample `index` of the sequence of `key` (the seed and the pixel).
     pub(crate) fn new(kind: SamplerKind, key: [u64; 3], index: u32) -> Self {
         Self {
             kind,
             key: hash(&key),
             index,
+            kept: None,
         }
     }
+}
 
+impl Sampler<'_> {
     /// The four numbers in `[0, 1)` of `decision`.
     pub(crate) fn get(&self, decision: Decision) -> [f64; 4] {
         let key = split_mix(self.key ^ decision.key());
-        let deep = match decision {
-            Decision::Light { vertex, .. }
-            | Decision::Scatter { vertex, .. }
-            | Decision::Bounce { vertex }
-            | Decision::Choices { vertex } => vertex >= SOBOL_VERTICES,
-            _ => false,
-        };
         match self.kind {
-            SamplerKind::Sobol if !deep => {
-                let block = u64::from(self.index / SOBOL_POINTS);
-                let seed = (split_mix(key ^ block) >> 32) as u32;
-                sobol_4d(self.index % SOBOL_POINTS, seed).map(f64::from)
+            SamplerKind::Sobol if !decision.is_deep() => {
+                let block = self.index / SOBOL_POINTS;
+                let scramble = || Scramble::new((split_mix(key ^ u64::from(block)) >> 32) as u32);
+                let index = self.index % SOBOL_POINTS;
+                let point = match (self.kept, decision.kept_at()) {
+                    // Kept for the first block, where nearly every sample is.
+                    (Some(kept), Some(at)) if block == 0 => {
+                        kept[at].get_or_init(scramble).point(index)
+                    }
+                    _ => scramble().point(index),
+                };
+                point.map(f64::from)
             }
             _ => {
                 let mut rng = Rng(split_mix(key ^ u64::from(self.index)));
@@ -197,25 +269,44 @@ impl Sampler {
     }
 }
 
-/// `sobol_burley::sample_4d(index, 0, seed)`, bit for bit, with the
-/// Sobol point of the shuffled index read from two tables instead of a
-/// loop over its bits: the loop was most of a path's sampling time. The
-/// point is linear (over XOR) in the index bits, so the top and the next
-/// byte of the 16-bit reversed index each index a table of 256 points.
-fn sobol_4d(index: u32, seed: u32) -> [f32; 4] {
-    use sobol_burley::parts::{Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev};
-    // The crate's constants: the shuffle's and the scramble's seeds.
-    let shuffled = owen_scramble_rev(index.reverse_bits(), hash(seed ^ 0x79c6_8e4a));
-    let tables = sobol_tables();
-    let (high, low) = (
-        tables[0][(shuffled >> 24) as usize],
-        tables[1][((shuffled >> 16) & 0xff) as usize],
-    );
-    let sobol: Int4 = [0, 1, 2, 3].map(|k| high[k] ^ low[k]).into();
-    let seed = seed.wrapping_mul(0x9c8f_2d3b);
-    let lanes = [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8].map(|c: u32| seed ^ c);
-    let scrambled = owen_scramble_int4_rev(sobol, hash_int4(lanes.into()));
-    scrambled.reverse_bits().to_f32_norm()
+/// `sobol_burley::sample_4d(index, 0, seed)`'s shuffle and scramble of
+/// one seed: what its points depend on beside the index.
+#[derive(Clone, Copy, Debug)]
+struct Scramble {
+    shuffle: u32,
+    lanes: Int4,
+}
+
+impl Scramble {
+    fn new(seed: u32) -> Self {
+        // The crate's constants: the shuffle's and the scramble's seeds.
+        let lanes_seed = seed.wrapping_mul(0x9c8f_2d3b);
+        let lanes =
+            [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8].map(|c: u32| lanes_seed ^ c);
+        Self {
+            shuffle: hash32(seed ^ 0x79c6_8e4a),
+            lanes: hash_int4(lanes.into()),
+        }
+    }
+
+    /// `sobol_burley::sample_4d(index, 0, seed)`, bit for bit, with the
+    /// Sobol point of the shuffled index read from two tables instead of a
+    /// loop over its bits: the loop was most of a path's sampling time.
+    /// The point is linear (over XOR) in the index bits, so the top and
+    /// the next byte of the 16-bit reversed index each index a table of
+    /// 256 points.
+    fn point(&self, index: u32) -> [f32; 4] {
+        let shuffled = owen_scramble_rev(index.reverse_bits(), self.shuffle);
+        let tables = sobol_tables();
+        let (high, low) = (
+            tables[0][(shuffled >> 24) as usize],
+            tables[1][((shuffled >> 16) & 0xff) as usize],
+        );
+        let sobol: Int4 = [0, 1, 2, 3].map(|k| high[k] ^ low[k]).into();
+        owen_scramble_int4_rev(sobol, self.lanes)
+            .reverse_bits()
+            .to_f32_norm()
+    }
 }
 
 /// The first four Sobol dimensions of each byte of a reversed index: its
@@ -243,7 +334,7 @@ mod tests {
         for index in (0..SOBOL_POINTS).step_by(7).chain([SOBOL_POINTS - 1]) {
             let seed = rng.next_u64() as u32;
             assert_eq!(
-                sobol_4d(index, seed).map(f32::to_bits),
+                Scramble::new(seed).point(index).map(f32::to_bits),
                 sobol_burley::sample_4d(index, 0, seed).map(f32::to_bits),
                 "index {index}, seed {seed}"
             );
@@ -286,6 +377,32 @@ mod tests {
                 Sampler::new(kind, [1, 2, 3], 5).get(Decision::Light { vertex: 0, draw: 0 })
             );
             assert!(light.iter().all(|u| (0.0..1.0).contains(u)));
+        }
+    }
+
+    #[test]
+    fn a_pixels_sequence_gives_each_sample_the_numbers_a_sampler_of_its_own_does() {
+        let decisions = [
+            Decision::Pixel,
+            Decision::Bounce { vertex: 0 },
+            Decision::Choices { vertex: 1 },
+            Decision::Bounce {
+                vertex: SOBOL_VERTICES,
+            },
+            Decision::Light { vertex: 0, draw: 2 },
+        ];
+        for kind in SamplerKind::ALL {
+            let sequence = Sequence::new(kind, [9, 4, 2]);
+            // Past the first block too, where nothing is kept.
+            for index in [0, 1, 2, 77, SOBOL_POINTS + 3, 1] {
+                for decision in decisions {
+                    assert_eq!(
+                        sequence.sample(index).get(decision),
+                        Sampler::new(kind, [9, 4, 2], index).get(decision),
+                        "{kind:?}, sample {index}, {decision:?}"
+                    );
+                }
+            }
         }
     }
 

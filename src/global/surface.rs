@@ -16,12 +16,9 @@ use crate::shading::ShadingMaterial;
 /// roundings, so that the f32 caster does not find that surface again.
 pub(crate) const RAY_OFFSET: f64 = 1e-5;
 
-/// [`RAY_OFFSET`] of the triangle `positions`, in metres.
-pub(crate) fn ray_offset(positions: &[DVec3; 3]) -> f64 {
-    RAY_OFFSET
-        * (positions.iter())
-            .fold(0.0, |m: f64, c| m.max(c.abs().max_element()))
-            .max(f64::MIN_POSITIVE)
+/// [`RAY_OFFSET`] of `triangle`, in metres.
+pub(crate) fn ray_offset(triangle: &WorldTriangle) -> f64 {
+    RAY_OFFSET * triangle.reach.max(f64::MIN_POSITIVE)
 }
 
 /// The side of a triangle a ray meets, and its normals turned to that
@@ -113,9 +110,13 @@ impl<'a> Surface<'a> {
             hit.u.into(),
             hit.v.into(),
         );
-        let (p, n, vertex_color) = triangle.phong_inputs(b);
-        let side = Side::of(triangle.face_normal, n, dir);
+        let side = Side::of(triangle.face_normal, triangle.normal(b), dir);
         let material = &scene.objects[triangle.object].material;
+        // The vertex colors only where the material takes them.
+        let vertex_color = match material.use_vertex_colors {
+            true => triangle.color(b),
+            false => DVec3::ONE,
+        };
         let shading = ShadingMaterial::at(material, vertex_color);
         let brdf = Brdf::new(
             shading.kd,
@@ -126,10 +127,10 @@ impl<'a> Surface<'a> {
             -dir,
         );
         Self {
-            p,
+            p: triangle.point(b),
             side,
             dir,
-            offset: ray_offset(&triangle.positions),
+            offset: ray_offset(triangle),
             material,
             shading,
             brdf,

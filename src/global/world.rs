@@ -141,7 +141,7 @@ impl<'a> World<'a> {
             Some(share) => power_heuristic(light_pdf, share * brdf.pdf(wi)),
             None => 1.0,
         };
-        sum + brdf.eval(wi) * cos * ke * weight / light_pdf
+        sum + brdf.eval(wi) * ke * (cos * weight / light_pdf)
     }
 }
 
