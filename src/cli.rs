@@ -214,6 +214,14 @@ pub struct RenderArgs {
     /// (0: 5 % of the scene's bounding-box diagonal).
     #[arg(long, value_name = "METRES", default_value_t = 0.0)]
     pub radius: f32,
+    /// Photon mapping: the nearest photons each caustic-map estimate takes
+    /// (fewer than the global map's: a caustic is sharp).
+    #[arg(long, default_value_t = photon::DEFAULT_CAUSTIC_K)]
+    pub caustic_k: u32,
+    /// Photon mapping: the largest radius a caustic-map estimate searches,
+    /// in metres (0: 0.25 % of the scene's bounding-box diagonal).
+    #[arg(long, value_name = "METRES", default_value_t = 0.0)]
+    pub caustic_radius: f32,
     /// Photon mapping: gather rays per camera hit (0: read the global map
     /// at the hit).
     #[arg(long, value_name = "RAYS", default_value_t = 0)]
@@ -515,6 +523,8 @@ fn method_settings(args: &RenderArgs, method: Method) -> Option<MethodSettings> 
             photons: args.photons,
             k: args.k,
             max_radius: args.radius,
+            caustic_k: args.caustic_k,
+            caustic_radius: args.caustic_radius,
             final_gather: args.final_gather,
             light_samples: (args.light_samples).unwrap_or(photon::DEFAULT_LIGHT_SAMPLES),
             depth: args.depth.unwrap_or(photon::DEFAULT_DEPTH),

@@ -218,6 +218,34 @@ pub fn paint_photons(ui: &egui::Ui, rect: egui::Rect, camera: &crate::scene::Cam
     );
 }
 
+/// A maximum radius in metres, 0 for automatic (`share` of the scene's
+/// bounding-box diagonal; `manual` is where the slider starts once
+/// unticked).
+fn radius_choice(
+    ui: &mut egui::Ui,
+    radius: &mut f32,
+    (share, manual): (f64, f32),
+    label: &str,
+    tooltip: &str,
+) {
+    ui.horizontal(|ui| {
+        let mut auto = *radius == 0.0;
+        ui.checkbox(&mut auto, "auto").on_hover_text(format!(
+            "{} % of the diagonal of the scene's bounding box",
+            (share * 1e4).round() / 1e2
+        ));
+        let mut chosen = if auto { manual } else { *radius };
+        ui.add_enabled(
+            !auto,
+            egui::Slider::new(&mut chosen, 0.001..=2.0)
+                .logarithmic(true)
+                .text(label),
+        )
+        .on_hover_text(tooltip);
+        *radius = if auto { 0.0 } else { chosen };
+    });
+}
+
 /// The Photon mapping settings of the side panel, and the `maps` of the
 /// image in view.
 pub fn photon_panel(
@@ -247,23 +275,32 @@ pub fn photon_panel(
         "Photons each radiance estimate takes: the k nearest within the maximum \
              radius. More: smoother but blurrier light",
     );
-    ui.horizontal(|ui| {
-        let mut auto = settings.max_radius == 0.0;
-        ui.checkbox(&mut auto, "auto")
-            .on_hover_text("5 % of the diagonal of the scene's bounding box");
-        let mut radius = if auto { 0.1 } else { settings.max_radius };
-        ui.add_enabled(
-            !auto,
-            egui::Slider::new(&mut radius, 0.001..=2.0)
-                .logarithmic(true)
-                .text("max radius (m)"),
-        )
-        .on_hover_text(
-            "The farthest an estimate looks for its k photons: smaller is sharper and \
-             less biased, but noisier where photons are few",
-        );
-        settings.max_radius = if auto { 0.0 } else { radius };
-    });
+    radius_choice(
+        ui,
+        &mut settings.max_radius,
+        (photon::AUTO_RADIUS_SHARE, 0.1),
+        "max radius (m)",
+        "The farthest an estimate looks for its k photons: smaller is sharper and \
+         less biased, but noisier where photons are few",
+    );
+    ui.add(
+        egui::Slider::new(&mut settings.caustic_k, 2..=500)
+            .logarithmic(true)
+            .text("caustic k nearest"),
+    )
+    .on_hover_text(
+        "Photons each caustic-map estimate takes (light focused by mirrors and glass): \
+         fewer than the global map's, so that a caustic keeps its sharp edge. More: \
+         smoother caustics with softer edges",
+    );
+    radius_choice(
+        ui,
+        &mut settings.caustic_radius,
+        (photon::AUTO_CAUSTIC_RADIUS_SHARE, 0.02),
+        "caustic max radius (m)",
+        "The farthest a caustic-map estimate looks: a caustic spreads by about this \
+         much onto the surface around it",
+    );
     ui.add(egui::Slider::new(&mut settings.final_gather, 0..=256).text("final gather rays"))
         .on_hover_text(
             "0 reads the global map at each camera hit (fast, blotchy); more casts that \

@@ -200,11 +200,12 @@ fn photon_render(
         image,
         account: format!(
             "{} photons emitted, {} stored in the global map and {} in the caustic map in \
-             {maps_seconds:.2} s; k = {}, final gather {}, {} samples a pixel",
+             {maps_seconds:.2} s; k = {} (caustics {}), final gather {}, {} samples a pixel",
             maps.emitted(),
             maps.len_global(),
             maps.len_caustic(),
             settings.k,
+            settings.caustic_k,
             settings.final_gather,
             settings.samples,
         ),

@@ -86,6 +86,12 @@ pub const MAX_LIGHT_SAMPLES: u32 = 4096;
 /// The automatic maximum radius, as a share of the diagonal of the scene's
 /// bounding box.
 pub const AUTO_RADIUS_SHARE: f64 = 0.05;
+/// The caustic map's own, as Jensen gives it: a caustic is focused light,
+/// dense where it is and absent beside it, so its estimate takes fewer
+/// photons from a smaller disc than the global map's smooth light, or the
+/// disc spreads the focus onto the darker surface around it.
+pub const DEFAULT_CAUSTIC_K: u32 = 40;
+pub const AUTO_CAUSTIC_RADIUS_SHARE: f64 = 0.0025;
 /// How far off the tangent plane a photon an estimate counts may lie, as a
 /// share of the maximum radius.
 const DISC_THICKNESS: f32 = 0.1;
@@ -105,6 +111,10 @@ pub struct Settings {
     /// The largest radius an estimate searches, in metres; 0 is
     /// [`AUTO_RADIUS_SHARE`] of the scene's bounding-box diagonal.
     pub max_radius: f32,
+    /// The caustic map's `k` and largest radius (0:
+    /// [`AUTO_CAUSTIC_RADIUS_SHARE`] of the diagonal).
+    pub caustic_k: u32,
+    pub caustic_radius: f32,
     /// Gather rays per camera hit; 0 reads the global map at the hit.
     pub final_gather: u32,
     /// The most bounces of a photon, and of a camera or gather ray through
@@ -130,6 +140,8 @@ impl Default for Settings {
             photons: DEFAULT_PHOTONS,
             k: DEFAULT_K,
             max_radius: 0.0,
+            caustic_k: DEFAULT_CAUSTIC_K,
+            caustic_radius: 0.0,
             final_gather: 0,
             depth: DEFAULT_DEPTH,
             seed: 0,
@@ -148,11 +160,28 @@ impl Settings {
         (self.photons, self.depth, self.seed, self.sampler)
     }
 
-    fn key(&self) -> (u32, u32, u32, u32, u32, u64, u32, u32, SamplerKind) {
+    #[allow(clippy::type_complexity)]
+    fn key(
+        &self,
+    ) -> (
+        u32,
+        u32,
+        u32,
+        u32,
+        u32,
+        u32,
+        u32,
+        u64,
+        u32,
+        u32,
+        SamplerKind,
+    ) {
         (
             self.photons,
             self.k,
             self.max_radius.to_bits(),
+            self.caustic_k,
+            self.caustic_radius.to_bits(),
             self.final_gather,
             self.depth,
             self.seed,
@@ -166,11 +195,15 @@ impl Settings {
         if !(1..=MAX_PHOTONS).contains(&self.photons) {
             return Err(PhotonError::Photons(self.photons));
         }
-        if !(2..=MAX_K).contains(&self.k) {
-            return Err(PhotonError::K(self.k));
+        for k in [self.k, self.caustic_k] {
+            if !(2..=MAX_K).contains(&k) {
+                return Err(PhotonError::K(k));
+            }
         }
-        if !(self.max_radius.is_finite() && self.max_radius >= 0.0) {
-            return Err(PhotonError::Radius(self.max_radius));
+        for radius in [self.max_radius, self.caustic_radius] {
+            if !(radius.is_finite() && radius >= 0.0) {
+                return Err(PhotonError::Radius(radius));
+            }
         }
         if self.final_gather > MAX_FINAL_GATHER {
             return Err(PhotonError::FinalGather(self.final_gather));
@@ -362,16 +395,25 @@ pub fn render_with(
     check_inputs(scene, meshes, width, height)?;
     settings.check()?;
     let scenery = Scenery::new(scene, meshes, time);
-    let radius = if settings.max_radius > 0.0 {
-        f64::from(settings.max_radius)
-    } else {
-        AUTO_RADIUS_SHARE * scenery.diagonal()
+    let disc = |k: u32, radius: f32, auto_share: f64| Disc {
+        k: k as usize,
+        r2_max: (if radius > 0.0 {
+            f64::from(radius)
+        } else {
+            auto_share * scenery.diagonal()
+        })
+        .powi(2) as f32,
     };
     let camera = CameraPass {
+        global: disc(settings.k, settings.max_radius, AUTO_RADIUS_SHARE),
+        caustic: disc(
+            settings.caustic_k,
+            settings.caustic_radius,
+            AUTO_CAUSTIC_RADIUS_SHARE,
+        ),
         scenery,
         maps,
         settings,
-        r2_max: (radius * radius) as f32,
     };
     let rays = PixelRays::new(&scene.camera, width, height);
     let traced = trace_rows((width, height), progress, |x, y, count| {
@@ -695,6 +737,15 @@ struct CameraPass<'a> {
     scenery: Scenery<'a>,
     maps: &'a PhotonMaps,
     settings: &'a Settings,
+    /// How the global and the caustic map are read.
+    global: Disc,
+    caustic: Disc,
+}
+
+/// How a map's estimate gathers: the `k` nearest photons within `√r2_max`.
+#[derive(Clone, Copy)]
+struct Disc {
+    k: usize,
     r2_max: f32,
 }
 
@@ -735,9 +786,9 @@ impl CameraPass<'_> {
                         .map(|draw| self.direct(s, brdf, sampler, vertex, draw, count))
                         .sum();
                     c += direct / f64::from(n);
-                    c += self.estimate(&self.maps.caustic, s, brdf, Photons::All);
+                    c += self.caustic(s, brdf);
                     c += if self.settings.final_gather == 0 {
-                        self.estimate(&self.maps.global, s, brdf, Photons::Indirect)
+                        self.estimate(&self.maps.global, self.global, s, brdf, Photons::Indirect)
                     } else {
                         self.gather(s, brdf, sampler, vertex, count)
                     };
@@ -828,8 +879,8 @@ impl CameraPass<'_> {
                 &mut |y, throughput, _, _| {
                     if let Some(b) = &y.brdf {
                         found += throughput
-                            * (self.estimate(&self.maps.global, y, b, Photons::All)
-                                + self.estimate(&self.maps.caustic, y, b, Photons::All));
+                            * (self.estimate(&self.maps.global, self.global, y, b, Photons::All)
+                                + self.caustic(y, b));
                     }
                 },
             );
@@ -878,26 +929,38 @@ impl CameraPass<'_> {
         first
     }
 
-    /// The radiance the photons of `map` near `s` reflect towards `-s.dir`.
-    fn estimate(&self, map: &KdTree<Photon>, s: &Surface, brdf: &Brdf, which: Photons) -> DVec3 {
-        let k = self.settings.k as usize;
+    /// The caustic map's estimate at `s`.
+    fn caustic(&self, s: &Surface, brdf: &Brdf) -> DVec3 {
+        self.estimate(&self.maps.caustic, self.caustic, s, brdf, Photons::All)
+    }
+
+    /// The radiance the photons of `map` near `s` reflect towards `-s.dir`,
+    /// gathered by `disc`.
+    fn estimate(
+        &self,
+        map: &KdTree<Photon>,
+        Disc { k, r2_max }: Disc,
+        s: &Surface,
+        brdf: &Brdf,
+        which: Photons,
+    ) -> DVec3 {
         let (x, n) = (s.p.as_vec3(), s.side.face.as_vec3());
         // A disc, not a ball: photons off the surface's plane (on another
         // surface that meets it, as at a block's foot) are not its light.
-        let thickness = DISC_THICKNESS * self.r2_max.sqrt();
+        let thickness = DISC_THICKNESS * r2_max.sqrt();
         let keep = |at: Vec3, p: &Photon| {
             p.from.dot(n) > 0.0
                 && (at - x).dot(n).abs() <= thickness
                 && (which == Photons::All || p.indirect)
         };
         let mut near = Nearest::new();
-        map.nearest(x, k, self.r2_max, keep, &mut near);
+        map.nearest(x, k, r2_max, keep, &mut near);
         let found = near.found();
         // Full: all but the farthest (the root) over the disc through it.
         let (counted, r2) = if found.len() == k {
             (&found[1..], found[0].0)
         } else {
-            (found, self.r2_max)
+            (found, r2_max)
         };
         if r2 <= 0.0 {
             return DVec3::ZERO;
