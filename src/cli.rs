@@ -224,7 +224,7 @@ pub struct RenderArgs {
     pub caustic_radius: f32,
     /// Photon mapping: gather rays per camera hit (0: read the global map
     /// at the hit).
-    #[arg(long, value_name = "RAYS", default_value_t = 0)]
+    #[arg(long, value_name = "RAYS", default_value_t = photon::DEFAULT_FINAL_GATHER)]
     pub final_gather: u32,
     /// Ray tracing and photon mapping: shadow rays to the area lights
     /// (emitting surfaces) averaged for the direct light at each hit

@@ -124,6 +124,101 @@ fn on_the_cornell_box_the_walls_converge_to_path_tracing() {
     );
 }
 
+/// Per face of the Cornell box (its triangles in pairs) that fills at
+/// least 20 interior pixels at `size`, emitters and the light's glare left
+/// out: a key per pixel, and the face's mean in the path-traced reference.
+struct CornellFaces {
+    size: (u32, u32),
+    keys: Vec<Option<(usize, [i64; 3])>>,
+    truth: Vec<Option<f64>>,
+}
+
+impl CornellFaces {
+    fn new(scene: &Scene, size: (u32, u32)) -> Self {
+        let reference = path_trace(
+            scene,
+            pathtrace::Settings {
+                samples: 1024,
+                ..pathtrace::Settings::default()
+            },
+            size,
+        );
+        let first = shadelab::reference::render(scene, &common::meshes(scene), 0.0, size.0, size.1)
+            .expect("reference");
+        let keys: Vec<_> = (first.object_ids.iter().zip(&first.triangle_ids))
+            .map(|(&object, &t)| (object != u32::MAX).then_some((t as usize / 2, [0i64; 3])))
+            .collect();
+        let faces = keys.iter().flatten().map(|k| k.0 + 1).max().unwrap_or(0);
+        // Interior pixels per face.
+        let mut interior = vec![0usize; faces];
+        let (w, h) = size;
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let key = keys[(y * w + x) as usize];
+                let same = (-1i32..=1).all(|dy| {
+                    (-1i32..=1).all(|dx| {
+                        keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
+                    })
+                });
+                if let (true, Some((face, _))) = (same, key) {
+                    interior[face] += 1;
+                }
+            }
+        }
+        let truth = face_interior_means(&keys, size, &reference.pixels, faces);
+        let truth = (0..faces)
+            .map(|f| {
+                let t = truth[f];
+                // The light quad and its glare on the ceiling are no face's light.
+                (interior[f] >= 20 && t.max_element() > 0.0 && t.max_element() < 2.0)
+                    .then(|| t.element_sum())
+            })
+            .collect();
+        Self { size, keys, truth }
+    }
+
+    /// The largest relative difference of a face's mean in `image` from
+    /// the reference's, and how many faces there are.
+    fn worst(&self, image: &Image) -> (f64, usize) {
+        let ours = face_interior_means(&self.keys, self.size, &image.pixels, self.truth.len());
+        let faces: Vec<_> = (self.truth.iter().zip(&ours))
+            .filter_map(|(truth, ours)| truth.map(|t| ours.element_sum() / t - 1.0))
+            .collect();
+        eprintln!("  faces off by {faces:.3?}");
+        (
+            faces.iter().map(|d| d.abs()).fold(0.0, f64::max),
+            faces.len(),
+        )
+    }
+}
+
+/// The default settings put every face of the Cornell box within 5 % of
+/// path tracing; without final gather (the global map read at the camera's
+/// hits) a block's face is further off, which is why the default gathers.
+#[test]
+fn with_the_default_settings_every_cornell_face_is_within_5_percent_of_path_tracing() {
+    let scene = builtin("Cornell box");
+    let size = (96, 96);
+    let faces = CornellFaces::new(&scene, size);
+    let worst = |settings: &Settings| {
+        let (worst, count) = faces.worst(&photon_map(&scene, settings, size));
+        assert!(count >= 8, "{count} faces");
+        worst
+    };
+    let defaults = worst(&Settings::default());
+    let at_the_hit = worst(&Settings {
+        final_gather: 0,
+        ..Settings::default()
+    });
+    eprintln!(
+        "worst face: {:.1} % by default, {:.1} % without final gather",
+        defaults * 100.0,
+        at_the_hit * 100.0
+    );
+    assert!(defaults <= 0.05, "a face is {:.1} % off", defaults * 100.0);
+    assert!(at_the_hit > 0.05, "without final gather {at_the_hit}");
+}
+
 #[test]
 fn the_same_seed_gives_the_same_image_bit_for_bit_on_one_and_two_threads() {
     let mut scene = builtin("Cornell box with spheres");

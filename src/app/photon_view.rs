@@ -303,8 +303,12 @@ pub fn photon_panel(
     );
     ui.add(egui::Slider::new(&mut settings.final_gather, 0..=256).text("final gather rays"))
         .on_hover_text(
-            "0 reads the global map at each camera hit (fast, blotchy); more casts that \
-             many rays from the hit and reads the maps where they land (smooth, slower)",
+            "What the settings trade. 0 reads the global map at each camera hit: fast and \
+             smooth, but its disc blurs light across edges (on the Cornell box a block's \
+             face comes out up to 10 % dark). More casts that many rays from the hit and \
+             reads the maps where they land: the default 8 puts every face within 2 % of \
+             path tracing in about 2.5 times the time of 0, with more grain; more rays, \
+             less grain, proportionally slower",
         );
     ui.add(
         egui::Slider::new(&mut settings.light_samples, 1..=64)

@@ -79,6 +79,13 @@ pub const MAX_DEPTH: u32 = 256;
 /// The most camera samples per pixel and gather rays per camera hit.
 pub const MAX_SAMPLES: u32 = 4096;
 pub const MAX_FINAL_GATHER: u32 = 4096;
+/// Gather rays per camera hit by default: reading the global map at the
+/// camera's hits leaves its disc's blur in the image (on the Cornell box
+/// at 200,000 photons the short block's front 10 % dark, its side 6 %
+/// bright), which reading it one bounce later averages away: 8 rays take
+/// every face within 2 % of path tracing, in less time than path tracing's
+/// default 64 samples, grainier than either.
+pub const DEFAULT_FINAL_GATHER: u32 = 8;
 /// Light samples per camera hit by default: on the Cornell box eight take
 /// the direct light's noise below the maps' at the default photon count.
 pub const DEFAULT_LIGHT_SAMPLES: u32 = 8;
@@ -97,6 +104,11 @@ pub const AUTO_CAUSTIC_RADIUS_SHARE: f64 = 0.0025;
 const DISC_THICKNESS: f32 = 0.1;
 /// Photons traced between two checks of cancel (and one progress step).
 const CHUNK: u32 = 4096;
+/// The scatter draws of a camera hit beside the walk's lobe (draw 0): the
+/// BRDF samples of the light samples, and the gather rays (each in the
+/// light sample's or gather ray's own nested sample).
+const LIGHT_SAMPLES_BRDF: u32 = 1;
+const GATHER: u32 = 2;
 /// Keeps the photons' random numbers apart from the pixels'.
 const PHOTON_STREAM: u64 = 0x5048_4f54_4f4e;
 
@@ -142,7 +154,7 @@ impl Default for Settings {
             max_radius: 0.0,
             caustic_k: DEFAULT_CAUSTIC_K,
             caustic_radius: 0.0,
-            final_gather: 0,
+            final_gather: DEFAULT_FINAL_GATHER,
             depth: DEFAULT_DEPTH,
             seed: 0,
             sampler: SamplerKind::default(),
@@ -817,13 +829,13 @@ impl CameraPass<'_> {
         count: &mut u64,
     ) -> DVec3 {
         let world = &self.scenery.world;
-        let [su, sv, ..] = sampler.get(Decision::Light { vertex, draw });
+        // The hit's light samples stratified among themselves.
+        let sampler = sampler.nested(draw, self.settings.light_samples);
+        let [su, sv, ..] = sampler.get(Decision::Light { vertex, draw: 0 });
         let mut light = world.direct(brdf, s.p, s.above(), Some(1.0), [su, sv], count);
-        // Scatter draw 0 is the walk's lobe; the light samples' BRDF
-        // samples follow.
         let [brdf_u @ .., _] = sampler.get(Decision::Scatter {
             vertex,
-            draw: 1 + draw,
+            draw: LIGHT_SAMPLES_BRDF,
         });
         let Some((wi, pdf, weight)) = brdf.sample(brdf_u) else {
             return light;
@@ -857,9 +869,11 @@ impl CameraPass<'_> {
     ) -> DVec3 {
         let mut sum = DVec3::ZERO;
         for ray in 0..self.settings.final_gather {
+            // The hit's gather rays stratified among themselves.
+            let sampler = sampler.nested(ray, self.settings.final_gather);
             let decision = Decision::Scatter {
                 vertex,
-                draw: 1 + self.settings.light_samples + ray,
+                draw: GATHER,
             };
             let [brdf_u @ .., _] = sampler.get(decision);
             let Some((wi, _, weight)) = brdf.sample(brdf_u) else {

@@ -262,6 +262,17 @@ impl Sampler<'_> {
         }
     }
 
+    /// The `draw`-th of `draws` draws of one decision within this sample
+    /// (the light samples or gather rays of one hit): sample
+    /// `index · draws + draw` of the same sequence, so that the draws are
+    /// stratified among themselves, not only each over the pixel's samples.
+    pub(crate) fn nested(&self, draw: u32, draws: u32) -> Self {
+        Self {
+            index: self.index * draws + draw,
+            ..*self
+        }
+    }
+
     /// Hashed numbers for draws that have no decision of their own (as
     /// many as they like, independent of every decision's).
     pub(crate) fn stream(&self, decision: Decision) -> Rng {
@@ -404,6 +415,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_draws_of_one_sample_are_stratified_among_themselves() {
+        let sample = Sampler::new(SamplerKind::Sobol, [5, 6, 7], 3);
+        let mut cells = [0; 16];
+        for draw in 0..16 {
+            let [u, v, ..] = sample
+                .nested(draw, 16)
+                .get(Decision::Light { vertex: 0, draw: 0 });
+            cells[(v * 4.0) as usize * 4 + (u * 4.0) as usize] += 1;
+        }
+        assert_eq!(cells, [1; 16]);
+        // Another sample's draws are others.
+        let next = Sampler::new(SamplerKind::Sobol, [5, 6, 7], 4).nested(0, 16);
+        assert_ne!(
+            next.get(Decision::Light { vertex: 0, draw: 0 }),
+            sample
+                .nested(0, 16)
+                .get(Decision::Light { vertex: 0, draw: 0 })
+        );
     }
 
     #[test]
