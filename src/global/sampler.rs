@@ -240,11 +240,12 @@ impl Sampler<'static> {
 impl Sampler<'_> {
     /// The four numbers in `[0, 1)` of `decision`.
     pub(crate) fn get(&self, decision: Decision) -> [f64; 4] {
-        let key = split_mix(self.key ^ decision.key());
+        // Hashed only where needed: a kept scramble does not need it.
+        let key = || split_mix(self.key ^ decision.key());
         match self.kind {
             SamplerKind::Sobol if !decision.is_deep() => {
                 let block = self.index / SOBOL_POINTS;
-                let scramble = || Scramble::new((split_mix(key ^ u64::from(block)) >> 32) as u32);
+                let scramble = || Scramble::new((split_mix(key() ^ u64::from(block)) >> 32) as u32);
                 let index = self.index % SOBOL_POINTS;
                 let point = match (self.kept, decision.kept_at()) {
                     // Kept for the first block, where nearly every sample is.
@@ -256,7 +257,7 @@ impl Sampler<'_> {
                 point.map(f64::from)
             }
             _ => {
-                let mut rng = Rng(split_mix(key ^ u64::from(self.index)));
+                let mut rng = Rng(split_mix(key() ^ u64::from(self.index)));
                 [rng.next(), rng.next(), rng.next(), rng.next()]
             }
         }
