@@ -1,8 +1,8 @@
 //! A flat, balanced kd-tree for photon mapping's k-nearest queries: the
 //! points sorted in place so that the median of every range `[lo, hi)` sits
 //! at its middle, split on the axis of the range's largest extent. No node
-//! structs, no pointers, and a query allocates nothing (its neighbours and
-//! its stack are fixed arrays).
+//! structs, no pointers; a query's stack is a fixed array, and its
+//! neighbours a heap of at most `k` that a caller may reuse.
 //!
 //! The build is deterministic: a range's order depends on its contents
 //! alone, whichever thread sorts it.
@@ -16,6 +16,9 @@ const PARALLEL: usize = 1 << 14;
 /// A query's stack: each level pushes at most one range more than it pops,
 /// and a tree of `u32` indices is at most 32 levels deep.
 const STACK: usize = 64;
+/// Ranges this short are scanned point by point rather than split: the
+/// last levels' pushes and pops cost more than the few distances.
+const SCAN: u32 = 8;
 
 pub struct KdTree<T> {
     points: Vec<Vec3>,
@@ -25,10 +28,11 @@ pub struct KdTree<T> {
 }
 
 /// The neighbours a query found: a max-heap on squared distance, so that
-/// the farthest is at the root.
+/// the farthest is at the root. Its room is taken as a query needs it, not
+/// zeroed up front (a thousand entries zeroed for every estimate were 4 %
+/// of photon mapping's time).
 pub struct Nearest {
-    heap: [(f32, u32); MAX_K],
-    len: usize,
+    heap: Vec<(f32, u32)>,
 }
 
 impl Default for Nearest {
@@ -39,21 +43,28 @@ impl Default for Nearest {
 
 impl Nearest {
     pub fn new() -> Self {
-        Self {
-            heap: [(0.0, 0); MAX_K],
-            len: 0,
-        }
+        Self { heap: Vec::new() }
     }
 
     /// `(squared distance, index)` of each neighbour; the farthest first.
     pub fn found(&self) -> &[(f32, u32)] {
-        &self.heap[..self.len]
+        &self.heap
+    }
+
+    /// The squared distance a point must be nearer than to be kept.
+    fn limit(&self, k: usize, r2_max: f32) -> f32 {
+        if self.heap.len() == k {
+            self.heap[0].0
+        } else {
+            r2_max
+        }
     }
 
     fn push(&mut self, k: usize, d2: f32, index: u32) {
-        if self.len < k {
-            let mut at = self.len;
-            self.len += 1;
+        let len = self.heap.len();
+        if len < k {
+            let mut at = len;
+            self.heap.push((d2, index));
             while at > 0 {
                 let parent = (at - 1) / 2;
                 if self.heap[parent].0 >= d2 {
@@ -69,10 +80,10 @@ impl Nearest {
             loop {
                 let (l, r) = (2 * at + 1, 2 * at + 2);
                 let mut child = l;
-                if r < self.len && self.heap[r].0 > self.heap[l].0 {
+                if r < len && self.heap[r].0 > self.heap[l].0 {
                     child = r;
                 }
-                if l >= self.len || self.heap[child].0 <= d2 {
+                if l >= len || self.heap[child].0 <= d2 {
                     break;
                 }
                 self.heap[at] = self.heap[child];
@@ -121,13 +132,11 @@ impl<T> KdTree<T> {
         out: &mut Nearest,
     ) {
         let k = k.min(MAX_K);
-        out.len = 0;
+        out.heap.clear();
         if k == 0 || self.points.is_empty() {
             return;
         }
-        let limit = |out: &Nearest| {
-            if out.len == k { out.heap[0].0 } else { r2_max }
-        };
+        out.heap.reserve(k);
         // (lo, hi, a lower bound on the squared distance to the range).
         let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         stack[0] = (0, self.points.len() as u32, 0.0);
@@ -135,17 +144,24 @@ impl<T> KdTree<T> {
         while top > 0 {
             top -= 1;
             let (lo, hi, bound) = stack[top];
-            if bound >= limit(out) || lo >= hi {
+            if bound >= out.limit(k, r2_max) || lo >= hi {
+                continue;
+            }
+            if hi - lo <= SCAN {
+                for i in lo..hi {
+                    let p = self.points[i as usize];
+                    let d2 = (p - x).length_squared();
+                    if d2 < out.limit(k, r2_max) && keep(p, &self.items[i as usize]) {
+                        out.push(k, d2, i);
+                    }
+                }
                 continue;
             }
             let mid = lo + (hi - lo) / 2;
             let p = self.points[mid as usize];
             let d2 = (p - x).length_squared();
-            if d2 < limit(out) && keep(p, &self.items[mid as usize]) {
+            if d2 < out.limit(k, r2_max) && keep(p, &self.items[mid as usize]) {
                 out.push(k, d2, mid);
-            }
-            if hi - lo == 1 {
-                continue;
             }
             let axis = usize::from(self.axes[mid as usize]);
             let delta = x[axis] - p[axis];
