@@ -7,8 +7,8 @@
 mod common;
 
 use common::global::{
-    bits, builtin, extreme_materials, face_interior_means, inward_box, lambertian, mean,
-    on_threads, path_trace,
+    bits, builtin, extreme_materials, face_interior_means, interior_keys, inward_box, lambertian,
+    mean, on_threads, path_trace,
 };
 use glam::{DVec3, Vec3};
 use shadelab::global::image::Image;
@@ -151,19 +151,8 @@ impl CornellFaces {
         let faces = keys.iter().flatten().map(|k| k.0 + 1).max().unwrap_or(0);
         // Interior pixels per face.
         let mut interior = vec![0usize; faces];
-        let (w, h) = size;
-        for y in 1..h - 1 {
-            for x in 1..w - 1 {
-                let key = keys[(y * w + x) as usize];
-                let same = (-1i32..=1).all(|dy| {
-                    (-1i32..=1).all(|dx| {
-                        keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
-                    })
-                });
-                if let (true, Some((face, _))) = (same, key) {
-                    interior[face] += 1;
-                }
-            }
+        for (face, _) in interior_keys(&keys, size).into_iter().flatten() {
+            interior[face] += 1;
         }
         let truth = face_interior_means(&keys, size, &reference.pixels, faces);
         let truth = (0..faces)

@@ -54,17 +54,15 @@ pub fn lambertian(albedo: f32, emission: f32) -> Material {
     }
 }
 
-/// The mean of `image` per object over the pixels whose eight neighbours
-/// show the same face (the same object and plane): the path tracer's
-/// jitter mixes the pixels across an edge, and a face's radiance jumps
-/// there.
-pub fn face_interior_means(
+/// Per pixel of a `w × h` image of face `keys`, its key where its eight
+/// neighbours show the same face (the same object and plane), else `None`:
+/// the path tracer's jitter mixes the pixels across an edge, and a face's
+/// radiance jumps there.
+pub fn interior_keys(
     keys: &[Option<(usize, [i64; 3])>],
     (w, h): (u32, u32),
-    image: &[DVec3],
-    objects: usize,
-) -> Vec<DVec3> {
-    let mut sums = vec![(DVec3::ZERO, 0u32); objects];
+) -> Vec<Option<(usize, [i64; 3])>> {
+    let mut interior = vec![None; keys.len()];
     for y in 1..h - 1 {
         for x in 1..w - 1 {
             let key = keys[(y * w + x) as usize];
@@ -73,10 +71,26 @@ pub fn face_interior_means(
                     keys[((y as i32 + dy) as u32 * w + (x as i32 + dx) as u32) as usize] == key
                 })
             });
-            if let (true, Some((object, _))) = (inside, key) {
-                sums[object].0 += image[(y * w + x) as usize];
-                sums[object].1 += 1;
+            if inside {
+                interior[(y * w + x) as usize] = key;
             }
+        }
+    }
+    interior
+}
+
+/// The mean of `image` per object over the [`interior_keys`] pixels.
+pub fn face_interior_means(
+    keys: &[Option<(usize, [i64; 3])>],
+    size: (u32, u32),
+    image: &[DVec3],
+    objects: usize,
+) -> Vec<DVec3> {
+    let mut sums = vec![(DVec3::ZERO, 0u32); objects];
+    for (key, c) in interior_keys(keys, size).iter().zip(image) {
+        if let Some((object, _)) = key {
+            sums[*object].0 += *c;
+            sums[*object].1 += 1;
         }
     }
     sums.iter().map(|&(s, n)| s / f64::from(n.max(1))).collect()
