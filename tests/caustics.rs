@@ -86,6 +86,23 @@ fn scene() -> Scene {
     }
 }
 
+/// Per pixel of a `size` image, the point on the floor (object 0, the
+/// plane `y = 0`) its center sees, where it sees the floor first.
+fn floor_points(scene: &Scene, size: (u32, u32)) -> Vec<Option<DVec3>> {
+    let rays = PixelRays::new(&scene.camera, size.0, size.1);
+    let ids = shadelab::reference::render(scene, &common::meshes(scene), 0.0, size.0, size.1)
+        .expect("reference")
+        .object_ids;
+    (0..size.0 * size.1)
+        .map(|i| {
+            (ids[i as usize] == 0).then(|| {
+                let (origin, dir) = rays.ray(i % size.0, i / size.0);
+                origin - dir * (origin.y / dir.y)
+            })
+        })
+        .collect()
+}
+
 /// The mean radiance of the pixels that see the floor (not through the
 /// glass) at a horizontal distance from below the sphere's center in
 /// `range`, and how many there are.
@@ -95,23 +112,11 @@ fn floor_mean(
     pixels: &[DVec3],
     range: std::ops::Range<f64>,
 ) -> (f64, usize) {
-    let rays = PixelRays::new(&scene.camera, size.0, size.1);
-    let ids = shadelab::reference::render(scene, &common::meshes(scene), 0.0, size.0, size.1)
-        .expect("reference")
-        .object_ids;
     let (mut sum, mut n) = (0.0, 0);
-    for y in 0..size.1 {
-        for x in 0..size.0 {
-            let i = (y * size.0 + x) as usize;
-            if ids[i] != 0 {
-                continue;
-            }
-            let (origin, dir) = rays.ray(x, y);
-            let p = origin - dir * (origin.y / dir.y);
-            if range.contains(&p.x.hypot(p.z)) {
-                sum += pixels[i].element_sum() / 3.0;
-                n += 1;
-            }
+    for (p, c) in floor_points(scene, size).iter().zip(pixels) {
+        if p.is_some_and(|p| range.contains(&p.x.hypot(p.z))) {
+            sum += c.element_sum() / 3.0;
+            n += 1;
         }
     }
     (sum / n.max(1) as f64, n)
@@ -240,24 +245,13 @@ const MIRROR: f32 = 1.0;
 /// How far the floor point seen through each pixel lies outside the
 /// mirror's footprint (negative inside), for the pixels that see the floor.
 fn outside_footprint(scene: &Scene, size: (u32, u32)) -> Vec<Option<f64>> {
-    let rays = PixelRays::new(&scene.camera, size.0, size.1);
-    let ids = shadelab::reference::render(scene, &common::meshes(scene), 0.0, size.0, size.1)
-        .expect("reference")
-        .object_ids;
     let half = DVec3::new(
         f64::from(MIRROR) / (2.0 * 2f64.sqrt()),
         0.0,
         f64::from(MIRROR) / 2.0,
     );
-    (0..size.0 * size.1)
-        .map(|i| {
-            let (x, y) = (i % size.0, i / size.0);
-            (ids[i as usize] == 0).then(|| {
-                let (origin, dir) = rays.ray(x, y);
-                let p = origin - dir * (origin.y / dir.y);
-                (p.x.abs() - half.x).max(p.z.abs() - half.z)
-            })
-        })
+    (floor_points(scene, size).into_iter())
+        .map(|p| p.map(|p| (p.x.abs() - half.x).max(p.z.abs() - half.z)))
         .collect()
 }
 

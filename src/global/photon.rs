@@ -172,34 +172,19 @@ impl Settings {
         (self.photons, self.depth, self.seed, self.sampler)
     }
 
-    #[allow(clippy::type_complexity)]
-    fn key(
-        &self,
-    ) -> (
-        u32,
-        u32,
-        u32,
-        u32,
-        u32,
-        u32,
-        u32,
-        u64,
-        u32,
-        u32,
-        SamplerKind,
-    ) {
+    /// Every field: what the maps read, and how the image reads them.
+    fn key(&self) -> ((u32, u32, u64, SamplerKind), [u32; 7]) {
         (
-            self.photons,
-            self.k,
-            self.max_radius.to_bits(),
-            self.caustic_k,
-            self.caustic_radius.to_bits(),
-            self.final_gather,
-            self.depth,
-            self.seed,
-            self.samples,
-            self.light_samples,
-            self.sampler,
+            self.maps_key(),
+            [
+                self.k,
+                self.max_radius.to_bits(),
+                self.caustic_k,
+                self.caustic_radius.to_bits(),
+                self.final_gather,
+                self.samples,
+                self.light_samples,
+            ],
         )
     }
 

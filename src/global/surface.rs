@@ -112,12 +112,7 @@ impl<'a> Surface<'a> {
         );
         let side = Side::of(triangle.face_normal, triangle.normal(b), dir);
         let material = &scene.objects[triangle.object].material;
-        // The vertex colors only where the material takes them.
-        let vertex_color = match material.use_vertex_colors {
-            true => triangle.color(b),
-            false => DVec3::ONE,
-        };
-        let shading = ShadingMaterial::at(material, vertex_color);
+        let shading = ShadingMaterial::tinted(material, || triangle.color(b));
         let brdf = Brdf::new(
             shading.kd,
             shading.ks,
