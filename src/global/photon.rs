@@ -879,7 +879,10 @@ impl CameraPass<'_> {
                     if let Some(b) = &y.brdf {
                         found += throughput
                             * (self.estimate(&self.maps.global, self.global, y, b, Photons::All)
-                                + self.caustic(y, b));
+                                // One bounce on, a caustic's edge is blurred
+                                // anyway; its own small disc would make each
+                                // sparse caustic photon a firefly.
+                                + self.estimate(&self.maps.caustic, self.global, y, b, Photons::All));
                     }
                 },
             );
