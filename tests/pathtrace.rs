@@ -8,7 +8,7 @@ use common::global::{
     bits, extreme_materials, face_interior_means, inward_box, lambertian, mean, on_threads,
     path_trace,
 };
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec3A};
 use shadelab::global::brdf::Brdf;
 use shadelab::global::image::Image;
 use shadelab::global::pathtrace::{self, Settings};
@@ -72,11 +72,12 @@ fn albedo(brdf: &Brdf, n: u32) -> (DVec3, f64) {
         state = state
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
+        ((state >> 40) as f32) / (1u32 << 24) as f32
     };
     let (mut sum, mut squares) = (DVec3::ZERO, 0.0);
     for _ in 0..n {
         if let Some((_, _, w)) = brdf.sample([next(), next(), next()]) {
+            let w = w.as_dvec3();
             sum += w;
             squares += w.x * w.x;
         }
@@ -86,20 +87,20 @@ fn albedo(brdf: &Brdf, n: u32) -> (DVec3, f64) {
     (mean, (variance / f64::from(n)).sqrt())
 }
 
-fn incident(degrees: f64) -> DVec3 {
+fn incident(degrees: f64) -> Vec3A {
     let a = degrees.to_radians();
-    DVec3::new(a.sin(), a.cos(), 0.0)
+    DVec3::new(a.sin(), a.cos(), 0.0).as_vec3a()
 }
 
 #[test]
 fn the_sampled_albedo_of_kd_half_is_half_and_the_normalized_lobes_stay_near_one() {
     for degrees in [0.0, 45.0, 80.0] {
         let diffuse = Brdf::new(
-            DVec3::splat(0.5),
-            DVec3::ZERO,
+            Vec3A::splat(0.5),
+            Vec3A::ZERO,
             32.0,
             SpecularModel::BlinnPhong,
-            DVec3::Y,
+            Vec3A::Y,
             incident(degrees),
         )
         .expect("a BRDF");
@@ -113,11 +114,11 @@ fn the_sampled_albedo_of_kd_half_is_half_and_the_normalized_lobes_stay_near_one(
         for s in [1.0, 10.0, 100.0, 1000.0] {
             for degrees in [0.0, 30.0, 60.0, 85.0] {
                 let lobe = Brdf::new(
-                    DVec3::ZERO,
-                    DVec3::ONE,
+                    Vec3A::ZERO,
+                    Vec3A::ONE,
                     s,
                     model,
-                    DVec3::Y,
+                    Vec3A::Y,
                     incident(degrees),
                 )
                 .expect("a BRDF");
@@ -153,11 +154,11 @@ fn the_sampled_albedo_of_kd_half_is_half_and_the_normalized_lobes_stay_near_one(
 fn the_sampler_agrees_with_uniform_hemisphere_integration() {
     for model in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
         let brdf = Brdf::new(
-            DVec3::splat(0.3),
-            DVec3::splat(0.6),
+            Vec3A::splat(0.3),
+            Vec3A::splat(0.6),
             8.0,
             model,
-            DVec3::Y,
+            Vec3A::Y,
             incident(40.0),
         )
         .expect("a BRDF");
@@ -171,7 +172,7 @@ fn the_sampler_agrees_with_uniform_hemisphere_integration() {
                 let phi = (f64::from(j) + 0.5) / f64::from(n) * std::f64::consts::TAU;
                 let sin = (1.0 - cos * cos).sqrt();
                 let wi = DVec3::new(sin * phi.cos(), cos, sin * phi.sin());
-                uniform += brdf.eval(wi).x * cos;
+                uniform += f64::from(brdf.eval(wi.as_vec3a()).x) * cos;
             }
         }
         uniform *= std::f64::consts::TAU / f64::from(n * n);

@@ -112,12 +112,13 @@ impl Workload {
                 let [a, b, c] = world[hit.triangle as usize].positions;
                 let n = (b - a).cross(c - a).normalize_or_zero();
                 let n = if n.dot(dir) > 0.0 { -n } else { n };
-                let (u1, u2) = (rng.next(), rng.next());
-                let (r, phi) = (u1.sqrt(), std::f64::consts::TAU * u2);
-                let bounce = around(n, r * phi.cos(), r * phi.sin(), (1.0 - u1).sqrt());
+                let (u1, u2) = (rng.next() as f32, rng.next() as f32);
+                let (r, phi) = (u1.sqrt(), std::f32::consts::TAU * u2);
+                let (x, y, z) = (r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt());
+                let bounce = around(n.as_vec3a(), x, y, z);
                 incoherent.push(Ray {
                     origin: p.as_vec3(),
-                    dir: bounce.as_vec3(),
+                    dir: bounce.into(),
                     t_max: f32::INFINITY,
                 });
                 let target = if emitters.is_empty() {

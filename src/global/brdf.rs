@@ -2,13 +2,47 @@
 //! sampling, and the directions the tracers bend rays into: the mirror
 //! ([`reflect`]), Snell's law ([`refract`]), frames about a normal, and the
 //! power heuristic that weighs two ways of sampling one light.
+//!
+//! In f32 on glam's SIMD `Vec3A`: the Monte Carlo methods' noise is far
+//! above its rounding. The mirror and Snell's law are written once for
+//! either precision ([`Vector`]), since Whitted's exact image bends its
+//! rays in f64.
 
-use std::f64::consts::{FRAC_1_PI, PI};
+use std::f32::consts::{FRAC_1_PI, PI, TAU};
+use std::ops::{Add, Mul, Neg, Sub};
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
+use num_traits::{Float, One, Zero};
 
 use crate::scene::SpecularModel;
-use crate::shading::specular;
+
+/// What [`reflect`], [`refract`] and [`super::surface::Side`] need of a
+/// vector: f64's `DVec3` where Whitted's image must be the reference's to
+/// 1e-6, f32's SIMD `Vec3A` in the Monte Carlo methods.
+pub trait Vector:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Neg<Output = Self>
+    + Mul<Self::Scalar, Output = Self>
+{
+    type Scalar: Float;
+    fn dot(self, other: Self) -> Self::Scalar;
+}
+
+impl Vector for DVec3 {
+    type Scalar = f64;
+    fn dot(self, other: Self) -> f64 {
+        DVec3::dot(self, other)
+    }
+}
+
+impl Vector for Vec3A {
+    type Scalar = f32;
+    fn dot(self, other: Self) -> f32 {
+        Vec3A::dot(self, other)
+    }
+}
 
 /// The diffuse and glossy part of SPEC.md 8.1's BRDF at one point, seen
 /// from `wo`, with its importance sampling: the cosine lobe for `Kd/π`,
@@ -20,29 +54,32 @@ use crate::shading::specular;
 /// 1.075 (s near 10), where Phong's `(s + 2) / 2π` gives 1 exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Brdf {
-    kd: DVec3,
-    ks: DVec3,
-    s: f64,
+    kd: Vec3A,
+    ks: Vec3A,
+    s: f32,
     model: SpecularModel,
     /// Unit, on the side of `wo`.
-    pub n: DVec3,
-    wo: DVec3,
+    pub n: Vec3A,
+    wo: Vec3A,
     /// The chance of sampling the diffuse lobe rather than the specular.
-    diffuse_share: f64,
+    diffuse_share: f32,
+    /// The channels of `Kd + Ks` summed: the weight by which the BRDF is
+    /// chosen beside mirror and glass.
+    pub weight: f32,
 }
 
 impl Brdf {
     pub fn new(
-        kd: DVec3,
-        ks: DVec3,
-        s: f64,
+        kd: Vec3A,
+        ks: Vec3A,
+        s: f32,
         model: SpecularModel,
-        n: DVec3,
-        wo: DVec3,
+        n: Vec3A,
+        wo: Vec3A,
     ) -> Option<Self> {
         let (wd, ws) = (
-            kd.max(DVec3::ZERO).element_sum(),
-            ks.max(DVec3::ZERO).element_sum(),
+            kd.max(Vec3A::ZERO).element_sum(),
+            ks.max(Vec3A::ZERO).element_sum(),
         );
         (wd + ws > 0.0).then(|| Self {
             kd,
@@ -52,6 +89,7 @@ impl Brdf {
             n,
             wo,
             diffuse_share: wd / (wd + ws),
+            weight: wd + ws,
         })
     }
 
@@ -59,7 +97,7 @@ impl Brdf {
     /// evaluated (its `pow` was a sixth of a path's time on the Cornell
     /// box, whose every `Ks` is 0).
     fn has_glossy(&self) -> bool {
-        self.ks != DVec3::ZERO
+        self.ks != Vec3A::ZERO
     }
 
     /// Whether both the diffuse and the glossy lobe are there, so that
@@ -69,7 +107,7 @@ impl Brdf {
     }
 
     /// `(s + 8) / 8π` (Blinn-Phong) or `(s + 2) / 2π` (Phong).
-    fn lobe_scale(&self) -> f64 {
+    fn lobe_scale(&self) -> f32 {
         match self.model {
             SpecularModel::BlinnPhong => (self.s + 8.0) / (8.0 * PI),
             SpecularModel::Phong => (self.s + 2.0) / (2.0 * PI),
@@ -77,7 +115,7 @@ impl Brdf {
     }
 
     /// `f_r(wi, wo)`.
-    pub fn eval(&self, wi: DVec3) -> DVec3 {
+    pub fn eval(&self, wi: Vec3A) -> Vec3A {
         if self.has_glossy() {
             self.diffuse() + self.glossy(wi)
         } else {
@@ -86,17 +124,29 @@ impl Brdf {
     }
 
     /// `Kd/π`, the diffuse part of [`Self::eval`].
-    pub fn diffuse(&self) -> DVec3 {
+    pub fn diffuse(&self) -> Vec3A {
         self.kd * FRAC_1_PI
     }
 
     /// `Ks · lobe`, the glossy part of [`Self::eval`].
-    pub fn glossy(&self, wi: DVec3) -> DVec3 {
-        self.ks * self.lobe_scale() * specular(self.model, self.n, wi, self.wo, self.s)
+    pub fn glossy(&self, wi: Vec3A) -> Vec3A {
+        // SPEC.md 8.1's specular factor, `max(0, N·H)^s` or `max(0, R·V)^s`.
+        let cos = match self.model {
+            SpecularModel::BlinnPhong => {
+                let h = wi + self.wo;
+                let length = h.length();
+                if length < ZERO_LENGTH {
+                    return Vec3A::ZERO;
+                }
+                self.n.dot(h) / length
+            }
+            SpecularModel::Phong => reflect(-wi, self.n).dot(self.wo),
+        };
+        self.ks * (self.lobe_scale() * power(cos, self.s))
     }
 
     /// The density (per solid angle) with which [`Self::sample`] gives `wi`.
-    pub fn pdf(&self, wi: DVec3) -> f64 {
+    pub fn pdf(&self, wi: Vec3A) -> f32 {
         let cos = self.n.dot(wi);
         if cos <= 0.0 {
             return 0.0;
@@ -104,7 +154,7 @@ impl Brdf {
         if self.diffuse_share == 1.0 {
             return cos * FRAC_1_PI;
         }
-        let power_pdf = |c: f64| (self.s + 1.0) / (2.0 * PI) * power(c.max(0.0), self.s);
+        let power_pdf = |c: f32| (self.s + 1.0) / TAU * power(c, self.s);
         let specular = match self.model {
             SpecularModel::Phong => power_pdf(reflect(-self.wo, self.n).dot(wi)),
             SpecularModel::BlinnPhong => {
@@ -124,22 +174,19 @@ impl Brdf {
     /// in its lobe, the third picks the lobe), its density, and the
     /// estimate's weight `f_r · cos / pdf`; `None` where the sample leaves
     /// below the surface (it carries nothing).
-    pub fn sample(&self, [u, v, lobe]: [f64; 3]) -> Option<(DVec3, f64, DVec3)> {
+    pub fn sample(&self, [u, v, lobe]: [f32; 3]) -> Option<(Vec3A, f32, Vec3A)> {
         let wi = if lobe < self.diffuse_share {
             cosine_around(self.n, u, v)
         } else {
             let cos = u.powf(1.0 / (self.s + 1.0));
             let sin = (1.0 - cos * cos).max(0.0).sqrt();
-            let phi = 2.0 * PI * v;
+            let (sin_phi, cos_phi) = (TAU * v).sin_cos();
             match self.model {
-                SpecularModel::Phong => around(
-                    reflect(-self.wo, self.n),
-                    sin * phi.cos(),
-                    sin * phi.sin(),
-                    cos,
-                ),
+                SpecularModel::Phong => {
+                    around(reflect(-self.wo, self.n), sin * cos_phi, sin * sin_phi, cos)
+                }
                 SpecularModel::BlinnPhong => {
-                    let h = around(self.n, sin * phi.cos(), sin * phi.sin(), cos);
+                    let h = around(self.n, sin * cos_phi, sin * sin_phi, cos);
                     if self.wo.dot(h) <= 0.0 {
                         return None;
                     }
@@ -156,10 +203,12 @@ impl Brdf {
     }
 }
 
-/// `c^s`, by squaring where `s` is a whole number (as a material's
-/// shininess usually is): a few multiplications instead of `pow`'s `exp2`
-/// and `log2`, to within an ulp or two.
-pub fn power(c: f64, s: f64) -> f64 {
+/// `max(0, c)^s` as SPEC.md's specular power takes it (`x^0 = 1`), by
+/// squaring where `s` is a whole number (as a material's shininess
+/// usually is): a few multiplications instead of `pow`'s `exp2` and
+/// `log2`, to within an ulp or two.
+pub fn power(c: f32, s: f32) -> f32 {
+    let c = c.max(0.0);
     if s.fract() == 0.0 && s <= 1024.0 {
         c.powi(s as i32)
     } else {
@@ -167,56 +216,54 @@ pub fn power(c: f64, s: f64) -> f64 {
     }
 }
 
+/// How short `L + V` may be and still give a half vector (SPEC.md's).
+const ZERO_LENGTH: f32 = crate::shading::ZERO_LENGTH as f32;
+
 /// The unit vector `x · t + y · b + z · axis` in an orthonormal frame
 /// `(t, b, axis)` around the unit `axis` (Duff et al., "Building an
 /// orthonormal basis, revisited", 2017), for `(x, y, z)` of unit length:
 /// the frame keeps it unit to rounding, and every caller's is (a sine and
 /// cosine pair), so no square root and division renormalize it.
-pub fn around(axis: DVec3, x: f64, y: f64, z: f64) -> DVec3 {
-    let sign = 1.0f64.copysign(axis.z);
+pub fn around(axis: Vec3A, x: f32, y: f32, z: f32) -> Vec3A {
+    let sign = 1.0f32.copysign(axis.z);
     let a = -1.0 / (sign + axis.z);
     let b = axis.x * axis.y * a;
-    let t = DVec3::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
-    let bt = DVec3::new(b, sign + axis.y * axis.y * a, -axis.y);
+    let t = Vec3A::new(1.0 + sign * axis.x * axis.x * a, sign * b, -sign * axis.x);
+    let bt = Vec3A::new(b, sign + axis.y * axis.y * a, -axis.y);
     x * t + y * bt + z * axis
 }
 
 /// A direction about the unit `axis` of density `cos θ / π` from two
 /// uniform numbers: a uniform point on the unit disc, lifted onto the
 /// hemisphere (Malley's method).
-pub fn cosine_around(axis: DVec3, u: f64, v: f64) -> DVec3 {
+pub fn cosine_around(axis: Vec3A, u: f32, v: f32) -> Vec3A {
     let r = u.sqrt();
-    // The angle in f32: its sine and cosine are a third of a path's libm
-    // time in f64, and a direction good to 1e-7 is far inside the noise.
-    let (sin, cos) = (std::f32::consts::TAU * v as f32).sin_cos();
-    around(
-        axis,
-        r * f64::from(cos),
-        r * f64::from(sin),
-        (1.0 - u).sqrt(),
-    )
+    let (sin, cos) = (TAU * v).sin_cos();
+    around(axis, r * cos, r * sin, (1.0 - u).max(0.0).sqrt())
 }
 
 /// The power heuristic (β = 2) of a strategy of density `a` beside one of `b`.
-pub fn power_heuristic(a: f64, b: f64) -> f64 {
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a, b) = (a * a, b * b);
     if a + b > 0.0 { a / (a + b) } else { 0.0 }
 }
 
 /// The mirror direction of a unit `dir` about the unit normal `n`.
-pub fn reflect(dir: DVec3, n: DVec3) -> DVec3 {
-    dir - 2.0 * dir.dot(n) * n
+pub fn reflect<V: Vector>(dir: V, n: V) -> V {
+    let two = V::Scalar::one() + V::Scalar::one();
+    dir - n * (two * dir.dot(n))
 }
 
 /// The direction Snell's law bends a unit `dir` into, through a surface of
 /// unit normal `n` facing it (`dir · n < 0`), with `eta` the index of the
 /// side it leaves over that of the side it enters; `None` past the critical
 /// angle (total internal reflection).
-pub fn refract(dir: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+pub fn refract<V: Vector>(dir: V, n: V, eta: V::Scalar) -> Option<V> {
+    let (zero, one) = (V::Scalar::zero(), V::Scalar::one());
     let cos_i = -dir.dot(n);
-    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-    if sin2_t > 1.0 {
+    let sin2_t = eta * eta * (one - cos_i * cos_i).max(zero);
+    if sin2_t > one {
         return None;
     }
-    Some(eta * dir + (eta * cos_i - (1.0 - sin2_t).sqrt()) * n)
+    Some(dir * eta + n * (eta * cos_i - (one - sin2_t).sqrt()))
 }

@@ -2,7 +2,7 @@
 //! picking one entry of a table by its weight, and the table of a scene's
 //! emitting triangles that next-event estimation picks from by power.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
 
 use crate::geometry::WorldTriangle;
 use crate::scene::Scene;
@@ -13,7 +13,7 @@ pub fn triangle_area([a, b, c]: &[DVec3; 3]) -> f64 {
 }
 
 /// A point uniform over the triangle `[a, b, c]` from two uniform numbers.
-pub fn point_on_triangle([a, b, c]: &[DVec3; 3], su: f64, sv: f64) -> DVec3 {
+pub fn point_on_triangle([a, b, c]: &[Vec3A; 3], su: f32, sv: f32) -> Vec3A {
     let su = su.sqrt();
     *a * (1.0 - su) + *b * (su * (1.0 - sv)) + *c * (su * sv)
 }
@@ -45,22 +45,38 @@ pub fn pick_and_rescale(cumulative: &[f64], u: f64) -> Option<(usize, f64)> {
 
 /// A scene's emitting triangles (those with a plane whose `Ke` has power;
 /// they emit from the front), each picked with chance its power `ΣKe ·
-/// area` over the total, the point then uniform over it.
+/// area` over the total, the point then uniform over it. The table keeps
+/// what a light sample reads of each in one place (its corners, facet
+/// normal, `Ke` and density), in f32: a shadow ray's target is one lookup,
+/// not a walk into the world's triangles.
 pub(crate) struct Emitters {
     /// Indices into the scene's world triangles.
     pub indices: Vec<usize>,
+    /// In f64: the sum of many small powers, whose differences are the
+    /// picks' chances.
     cumulative: Vec<f64>,
-    /// Per world triangle: the chance of picking it over its area (0 for
-    /// one that does not emit).
-    pick_per_area: Vec<f64>,
+    table: Vec<Emitter>,
+    /// Per world triangle, its entry in `table` ([`NOT_EMITTING`] for one
+    /// that does not emit).
+    entry: Vec<u32>,
+}
+
+/// [`Emitters::entry`] of a triangle that does not emit.
+const NOT_EMITTING: u32 = u32::MAX;
+
+/// What a light sample reads of one emitting triangle.
+struct Emitter {
+    corners: [Vec3A; 3],
+    face: Vec3A,
+    ke: Vec3A,
+    /// The chance of picking it over its area.
+    pick_per_area: f32,
 }
 
 impl Emitters {
     pub fn new(scene: &Scene, triangles: &[WorldTriangle]) -> Self {
-        let power_per_area = |t: &WorldTriangle| {
-            let ke = scene.objects[t.object].material.emissive.as_dvec3();
-            ke.max(DVec3::ZERO).element_sum()
-        };
+        let ke_of = |t: &WorldTriangle| scene.objects[t.object].material.emissive.as_dvec3();
+        let power_per_area = |t: &WorldTriangle| ke_of(t).max(DVec3::ZERO).element_sum();
         let mut indices = Vec::new();
         let mut cumulative = Vec::new();
         let mut total = 0.0;
@@ -72,14 +88,24 @@ impl Emitters {
                 cumulative.push(total);
             }
         }
-        let mut pick_per_area = vec![0.0; triangles.len()];
-        for &i in &indices {
-            pick_per_area[i] = power_per_area(&triangles[i]) / total;
-        }
+        let mut entry = vec![NOT_EMITTING; triangles.len()];
+        let table = (indices.iter().enumerate())
+            .map(|(k, &i)| {
+                entry[i] = k as u32;
+                let t = &triangles[i];
+                Emitter {
+                    corners: t.positions.map(|p| p.as_vec3a()),
+                    face: t.face_normal.unwrap_or_default().as_vec3a(),
+                    ke: ke_of(t).as_vec3a(),
+                    pick_per_area: (power_per_area(t) / total) as f32,
+                }
+            })
+            .collect();
         Self {
             indices,
             cumulative,
-            pick_per_area,
+            table,
+            entry,
         }
     }
 
@@ -91,72 +117,69 @@ impl Emitters {
     /// picked by power (by the first, rescaled to start the point), the
     /// point uniform over it; the triangle's index and the point, `None` in
     /// a scene without emitters.
-    pub fn point(&self, triangles: &[WorldTriangle], [u, v]: [f64; 2]) -> Option<(usize, DVec3)> {
+    pub fn point(&self, [u, v]: [f64; 2]) -> Option<(usize, Vec3A)> {
         let (k, su) = pick_and_rescale(&self.cumulative, u)?;
-        let index = self.indices[k];
-        Some((index, point_on_triangle(&triangles[index].positions, su, v)))
+        let corners = &self.table[k].corners;
+        Some((
+            self.indices[k],
+            point_on_triangle(corners, su as f32, v as f32),
+        ))
     }
 
     /// A shadow ray's target seen from `p`: a point picked as by
     /// [`Self::point`] from two uniform numbers, with the unit direction
-    /// to it, its squared distance and the cosine at the emitter; `None`
-    /// without emitters, on `p` itself, or where the point's front faces
-    /// away from `p` (it emits nothing that way).
-    pub fn sample(
-        &self,
-        triangles: &[WorldTriangle],
-        p: DVec3,
-        u: [f64; 2],
-    ) -> Option<LightSample> {
-        let (index, q) = self.point(triangles, u)?;
+    /// to it, its squared distance, the cosine at the emitter, its `Ke`
+    /// and the density of picking it per unit area; `None` without
+    /// emitters, on `p` itself, or where the point's front faces away from
+    /// `p` (it emits nothing that way).
+    pub fn sample(&self, p: Vec3A, [u, v]: [f64; 2]) -> Option<LightSample> {
+        let (k, su) = pick_and_rescale(&self.cumulative, u)?;
+        let emitter = &self.table[k];
+        let q = point_on_triangle(&emitter.corners, su as f32, v as f32);
         let to = q - p;
         let d2 = to.length_squared();
         if d2 == 0.0 {
             return None;
         }
         let wi = to * d2.sqrt().recip();
-        let cos_light = -triangles[index].face_normal.map_or(0.0, |f| f.dot(wi));
+        let cos_light = -emitter.face.dot(wi);
         (cos_light > 0.0).then_some(LightSample {
-            index,
             q,
             wi,
             d2,
             cos_light,
+            ke: emitter.ke,
+            pick_per_area: emitter.pick_per_area,
         })
     }
 
-    /// The density per unit area with which [`Self::point`] picks a point
-    /// of triangle `index`.
-    pub fn pick_per_area(&self, index: usize) -> f64 {
-        self.pick_per_area[index]
-    }
-
     /// The density per solid angle, seen from `from`, with which
-    /// [`Self::point`] picks the point `q` of triangle `index`.
-    pub fn pdf(&self, triangles: &[WorldTriangle], index: usize, from: DVec3, q: DVec3) -> f64 {
-        let pick = self.pick_per_area[index];
-        let Some(face) = triangles[index].face_normal else {
+    /// [`Self::point`] picks the point `q` of world triangle `index`.
+    pub fn pdf(&self, index: usize, from: Vec3A, q: Vec3A) -> f32 {
+        let Some(emitter) = self.table.get(self.entry[index] as usize) else {
             return 0.0;
         };
         let to = q - from;
         let d2 = to.length_squared();
-        let cos = -face.dot(to) / d2.sqrt();
-        if pick == 0.0 || cos <= 0.0 {
+        let cos = -emitter.face.dot(to) / d2.sqrt();
+        if cos <= 0.0 {
             0.0
         } else {
-            pick * d2 / cos
+            emitter.pick_per_area * d2 / cos
         }
     }
 }
 
 /// A point on an emitter and how it is seen from the point that sampled it.
 pub(crate) struct LightSample {
-    /// The emitting world triangle.
-    pub index: usize,
-    pub q: DVec3,
+    pub q: Vec3A,
     /// Unit, from the sampling point to `q`.
-    pub wi: DVec3,
-    pub d2: f64,
+    pub wi: Vec3A,
+    pub d2: f32,
     /// `cos θ_Q` at the emitter, positive.
-    pub cos_light: f64,
+    pub cos_light: f32,
+    /// The emitter's `Ke`.
+    pub ke: Vec3A,
+    /// The density per unit area with which [`Emitters::point`] picks it.
+    pub pick_per_area: f32,
 }

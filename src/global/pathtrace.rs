@@ -18,14 +18,16 @@
 //! is the same, bit for bit, on any thread count. Each bounce's light
 //! sample and scatter are decisions of their own, stratified over the
 //! pixel's samples by the Sobol sampler.
+//!
+//! Paths are traced and shaded in f32 (glam's SIMD `Vec3A`); each sample's
+//! radiance is summed into the pixel in f64.
 
-use glam::DVec3;
+use glam::Vec3A;
 
 use super::brdf::power_heuristic;
 use super::image::{Image, PixelSamples};
 use super::rows::trace_rows;
 use super::sampler::{Decision, Sampler, SamplerKind, Sequence};
-use super::surface::Surface;
 use super::world::World;
 use crate::geometry::{InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
@@ -43,7 +45,7 @@ pub const MAX_SAMPLES: u32 = 1 << 16;
 pub const ROULETTE_AFTER: u32 = 3;
 /// The highest survival probability of Russian roulette: a path through
 /// white surfaces still ends.
-const MAX_SURVIVAL: f64 = 0.95;
+const MAX_SURVIVAL: f32 = 0.95;
 
 /// How a path-traced image is made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,8 +132,10 @@ pub fn render(
             let sampler = sequence.sample(k);
             let [u, v, light_u, light_v] = sampler.get(Decision::Pixel);
             let (origin, dir) = rays.ray_through(f64::from(x) + u, f64::from(y) + v);
+            let (origin, dir) = (origin.as_vec3a(), dir.as_vec3a());
             let light = [light_u, light_v];
-            samples.add(tracer.radiance(origin, dir, settings.depth, (&sampler, light), count));
+            let radiance = tracer.radiance(origin, dir, settings.depth, (&sampler, light), count);
+            samples.add(radiance.as_dvec3());
         }
         samples.mean_and_variance(settings.samples)
     });
@@ -163,8 +167,8 @@ struct Bounce {
     /// The density per solid angle with which the bounce chose its
     /// direction; `None` for a delta lobe or the camera (emission seen
     /// that way is not also estimated by light sampling).
-    pdf: Option<f64>,
-    from: DVec3,
+    pdf: Option<f32>,
+    from: Vec3A,
 }
 
 impl PathTracer<'_> {
@@ -174,15 +178,15 @@ impl PathTracer<'_> {
     /// first hit (the pixel decision's last two numbers).
     fn radiance(
         &self,
-        origin: DVec3,
-        dir: DVec3,
+        origin: Vec3A,
+        dir: Vec3A,
         depth: u32,
         (sampler, mut light): (&Sampler, [f64; 2]),
         count: &mut u64,
-    ) -> DVec3 {
+    ) -> Vec3A {
         let (mut origin, mut dir, mut t_max) = (origin, dir, 1.0f32);
-        let mut throughput = DVec3::ONE;
-        let mut total = DVec3::ZERO;
+        let mut throughput = Vec3A::ONE;
+        let mut total = Vec3A::ZERO;
         let mut last = Bounce {
             pdf: None,
             from: origin,
@@ -191,20 +195,15 @@ impl PathTracer<'_> {
         // emission it finds (the other half of that vertex's MIS).
         for bounce in 0..=depth + 1 {
             *count += 1;
-            let Some(hit) = self
-                .world
-                .caster
-                .nearest(origin.as_vec3(), dir.as_vec3(), t_max)
-            else {
+            let Some(hit) = self.world.caster.nearest(origin.into(), dir.into(), t_max) else {
                 if bounce == 0 {
-                    total += self.world.scene.background.as_dvec3();
+                    total += Vec3A::from(self.world.scene.background);
                 }
                 break;
             };
-            let triangle = &self.world.triangles[hit.triangle as usize];
-            let s = Surface::at(self.world.scene, triangle, &hit, dir.normalize());
+            let s = self.world.surface(&hit, dir.normalize());
 
-            if s.side.front && s.shading.ke != DVec3::ZERO {
+            if s.emits() {
                 // What next-event estimation did not already count.
                 let weight = match last.pdf {
                     None => 1.0,
@@ -212,15 +211,10 @@ impl PathTracer<'_> {
                     Some(_) if !self.mis => 0.0,
                     Some(pdf) => power_heuristic(
                         pdf,
-                        self.world.emitters.pdf(
-                            &self.world.triangles,
-                            hit.triangle as usize,
-                            last.from,
-                            s.p,
-                        ),
+                        (self.world.emitters).pdf(hit.triangle as usize, last.from, s.p),
                     ),
                 };
-                total += throughput * s.shading.ke * weight;
+                total += throughput * s.material.ke * weight;
             }
             if bounce > depth {
                 break;
@@ -229,7 +223,7 @@ impl PathTracer<'_> {
             // Lobes: the BRDF's (diffuse and glossy together), mirror, glass.
             let (km, kt, _) = s.delta_weights();
             let weights = [s.brdf_weight(), km.element_sum(), kt.element_sum()];
-            let sum: f64 = weights.iter().sum();
+            let sum: f32 = weights.iter().sum();
             if sum <= 0.0 {
                 break;
             }
@@ -251,7 +245,7 @@ impl PathTracer<'_> {
             // lights: one set, so that the two are stratified together.
             let [dir_u, dir_v, next_u, next_v] = sampler.get(Decision::Bounce { vertex: bounce });
             light = [next_u, next_v];
-            let (pick, u) = (pick * sum, [dir_u, dir_v, lobe]);
+            let (pick, u) = (pick as f32 * sum, [dir_u, dir_v, lobe].map(|u| u as f32));
             if pick < weights[0] {
                 let Some(brdf) = &s.brdf else { break };
                 let Some((wi, pdf, weight)) = brdf.sample(u) else {
@@ -283,7 +277,7 @@ impl PathTracer<'_> {
             t_max = f32::INFINITY;
             if bounce >= ROULETTE_AFTER {
                 let survival = throughput.max_element().min(MAX_SURVIVAL);
-                if roulette >= survival {
+                if roulette as f32 >= survival {
                     break;
                 }
                 throughput *= survival.recip();

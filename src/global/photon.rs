@@ -42,10 +42,11 @@
 //! build is deterministic: the same seed gives the same image, bit for bit,
 //! on any thread count.
 
+use std::f32::consts::TAU;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::brdf::{Brdf, around, cosine_around, power_heuristic};
@@ -56,7 +57,7 @@ use super::lights::{pick_from, triangle_area};
 use super::raytrace::{image_of, sample_position};
 use super::rows::trace_rows;
 use super::sampler::{Decision, Sampler, SamplerKind, Sequence};
-use super::surface::{RAY_OFFSET, Surface, ray_offset};
+use super::surface::{RAY_OFFSET, Surface};
 use super::world::World;
 use crate::geometry::{BACKGROUND, InputError, PixelRays, check_inputs};
 use crate::jobs::Progress;
@@ -421,8 +422,9 @@ pub fn render_with(
             let sampler = sequence.sample(k);
             let (px, py) = sample_position(settings.samples, &sampler, x, y);
             let (origin, dir) = rays.ray_through(px, py);
+            let (origin, dir) = (origin.as_vec3a(), dir.as_vec3a());
             let (c, hit) = camera.radiance(origin, dir, &sampler, count);
-            samples.add(c);
+            samples.add(c.as_dvec3());
             if object == BACKGROUND {
                 object = hit;
             }
@@ -444,7 +446,7 @@ struct Scenery<'a> {
 struct Hit {
     object: u32,
     triangle: usize,
-    t: f64,
+    t: f32,
 }
 
 impl<'a> Scenery<'a> {
@@ -466,14 +468,13 @@ impl<'a> Scenery<'a> {
 
     /// The nearest surface along `origin + t · dir` (`dir` unit), `t` in
     /// `(0, t_max)`, and its distance.
-    fn hit(&self, origin: DVec3, dir: DVec3, t_max: f32) -> Option<(Surface<'_>, Hit)> {
-        let hit = (self.world.caster).nearest(origin.as_vec3(), dir.as_vec3(), t_max)?;
-        let triangle = &self.world.triangles[hit.triangle as usize];
-        let surface = Surface::at(self.world.scene, triangle, &hit, dir);
+    fn hit(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> Option<(Surface<'_>, Hit)> {
+        let hit = (self.world.caster).nearest(origin.into(), dir.into(), t_max)?;
+        let surface = self.world.surface(&hit, dir);
         let hit = Hit {
-            object: triangle.object as u32,
+            object: self.world.traced[hit.triangle as usize].object as u32,
             triangle: hit.triangle as usize,
-            t: f64::from(hit.t),
+            t: hit.t,
         };
         Some((surface, hit))
     }
@@ -588,22 +589,23 @@ impl<'a> Shooter<'a> {
         else {
             return;
         };
-        power /= chance * f64::from(self.settings.photons);
+        power /= (chance * f64::from(self.settings.photons)) as f32;
         let mut specular_only = true;
         for bounce in 0..=self.settings.depth {
             let Some((s, hit)) = self.scenery.hit(origin, dir, f32::INFINITY) else {
                 return;
             };
             if let (0, Some(light)) = (bounce, light) {
-                power *= light_falloff(light, -dir, hit.t) * hit.t * hit.t;
+                let t = f64::from(hit.t);
+                power *= (light_falloff(light, (-dir).as_dvec3(), t) * t * t) as f32;
             }
             if s.brdf.is_some() {
                 let photon = Photon {
-                    power: power.as_vec3(),
-                    from: (-s.dir).as_vec3(),
+                    power: power.into(),
+                    from: (-s.dir).into(),
                     indirect: bounce > 0,
                 };
-                let at = (s.p.as_vec3(), photon);
+                let at = (s.p.into(), photon);
                 if bounce > 0 && specular_only {
                     stores.caustic.push(at);
                 } else {
@@ -617,12 +619,12 @@ impl<'a> Shooter<'a> {
             // so that the chances sum to at most 1.
             let (km, kt, _) = s.delta_weights();
             let albedo = [s.brdf_weight(), km.element_sum(), kt.element_sum()].map(|a| a / 3.0);
-            let scale = albedo.iter().sum::<f64>().max(1.0);
+            let scale = albedo.iter().sum::<f32>().max(1.0);
             let [brdf_u @ .., u] = sampler.get(Decision::Scatter {
                 vertex: bounce,
                 draw: 0,
             });
-            let u = u * scale;
+            let (brdf_u, u) = (brdf_u.map(|u| u as f32), u as f32 * scale);
             if u < albedo[0] {
                 let Some(brdf) = &s.brdf else { return };
                 let Some((wi, _, weight)) = brdf.sample(brdf_u) else {
@@ -646,7 +648,7 @@ impl<'a> Shooter<'a> {
             } else {
                 return;
             }
-            if power == DVec3::ZERO {
+            if power == Vec3A::ZERO {
                 return;
             }
         }
@@ -662,43 +664,43 @@ impl<'a> Shooter<'a> {
         power: DVec3,
         point: [f64; 2],
         [u, v]: [f64; 2],
-    ) -> Option<(DVec3, DVec3, DVec3, Option<&ShadingLight>)> {
+    ) -> Option<(Vec3A, Vec3A, Vec3A, Option<&ShadingLight>)> {
         let Source::Delta(i) = source else {
             let world = &self.scenery.world;
-            let (index, q) = (world.emitters).point(&world.triangles, point)?;
-            let t = &world.triangles[index];
-            let face = t.face_normal?;
-            let dir = cosine_around(face, u, v);
-            let offset = ray_offset(t);
+            let (index, q) = (world.emitters).point(point)?;
+            let t = &world.traced[index];
+            let face = t.face()?;
+            let dir = cosine_around(face, u as f32, v as f32);
             // Each emitter sends in proportion to its power (channels
             // summed): the photon carries its own colour at the mean power.
-            let ke = self.scenery.world.scene.objects[t.object]
-                .material
-                .emissive
-                .as_dvec3();
-            let colour = ke.max(DVec3::ZERO) / ke.max(DVec3::ZERO).element_sum();
-            return Some((q + face * offset, dir, colour * power.element_sum(), None));
+            let ke = world.materials[t.object].ke.max(Vec3A::ZERO);
+            let colour = ke / ke.element_sum() * power.element_sum() as f32;
+            return Some((q + face * t.offset(), dir, colour, None));
         };
         let light = &self.scenery.world.lights[i];
+        // A point or spot light's photons leave with its power over its
+        // falloff at the bounding radius, which their first hit applies.
+        let power_out = || (power / falloff_reach(light, self.radius)).as_vec3a();
+        let phi = TAU * v as f32;
         match light.geometry {
             LightGeometry::Directional { direction } => {
-                let (r, phi) = (u.sqrt() * self.radius, 2.0 * PI * v);
+                let r = (u.sqrt() * self.radius) as f32;
+                let behind = self.center - direction * (2.0 * self.radius + 1.0);
+                let direction = direction.as_vec3a();
                 // `around` gives a unit vector: scaled to the radius.
                 let on_disc = around(direction, phi.cos(), phi.sin(), 0.0) * r;
-                let origin = self.center - direction * (2.0 * self.radius + 1.0) + on_disc;
-                Some((origin, direction, power, None))
+                Some((
+                    behind.as_vec3a() + on_disc,
+                    direction,
+                    power.as_vec3a(),
+                    None,
+                ))
             }
             LightGeometry::Point { position } => {
-                let z = 1.0 - 2.0 * u;
+                let z = (1.0 - 2.0 * u) as f32;
                 let sin = (1.0 - z * z).max(0.0).sqrt();
-                let phi = 2.0 * PI * v;
-                let dir = DVec3::new(sin * phi.cos(), sin * phi.sin(), z);
-                Some((
-                    position,
-                    dir,
-                    power / falloff_reach(light, self.radius),
-                    Some(light),
-                ))
+                let dir = Vec3A::new(sin * phi.cos(), sin * phi.sin(), z);
+                Some((position.as_vec3a(), dir, power_out(), Some(light)))
             }
             LightGeometry::Spot {
                 position,
@@ -706,16 +708,10 @@ impl<'a> Shooter<'a> {
                 cos_outer,
                 ..
             } => {
-                let z = 1.0 - u * (1.0 - cos_outer);
+                let z = (1.0 - u * (1.0 - cos_outer)) as f32;
                 let sin = (1.0 - z * z).max(0.0).sqrt();
-                let phi = 2.0 * PI * v;
-                let dir = around(direction, sin * phi.cos(), sin * phi.sin(), z);
-                Some((
-                    position,
-                    dir,
-                    power / falloff_reach(light, self.radius),
-                    Some(light),
-                ))
+                let dir = around(direction.as_vec3a(), sin * phi.cos(), sin * phi.sin(), z);
+                Some((position.as_vec3a(), dir, power_out(), Some(light)))
             }
         }
     }
@@ -758,13 +754,13 @@ impl CameraPass<'_> {
     /// `(0, 1)`, and the object it hits first.
     fn radiance(
         &self,
-        origin: DVec3,
-        dir: DVec3,
+        origin: Vec3A,
+        dir: Vec3A,
         sampler: &Sampler,
         count: &mut u64,
-    ) -> (DVec3, u32) {
-        let mut total = DVec3::ZERO;
-        let mut lobe = |vertex| sampler.get(Decision::Scatter { vertex, draw: 0 })[3];
+    ) -> (Vec3A, u32) {
+        let mut total = Vec3A::ZERO;
+        let mut lobe = |vertex| sampler.get(Decision::Scatter { vertex, draw: 0 })[3] as f32;
         let first = self.walk(
             origin,
             dir,
@@ -773,16 +769,16 @@ impl CameraPass<'_> {
             count,
             &mut |s, throughput, vertex, count| {
                 let mut c = if s.side.front {
-                    s.shading.ke
+                    s.material.ke
                 } else {
-                    DVec3::ZERO
+                    Vec3A::ZERO
                 };
                 if let Some(brdf) = &s.brdf {
                     let n = self.settings.light_samples;
-                    let direct: DVec3 = (0..n)
+                    let direct: Vec3A = (0..n)
                         .map(|draw| self.direct(s, brdf, sampler, vertex, draw, count))
                         .sum();
-                    c += direct / f64::from(n);
+                    c += direct / n as f32;
                     c += self.caustic(s, brdf);
                     c += if self.settings.final_gather == 0 {
                         self.estimate(&self.maps.global, self.global, s, brdf, Photons::Indirect)
@@ -795,7 +791,7 @@ impl CameraPass<'_> {
         );
         match first {
             Some(object) => (total, object),
-            None => (self.scenery.world.scene.background.as_dvec3(), BACKGROUND),
+            None => (self.scenery.world.scene.background.into(), BACKGROUND),
         }
     }
 
@@ -812,7 +808,7 @@ impl CameraPass<'_> {
         vertex: u32,
         draw: u32,
         count: &mut u64,
-    ) -> DVec3 {
+    ) -> Vec3A {
         let world = &self.scenery.world;
         // The hit's light samples stratified among themselves.
         let sampler = sampler.nested(draw, self.settings.light_samples);
@@ -822,7 +818,7 @@ impl CameraPass<'_> {
             vertex,
             draw: LIGHT_SAMPLES_BRDF,
         });
-        let Some((wi, pdf, weight)) = brdf.sample(brdf_u) else {
+        let Some((wi, pdf, weight)) = brdf.sample(brdf_u.map(|u| u as f32)) else {
             return light;
         };
         if wi.dot(s.side.face) <= 0.0 {
@@ -831,10 +827,10 @@ impl CameraPass<'_> {
         *count += 1;
         if let Some((y, hit)) = self.scenery.hit(s.above(), wi, f32::INFINITY)
             && y.side.front
-            && y.shading.ke != DVec3::ZERO
+            && y.material.ke != Vec3A::ZERO
         {
-            let light_pdf = (world.emitters).pdf(&world.triangles, hit.triangle, s.p, y.p);
-            light += weight * y.shading.ke * power_heuristic(pdf, light_pdf);
+            let light_pdf = (world.emitters).pdf(hit.triangle, s.p, y.p);
+            light += weight * y.material.ke * power_heuristic(pdf, light_pdf);
         }
         light
     }
@@ -851,8 +847,8 @@ impl CameraPass<'_> {
         sampler: &Sampler,
         vertex: u32,
         count: &mut u64,
-    ) -> DVec3 {
-        let mut sum = DVec3::ZERO;
+    ) -> Vec3A {
+        let mut sum = Vec3A::ZERO;
         for ray in 0..self.settings.final_gather {
             // The hit's gather rays stratified among themselves.
             let sampler = sampler.nested(ray, self.settings.final_gather);
@@ -861,19 +857,19 @@ impl CameraPass<'_> {
                 draw: GATHER,
             };
             let [brdf_u @ .., _] = sampler.get(decision);
-            let Some((wi, _, weight)) = brdf.sample(brdf_u) else {
+            let Some((wi, _, weight)) = brdf.sample(brdf_u.map(|u| u as f32)) else {
                 continue;
             };
             if wi.dot(s.side.face) <= 0.0 {
                 continue;
             }
-            let mut found = DVec3::ZERO;
+            let mut found = Vec3A::ZERO;
             let mut stream = sampler.stream(decision);
             self.walk(
                 s.above(),
                 wi,
                 f32::INFINITY,
-                &mut |_| stream.next(),
+                &mut |_| stream.next() as f32,
                 count,
                 &mut |y, throughput, _, _| {
                     if let Some(b) = &y.brdf {
@@ -888,7 +884,7 @@ impl CameraPass<'_> {
             );
             sum += weight * found;
         }
-        sum / f64::from(self.settings.final_gather)
+        sum / self.settings.final_gather as f32
     }
 
     /// Follows the ray through mirrors and glass (one lobe by weight at
@@ -897,19 +893,19 @@ impl CameraPass<'_> {
     /// it and its vertex; the first object hit.
     fn walk(
         &self,
-        mut origin: DVec3,
-        dir: DVec3,
+        mut origin: Vec3A,
+        dir: Vec3A,
         mut t_max: f32,
-        lobe: &mut dyn FnMut(u32) -> f64,
+        lobe: &mut dyn FnMut(u32) -> f32,
         count: &mut u64,
-        at: &mut dyn FnMut(&Surface, DVec3, u32, &mut u64),
+        at: &mut dyn FnMut(&Surface, Vec3A, u32, &mut u64),
     ) -> Option<u32> {
         // A camera ray's direction spans the near to far plane: `t_max` of
         // it, in units of its length.
         let length = dir.length();
         let mut dir = dir / length;
-        t_max = (f64::from(t_max) * length) as f32;
-        let mut throughput = DVec3::ONE;
+        t_max *= length;
+        let mut throughput = Vec3A::ONE;
         let mut first = None;
         for bounce in 0..=self.settings.depth {
             *count += 1;
@@ -932,7 +928,7 @@ impl CameraPass<'_> {
     }
 
     /// The caustic map's estimate at `s`.
-    fn caustic(&self, s: &Surface, brdf: &Brdf) -> DVec3 {
+    fn caustic(&self, s: &Surface, brdf: &Brdf) -> Vec3A {
         self.estimate(&self.maps.caustic, self.caustic, s, brdf, Photons::All)
     }
 
@@ -945,8 +941,8 @@ impl CameraPass<'_> {
         s: &Surface,
         brdf: &Brdf,
         which: Photons,
-    ) -> DVec3 {
-        let (x, n) = (s.p.as_vec3(), s.side.face.as_vec3());
+    ) -> Vec3A {
+        let (x, n) = (Vec3::from(s.p), Vec3::from(s.side.face));
         // A disc, not a ball: photons off the surface's plane (on another
         // surface that meets it, as at a block's foot) are not its light.
         let thickness = DISC_THICKNESS * r2_max.sqrt();
@@ -965,14 +961,14 @@ impl CameraPass<'_> {
             (found, r2_max)
         };
         if r2 <= 0.0 {
-            return DVec3::ZERO;
+            return Vec3A::ZERO;
         }
-        let sum: DVec3 = (counted.iter())
+        let sum: Vec3A = (counted.iter())
             .map(|&(_, i)| {
                 let p = map.item(i);
-                brdf.eval(p.from.as_dvec3()) * p.power.as_dvec3()
+                brdf.eval(p.from.into()) * Vec3A::from(p.power)
             })
             .sum();
-        sum / (PI * f64::from(r2))
+        sum / (std::f32::consts::PI * r2)
     }
 }

@@ -13,7 +13,7 @@
 //! reference's own world-space triangles: with no occluder, mirror or glass
 //! the image is the reference's Phong image.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
 
 use super::brdf::Brdf;
 use super::image::{Image, PixelSamples};
@@ -276,15 +276,17 @@ impl Whitted<'_> {
         }
         if !self.world.emitters.is_empty()
             && let Some(brdf) = Brdf::new(
-                shading.kd,
-                shading.ks,
-                shading.s,
+                shading.kd.as_vec3a(),
+                shading.ks.as_vec3a(),
+                shading.s as f32,
                 self.world.scene.specular_model,
-                side.n,
-                -dir,
+                side.n.as_vec3a(),
+                (-dir).as_vec3a(),
             )
         {
-            let (diffuse, glossy) = self.area_light(&brdf, p, shadow_origin, rng, count);
+            // Monte Carlo, in f32 as the other tracers' light samples.
+            let (p, origin) = (p.as_vec3a(), shadow_origin.as_vec3a());
+            let (diffuse, glossy) = self.area_light(&brdf, p, origin, rng, count);
             terms.diffuse += diffuse;
             terms.specular += glossy;
         }
@@ -296,7 +298,7 @@ impl Whitted<'_> {
         let (km, kt) = (material.mirror.as_dvec3(), material.transmission.as_dvec3());
         let mut mirrored = km;
         if kt != DVec3::ZERO {
-            match side.refract(dir, material.ior) {
+            match side.refract(dir, material.ior.into()) {
                 Some(t) => {
                     let through = Ray {
                         origin: leave(p, t, -face, offset),
@@ -373,44 +375,40 @@ impl Whitted<'_> {
     fn area_light(
         &self,
         brdf: &Brdf,
-        p: DVec3,
-        origin: DVec3,
+        p: Vec3A,
+        origin: Vec3A,
         rng: &mut Rng,
         count: &mut u64,
     ) -> (DVec3, DVec3) {
-        let (mut diffuse, mut glossy) = (DVec3::ZERO, DVec3::ZERO);
+        let (mut diffuse, mut glossy) = (Vec3A::ZERO, Vec3A::ZERO);
         for _ in 0..self.light_samples {
             let u = [rng.next(), rng.next()];
             let Some(LightSample {
-                index,
                 q,
                 wi,
                 d2,
                 cos_light,
-            }) = self.world.emitters.sample(&self.world.triangles, p, u)
+                ke,
+                pick_per_area,
+            }) = self.world.emitters.sample(p, u)
             else {
                 continue;
             };
-            let t = &self.world.triangles[index];
             let cos = brdf.n.dot(wi);
             if cos <= 0.0 {
                 continue;
             }
             *count += 1;
             // Stop short of the emitter itself.
-            if (self.world.caster).occluded(origin.as_vec3(), (q - origin).as_vec3(), 1.0 - 1e-4) {
+            if (self.world.caster).occluded(origin.into(), (q - origin).into(), 1.0 - 1e-4) {
                 continue;
             }
-            let ke = self.world.scene.objects[t.object]
-                .material
-                .emissive
-                .as_dvec3();
-            let carried = ke * (cos * cos_light / (d2 * self.world.emitters.pick_per_area(index)));
+            let carried = ke * (cos * cos_light / (d2 * pick_per_area));
             diffuse += brdf.diffuse() * carried;
             glossy += brdf.glossy(wi) * carried;
         }
-        let n = f64::from(self.light_samples);
-        (diffuse / n, glossy / n)
+        let n = (self.light_samples as f32).recip();
+        ((diffuse * n).as_dvec3(), (glossy * n).as_dvec3())
     }
 
     /// Where shadow rays start: `p` lifted from its flat facet onto the

@@ -2,14 +2,19 @@
 //! tracer, the path tracer and photon mapping, so that the three see the
 //! same side, shade and bend by the same normal and leave by the same
 //! offset: their images differ only by what the methods themselves do.
+//!
+//! The Monte Carlo methods trace in f32 ([`Traced`], [`TracedMaterial`],
+//! [`Surface`]); Whitted's image must be the reference's to 1e-6 and
+//! recomputes its hits in f64 from the world's triangles, sharing only
+//! [`Side`], which is written for either.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
+use num_traits::{Float, One, Zero};
 
-use super::brdf::{Brdf, reflect, refract};
+use super::brdf::{Brdf, Vector, reflect, refract};
 use super::caster;
 use crate::geometry::WorldTriangle;
-use crate::scene::{Material, Scene};
-use crate::shading::ShadingMaterial;
+use crate::scene::{Material, SpecularModel};
 
 /// How far a secondary ray starts off its surface, as a share of the
 /// largest coordinate of the triangle it leaves: some hundred f32
@@ -24,45 +29,50 @@ pub(crate) fn ray_offset(triangle: &WorldTriangle) -> f64 {
 /// The side of a triangle a ray meets, and its normals turned to that
 /// side: both sides of a surface are surfaces.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Side {
+pub(crate) struct Side<V: Vector> {
     /// The side the facet normal faces (a triangle without one, too thin
     /// to have a plane, is met from the front).
     pub front: bool,
     /// 1 on the front, −1 on the back.
-    pub sign: f64,
+    pub sign: V::Scalar,
     /// The facet normal.
-    pub face: DVec3,
+    pub face: V,
     /// The interpolated vertex normal, where the triangle has them.
-    pub interpolated: Option<DVec3>,
+    pub interpolated: Option<V>,
     /// The normal that bends rays (and shades, in the Monte Carlo
     /// methods): the interpolated one where it faces the ray; past a
     /// silhouette, where it does not, the facet's.
-    pub n: DVec3,
+    pub n: V,
 }
 
-impl Side {
+impl<V: Vector> Side<V> {
     /// The side of a triangle of facet normal `face` that a ray of unit
     /// direction `dir` meets, `interpolated` its vertex normal at the hit
     /// (both on the front).
-    pub fn of(face: Option<DVec3>, interpolated: Option<DVec3>, dir: DVec3) -> Self {
+    pub fn of(face: Option<V>, interpolated: Option<V>, dir: V) -> Self {
+        let zero = V::Scalar::zero();
         let face = face.unwrap_or(-dir);
-        let front = face.dot(dir) < 0.0;
-        let sign = if front { 1.0 } else { -1.0 };
+        let front = face.dot(dir) < zero;
+        let sign = if front {
+            V::Scalar::one()
+        } else {
+            -V::Scalar::one()
+        };
         let (face, interpolated) = (face * sign, interpolated.map(|n| n * sign));
         Self {
             front,
             sign,
             face,
             interpolated,
-            n: interpolated.filter(|n| n.dot(dir) < 0.0).unwrap_or(face),
+            n: interpolated.filter(|n| n.dot(dir) < zero).unwrap_or(face),
         }
     }
 
     /// The mirror direction of the unit `dir`: about `n`, or about the
     /// facet where that would go into the surface.
-    pub fn reflect(&self, dir: DVec3) -> DVec3 {
+    pub fn reflect(&self, dir: V) -> V {
         let r = reflect(dir, self.n);
-        if r.dot(self.face) > 0.0 {
+        if r.dot(self.face) > V::Scalar::zero() {
             r
         } else {
             reflect(dir, self.face)
@@ -73,11 +83,10 @@ impl Side {
     /// surface of index `ior` (entering by the front, leaving by the
     /// back): by `n`, or by the facet where that would leave by the wrong
     /// side; `None` on total internal reflection.
-    pub fn refract(&self, dir: DVec3, ior: f32) -> Option<DVec3> {
-        let ior = f64::from(ior);
+    pub fn refract(&self, dir: V, ior: V::Scalar) -> Option<V> {
         let eta = if self.front { ior.recip() } else { ior };
         refract(dir, self.n, eta).and_then(|t| {
-            if t.dot(self.face) < 0.0 {
+            if t.dot(self.face) < V::Scalar::zero() {
                 Some(t)
             } else {
                 refract(dir, self.face, eta)
@@ -86,78 +95,166 @@ impl Side {
     }
 }
 
+/// A world triangle as the Monte Carlo methods shade it: f32, and only
+/// what a hit reads (a third of a [`WorldTriangle`]'s bytes).
+pub(crate) struct Traced {
+    positions: [Vec3A; 3],
+    /// Unit per-corner normals; `None` for a flat facet (every corner's
+    /// normal the facet's: nothing to interpolate).
+    normals: Option<[Vec3A; 3]>,
+    face: Option<Vec3A>,
+    colors: [Vec3A; 3],
+    pub object: usize,
+    /// [`ray_offset`] of the triangle.
+    offset: f32,
+}
+
+impl Traced {
+    pub fn new(t: &WorldTriangle) -> Self {
+        let normals = t.normals.map(|n| n.unwrap_or(DVec3::ZERO).as_vec3a());
+        Self {
+            positions: t.positions.map(|p| p.as_vec3a()),
+            normals: (!t.flat).then_some(normals),
+            face: t.face_normal.map(|n| n.as_vec3a()),
+            colors: t.colors.map(|c| c.as_vec3a()),
+            object: t.object,
+            offset: ray_offset(t) as f32,
+        }
+    }
+
+    /// The facet normal, where the triangle has a plane.
+    pub fn face(&self) -> Option<Vec3A> {
+        self.face
+    }
+
+    pub fn offset(&self) -> f32 {
+        self.offset
+    }
+
+    /// The interpolated normal at barycentric `b`, made unit (the facet's
+    /// where that is degenerate, as [`WorldTriangle::normal`]).
+    fn normal(&self, b: Vec3A) -> Option<Vec3A> {
+        let Some(normals) = self.normals else {
+            return self.face;
+        };
+        let n = mix(normals, b);
+        let length = n.length();
+        if length >= crate::shading::ZERO_LENGTH as f32 {
+            Some(n * length.recip())
+        } else {
+            self.face
+        }
+    }
+}
+
+/// The corners' values `v` weighted by the barycentric `b`.
+fn mix(v: [Vec3A; 3], b: Vec3A) -> Vec3A {
+    v[0] * b.x + v[1] * b.y + v[2] * b.z
+}
+
+/// An object's material as the Monte Carlo methods read it at every hit:
+/// f32, clamped and summed once per world rather than per hit.
+pub(crate) struct TracedMaterial {
+    kd: Vec3A,
+    ks: Vec3A,
+    pub ke: Vec3A,
+    s: f32,
+    /// `Km` and `Kt`, not negative, and the sum of their channels (0: no
+    /// delta lobe).
+    km: Vec3A,
+    kt: Vec3A,
+    delta_weight: f32,
+    ior: f32,
+    use_vertex_colors: bool,
+}
+
+impl TracedMaterial {
+    pub fn new(material: &Material) -> Self {
+        let km = Vec3A::from(material.mirror).max(Vec3A::ZERO);
+        let kt = Vec3A::from(material.transmission).max(Vec3A::ZERO);
+        Self {
+            kd: material.diffuse.into(),
+            ks: material.specular.into(),
+            ke: material.emissive.into(),
+            s: material.shininess,
+            km,
+            kt,
+            delta_weight: km.element_sum() + kt.element_sum(),
+            ior: material.ior,
+            use_vertex_colors: material.use_vertex_colors,
+        }
+    }
+}
+
 /// A ray's hit as the path tracer and photon mapping light and bounce it.
 pub(crate) struct Surface<'a> {
-    pub p: DVec3,
-    pub side: Side,
+    pub p: Vec3A,
+    pub side: Side<Vec3A>,
     /// The unit direction the ray travelled.
-    pub dir: DVec3,
+    pub dir: Vec3A,
     /// [`ray_offset`] of the triangle.
-    pub offset: f64,
-    pub material: &'a Material,
-    pub shading: ShadingMaterial,
+    pub offset: f32,
+    pub material: &'a TracedMaterial,
     /// The diffuse and glossy lobes seen from `-dir`; `None` where `Kd`
     /// and `Ks` are black.
     pub brdf: Option<Brdf>,
 }
 
 impl<'a> Surface<'a> {
-    /// Where the caster's `hit` lies on `triangle` of `scene`, met by a
-    /// ray of unit direction `dir`.
-    pub fn at(scene: &'a Scene, triangle: &WorldTriangle, hit: &caster::Hit, dir: DVec3) -> Self {
-        let b = DVec3::new(
-            1.0 - f64::from(hit.u) - f64::from(hit.v),
-            hit.u.into(),
-            hit.v.into(),
-        );
-        let side = Side::of(triangle.face_normal, triangle.normal(b), dir);
-        let material = &scene.objects[triangle.object].material;
-        let shading = ShadingMaterial::tinted(material, || triangle.color(b));
-        let brdf = Brdf::new(
-            shading.kd,
-            shading.ks,
-            shading.s,
-            scene.specular_model,
-            side.n,
-            -dir,
-        );
+    /// Where the caster's `hit` lies on `triangle` of material
+    /// `material`, met by a ray of unit direction `dir`.
+    pub fn at(
+        triangle: &Traced,
+        material: &'a TracedMaterial,
+        model: SpecularModel,
+        hit: &caster::Hit,
+        dir: Vec3A,
+    ) -> Self {
+        let b = Vec3A::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+        let side = Side::of(triangle.face, triangle.normal(b), dir);
+        let kd = if material.use_vertex_colors {
+            material.kd * mix(triangle.colors, b)
+        } else {
+            material.kd
+        };
+        let brdf = Brdf::new(kd, material.ks, material.s, model, side.n, -dir);
         Self {
-            p: triangle.point(b),
+            p: mix(triangle.positions, b),
             side,
             dir,
-            offset: ray_offset(triangle),
+            offset: triangle.offset,
             material,
-            shading,
             brdf,
         }
     }
 
     /// Where rays leaving by the side the ray came from start.
-    pub fn above(&self) -> DVec3 {
+    pub fn above(&self) -> Vec3A {
         self.p + self.side.face * self.offset
     }
 
-    /// The channels of `Kd + Ks` summed: the weight by which the BRDF is
-    /// chosen beside mirror and glass (0 without one).
-    pub fn brdf_weight(&self) -> f64 {
-        self.brdf.map_or(0.0, |_| {
-            (self.shading.kd.max(DVec3::ZERO) + self.shading.ks.max(DVec3::ZERO)).element_sum()
-        })
+    /// Whether the surface emits towards the ray (emission leaves the
+    /// front only, SPEC.md 8.1).
+    pub fn emits(&self) -> bool {
+        self.side.front && self.material.ke != Vec3A::ZERO
+    }
+
+    /// The weight by which the BRDF is chosen beside mirror and glass (0
+    /// without one).
+    pub fn brdf_weight(&self) -> f32 {
+        self.brdf.map_or(0.0, |b| b.weight)
     }
 
     /// `Km` and `Kt`, and the sum of their channels (0: no delta lobe).
-    pub fn delta_weights(&self) -> (DVec3, DVec3, f64) {
-        let (km, kt) = (
-            self.material.mirror.as_dvec3().max(DVec3::ZERO),
-            self.material.transmission.as_dvec3().max(DVec3::ZERO),
-        );
-        (km, kt, km.element_sum() + kt.element_sum())
+    pub fn delta_weights(&self) -> (Vec3A, Vec3A, f32) {
+        let m = self.material;
+        (m.km, m.kt, m.delta_weight)
     }
 
     /// The mirrored (`glass` false) or refracted ray's start and unit
     /// direction; total internal reflection mirrors (the transmitted share
     /// is reflected).
-    pub fn delta(&self, glass: bool) -> (DVec3, DVec3) {
+    pub fn delta(&self, glass: bool) -> (Vec3A, Vec3A) {
         if glass && let Some(t) = self.side.refract(self.dir, self.material.ior) {
             return (self.p - self.side.face * self.offset, t);
         }

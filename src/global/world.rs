@@ -12,14 +12,15 @@
 //! triangles, no tree) are made per world.
 
 use std::cell::RefCell;
-use std::f64::consts::PI;
+use std::f32::consts::PI;
 use std::sync::Arc;
 
-use glam::DVec3;
+use glam::Vec3A;
 
 use super::brdf::{Brdf, power_heuristic};
-use super::caster::Caster;
+use super::caster::{self, Caster};
 use super::lights::{Emitters, LightSample};
+use super::surface::{Surface, Traced, TracedMaterial};
 use crate::geometry::{WorldTriangle, world_triangles};
 use crate::mesh::{Mesh, SceneMeshes};
 use crate::scene::{Scene, Transform};
@@ -27,7 +28,12 @@ use crate::shading::{LightGeometry, ShadingLight, light_direction, light_falloff
 
 pub(crate) struct World<'a> {
     pub(crate) scene: &'a Scene,
+    /// In f64, for Whitted's exact image.
     pub(crate) triangles: Arc<[WorldTriangle]>,
+    /// The same in f32, as the Monte Carlo methods shade them.
+    pub(crate) traced: Arc<[Traced]>,
+    /// Per object.
+    pub(crate) materials: Vec<TracedMaterial>,
     pub(crate) caster: Arc<Caster>,
     pub(crate) lights: Vec<ShadingLight>,
     /// The emitting triangles light sampling picks from (none without
@@ -46,7 +52,10 @@ impl<'a> World<'a> {
         area_lights: bool,
     ) -> Self {
         let Geometry {
-            triangles, caster, ..
+            triangles,
+            traced,
+            caster,
+            ..
         } = Geometry::of(scene, meshes);
         let emitters = match area_lights {
             true => Emitters::new(scene, &triangles),
@@ -55,6 +64,10 @@ impl<'a> World<'a> {
         Self {
             scene,
             triangles,
+            traced,
+            materials: (scene.objects.iter())
+                .map(|o| TracedMaterial::new(&o.material))
+                .collect(),
             caster,
             lights: (scene.lights.iter())
                 .filter_map(|l| ShadingLight::from_light(l, time))
@@ -70,6 +83,14 @@ impl<'a> World<'a> {
         Arc::ptr_eq(&self.caster, &other.caster)
     }
 
+    /// The surface the caster's `hit` names, met by a ray of unit
+    /// direction `dir`.
+    pub(crate) fn surface(&self, hit: &caster::Hit, dir: Vec3A) -> Surface<'_> {
+        let triangle = &self.traced[hit.triangle as usize];
+        let material = &self.materials[triangle.object];
+        Surface::at(triangle, material, self.scene.specular_model, hit, dir)
+    }
+
     /// Next-event estimation at `p` (whose shadow rays leave from `above`):
     /// every delta light (SPEC.md 8.1's `f_r · π · C · att · spot · N·L ·
     /// vis`) and one point on an emissive triangle, weighted against the
@@ -79,16 +100,17 @@ impl<'a> World<'a> {
     pub(crate) fn direct(
         &self,
         brdf: &Brdf,
-        p: DVec3,
-        above: DVec3,
-        brdf_share: Option<f64>,
+        p: Vec3A,
+        above: Vec3A,
+        brdf_share: Option<f32>,
         u: [f64; 2],
         count: &mut u64,
-    ) -> DVec3 {
-        let mut sum = DVec3::ZERO;
+    ) -> Vec3A {
+        let mut sum = Vec3A::ZERO;
         for light in &self.lights {
-            let (l, d) = light_direction(light, p, brdf.n);
-            let cos = brdf.n.dot(l);
+            // The delta lights' direction and falloff are SPEC.md's, in f64.
+            let (l, d) = light_direction(light, p.as_dvec3(), brdf.n.as_dvec3());
+            let cos = brdf.n.dot(l.as_vec3a());
             if cos <= 0.0 {
                 continue;
             }
@@ -97,32 +119,32 @@ impl<'a> World<'a> {
                     *count += 1;
                     !self
                         .caster
-                        .occluded(above.as_vec3(), l.as_vec3(), f32::INFINITY)
+                        .occluded(above.into(), l.as_vec3(), f32::INFINITY)
                 }
                 // A light on the point: nothing lies between.
                 _ if d == 0.0 => true,
                 LightGeometry::Point { position } | LightGeometry::Spot { position, .. } => {
                     *count += 1;
-                    !self
-                        .caster
-                        .occluded(above.as_vec3(), (position - above).as_vec3(), 1.0)
+                    let to = position - above.as_dvec3();
+                    !self.caster.occluded(above.into(), to.as_vec3(), 1.0)
                 }
             };
             if visible {
-                sum += brdf.eval(l) * PI * light.color * light_falloff(light, l, d) * cos;
+                let c = light.color * light_falloff(light, l, d);
+                sum += brdf.eval(l.as_vec3a()) * c.as_vec3a() * (PI * cos);
             }
         }
         let Some(LightSample {
-            index,
             q,
             wi,
             d2,
             cos_light,
-        }) = self.emitters.sample(&self.triangles, p, u)
+            ke,
+            pick_per_area,
+        }) = self.emitters.sample(p, u)
         else {
             return sum;
         };
-        let t = &self.triangles[index];
         let cos = brdf.n.dot(wi);
         if cos <= 0.0 {
             return sum;
@@ -131,12 +153,11 @@ impl<'a> World<'a> {
         // Stop short of the emitter itself.
         if self
             .caster
-            .occluded(above.as_vec3(), (q - above).as_vec3(), 1.0 - 1e-4)
+            .occluded(above.into(), (q - above).into(), 1.0 - 1e-4)
         {
             return sum;
         }
-        let light_pdf = self.emitters.pick_per_area(index) * d2 / cos_light;
-        let ke = self.scene.objects[t.object].material.emissive.as_dvec3();
+        let light_pdf = pick_per_area * d2 / cos_light;
         let weight = match brdf_share {
             Some(share) => power_heuristic(light_pdf, share * brdf.pdf(wi)),
             None => 1.0,
@@ -154,6 +175,7 @@ type GeometryKey = Vec<(Transform, Arc<Mesh>)>;
 struct Geometry {
     key: GeometryKey,
     triangles: Arc<[WorldTriangle]>,
+    traced: Arc<[Traced]>,
     caster: Arc<Caster>,
 }
 
@@ -188,6 +210,7 @@ impl Geometry {
         ));
         let built = Self {
             key,
+            traced: triangles.iter().map(Traced::new).collect(),
             triangles,
             caster,
         };
