@@ -12,35 +12,62 @@ pub fn triangle_area([a, b, c]: &[DVec3; 3]) -> f64 {
     0.5 * (*b - *a).cross(*c - *a).length()
 }
 
-/// A point uniform over the triangle `[a, b, c]` from two uniform numbers.
-pub fn point_on_triangle([a, b, c]: &[Vec3A; 3], su: f32, sv: f32) -> Vec3A {
-    let su = su.sqrt();
-    *a * (1.0 - su) + *b * (su * (1.0 - sv)) + *c * (su * sv)
-}
-
-/// The entry of a running sum of weights that the uniform `u` picks, each
-/// with chance its weight over the total (the last where rounding reaches
-/// past it); `None` when there is none.
-pub fn pick_from(cumulative: &[f64], u: f64) -> Option<usize> {
-    Some(pick_and_rescale(cumulative, u)?.0)
-}
-
-/// [`pick_from`], and where `u` fell within the entry's share, again
-/// uniform in `[0, 1)`: one number picks the entry and starts what comes
-/// next, so that a stratified pair stays stratified over the union of the
-/// entries (the two triangles of a quad light, say).
-pub fn pick_and_rescale(cumulative: &[f64], u: f64) -> Option<(usize, f64)> {
-    let total = *cumulative.last()?;
-    let at = u * total;
-    let k = (cumulative.partition_point(|&c| c <= at)).min(cumulative.len() - 1);
-    let start = if k == 0 { 0.0 } else { cumulative[k - 1] };
-    let width = cumulative[k] - start;
-    let within = if width > 0.0 {
-        (at - start) / width
+/// A point uniform over the triangle `[a, b, c]` from two uniform numbers,
+/// by Heitz's low-distortion map ("A Low-Distortion Map Between Triangle
+/// and Square", 2019): no square root, and a stratified pair stays
+/// stratified over the triangle.
+pub fn point_on_triangle([a, b, c]: &[Vec3A; 3], u: f32, v: f32) -> Vec3A {
+    let (wa, wb) = if v > u {
+        (u * 0.5, v - u * 0.5)
     } else {
-        0.0
+        (u - v * 0.5, v * 0.5)
     };
-    Some((k, within.clamp(0.0, 1.0 - f64::EPSILON)))
+    *a * wa + *b * wb + *c * (1.0 - wa - wb)
+}
+
+/// Entries picked by their weights with one uniform number, without a
+/// branch or a division per pick (the emitters' pick was one of the
+/// heaviest steps of a path).
+pub(crate) struct Picker {
+    /// The running sum of the weights before each entry, then the total;
+    /// in f64, since the differences of a sum of many small weights are
+    /// the chances.
+    starts: Vec<f64>,
+    /// Per entry, 1 / its weight (0 for a weight of 0).
+    inverse_weights: Vec<f64>,
+}
+
+impl Picker {
+    pub fn new(weights: impl IntoIterator<Item = f64>) -> Self {
+        let (mut starts, mut inverse_weights) = (vec![0.0], Vec::new());
+        for w in weights {
+            starts.push(starts[starts.len() - 1] + w);
+            inverse_weights.push(if w > 0.0 { w.recip() } else { 0.0 });
+        }
+        Self {
+            starts,
+            inverse_weights,
+        }
+    }
+
+    /// The weights' sum.
+    pub fn total(&self) -> f64 {
+        self.starts[self.starts.len() - 1]
+    }
+
+    /// The entry `u` picks, each with chance its weight over the total
+    /// (the last where rounding reaches past it), and where `u` fell
+    /// within the entry's share, again uniform in `[0, 1)`: one number
+    /// picks the entry and starts what comes next, so that a stratified
+    /// pair stays stratified over the union of the entries (the two
+    /// triangles of a quad light, say). `None` without entries.
+    pub fn pick(&self, u: f64) -> Option<(usize, f64)> {
+        let last = self.inverse_weights.len().checked_sub(1)?;
+        let at = u * self.total();
+        let k = self.starts[1..].partition_point(|&c| c <= at).min(last);
+        let within = (at - self.starts[k]) * self.inverse_weights[k];
+        Some((k, within.clamp(0.0, 1.0 - f64::EPSILON)))
+    }
 }
 
 /// A scene's emitting triangles (those with a plane whose `Ke` has power;
@@ -52,9 +79,8 @@ pub fn pick_and_rescale(cumulative: &[f64], u: f64) -> Option<(usize, f64)> {
 pub(crate) struct Emitters {
     /// Indices into the scene's world triangles.
     pub indices: Vec<usize>,
-    /// In f64: the sum of many small powers, whose differences are the
-    /// picks' chances.
-    cumulative: Vec<f64>,
+    /// Picks an entry of `table` by power.
+    picker: Picker,
     table: Vec<Emitter>,
     /// Per world triangle, its entry in `table` ([`NOT_EMITTING`] for one
     /// that does not emit).
@@ -78,16 +104,16 @@ impl Emitters {
         let ke_of = |t: &WorldTriangle| scene.objects[t.object].material.emissive.as_dvec3();
         let power_per_area = |t: &WorldTriangle| ke_of(t).max(DVec3::ZERO).element_sum();
         let mut indices = Vec::new();
-        let mut cumulative = Vec::new();
-        let mut total = 0.0;
+        let mut powers = Vec::new();
         for (i, t) in triangles.iter().enumerate() {
             let power = power_per_area(t) * triangle_area(&t.positions);
             if t.face_normal.is_some() && power > 0.0 {
-                total += power;
                 indices.push(i);
-                cumulative.push(total);
+                powers.push(power);
             }
         }
+        let picker = Picker::new(powers);
+        let total = picker.total();
         let mut entry = vec![NOT_EMITTING; triangles.len()];
         let table = (indices.iter().enumerate())
             .map(|(k, &i)| {
@@ -103,7 +129,7 @@ impl Emitters {
             .collect();
         Self {
             indices,
-            cumulative,
+            picker,
             table,
             entry,
         }
@@ -118,7 +144,7 @@ impl Emitters {
     /// point uniform over it; the triangle's index and the point, `None` in
     /// a scene without emitters.
     pub fn point(&self, [u, v]: [f64; 2]) -> Option<(usize, Vec3A)> {
-        let (k, su) = pick_and_rescale(&self.cumulative, u)?;
+        let (k, su) = self.picker.pick(u)?;
         let corners = &self.table[k].corners;
         Some((
             self.indices[k],
@@ -133,7 +159,7 @@ impl Emitters {
     /// emitters, on `p` itself, or where the point's front faces away from
     /// `p` (it emits nothing that way).
     pub fn sample(&self, p: Vec3A, [u, v]: [f64; 2]) -> Option<LightSample> {
-        let (k, su) = pick_and_rescale(&self.cumulative, u)?;
+        let (k, su) = self.picker.pick(u)?;
         let emitter = &self.table[k];
         let q = point_on_triangle(&emitter.corners, su as f32, v as f32);
         let to = q - p;
@@ -182,4 +208,51 @@ pub(crate) struct LightSample {
     pub ke: Vec3A,
     /// The density per unit area with which [`Emitters::point`] picks it.
     pub pick_per_area: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_picker_picks_by_weight_and_rescales_within_the_entry() {
+        let picker = Picker::new([1.0, 0.0, 3.0]);
+        assert_eq!(picker.total(), 4.0);
+        assert_eq!(picker.pick(0.0), Some((0, 0.0)));
+        assert_eq!(picker.pick(0.125), Some((0, 0.5)));
+        // The empty entry is never picked: 0.25 starts the third.
+        assert_eq!(picker.pick(0.25), Some((2, 0.0)));
+        assert_eq!(picker.pick(0.625), Some((2, 0.5)));
+        let (k, within) = picker.pick(1.0).expect("an entry");
+        assert_eq!(k, 2);
+        assert!(within < 1.0);
+        assert_eq!(Picker::new([]).pick(0.5), None);
+    }
+
+    #[test]
+    fn heitz_map_is_uniform_over_the_triangle() {
+        // A grid over the square lands evenly on the four triangles of
+        // the midpoint subdivision, and inside the triangle.
+        let corners = [Vec3A::ZERO, Vec3A::X, Vec3A::Y];
+        let mut cells = [0u32; 4];
+        let n = 200;
+        for i in 0..n {
+            for j in 0..n {
+                let (u, v) = ((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let p = point_on_triangle(&corners, u, v);
+                assert!(p.x >= 0.0 && p.y >= 0.0 && p.x + p.y <= 1.0 + 1e-6, "{p}");
+                let cell = match (p.x > 0.5, p.y > 0.5) {
+                    (true, _) => 0,
+                    (_, true) => 1,
+                    _ if p.x + p.y < 0.5 => 2,
+                    _ => 3,
+                };
+                cells[cell] += 1;
+            }
+        }
+        let quarter = (n * n / 4) as f64;
+        for c in cells {
+            assert!((f64::from(c) - quarter).abs() < 0.02 * quarter, "{cells:?}");
+        }
+    }
 }

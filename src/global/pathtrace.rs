@@ -201,7 +201,10 @@ impl PathTracer<'_> {
                 }
                 break;
             };
-            let s = self.world.surface(&hit, dir.normalize());
+            // Only the camera ray's direction is not unit (it spans the
+            // near to the far plane); every bounce's is.
+            let unit = if bounce == 0 { dir.normalize() } else { dir };
+            let s = self.world.surface(&hit, unit);
 
             if s.emits() {
                 // What next-event estimation did not already count.
@@ -221,20 +224,20 @@ impl PathTracer<'_> {
             }
 
             // Lobes: the BRDF's (diffuse and glossy together), mirror, glass.
-            let (km, kt, _) = s.delta_weights();
+            let (km, kt, delta) = s.delta_weights();
             let weights = [s.brdf_weight(), km.element_sum(), kt.element_sum()];
-            let sum: f32 = weights.iter().sum();
+            let sum = weights[0] + delta;
             if sum <= 0.0 {
                 break;
             }
-            let brdf_share = weights[0] / sum;
+            let brdf_share = if delta > 0.0 { weights[0] / sum } else { 1.0 };
             if let (Some(brdf), true) = (&s.brdf, self.nee) {
                 let share = self.mis.then_some(brdf_share);
                 total += throughput * self.world.direct(brdf, s.p, s.above(), share, light, count);
             }
             // Drawn only where there is something to choose: a surface of
             // one lobe, before roulette starts, takes none.
-            let lobes = weights.iter().filter(|&&w| w > 0.0).count();
+            let lobes = usize::from(s.brdf.is_some()) + s.material.delta_lobes;
             let two_brdf_lobes = s.brdf.is_some_and(|b| b.has_two_lobes());
             let [pick, lobe, roulette, _] =
                 match lobes > 1 || two_brdf_lobes || bounce >= ROULETTE_AFTER {
@@ -254,7 +257,11 @@ impl PathTracer<'_> {
                 if wi.dot(s.side.face) <= 0.0 {
                     break;
                 }
-                throughput *= weight * brdf_share.recip();
+                if delta > 0.0 {
+                    throughput *= weight / brdf_share;
+                } else {
+                    throughput *= weight;
+                }
                 (origin, dir) = (s.above(), wi);
                 last = Bounce {
                     pdf: Some(pdf * brdf_share),

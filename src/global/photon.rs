@@ -53,7 +53,7 @@ use super::brdf::{Brdf, around, cosine_around, power_heuristic};
 use super::caster::Caster;
 use super::image::{Image, PixelSamples};
 use super::kdtree::{KdTree, Nearest};
-use super::lights::{pick_from, triangle_area};
+use super::lights::{Picker, triangle_area};
 use super::raytrace::{image_of, sample_position};
 use super::rows::trace_rows;
 use super::sampler::{Decision, Sampler, SamplerKind, Sequence};
@@ -501,8 +501,8 @@ struct Shooter<'a> {
     scenery: Scenery<'a>,
     settings: &'a Settings,
     sources: Vec<(Source, DVec3)>,
-    /// The running sum of the sources' power (channels summed).
-    cumulative: Vec<f64>,
+    /// Picks a source by its power (channels summed).
+    picker: Picker,
     /// The bounding sphere.
     center: DVec3,
     radius: f64,
@@ -544,18 +544,12 @@ impl<'a> Shooter<'a> {
             })
             .sum();
         sources.push((Source::Area, area));
-        let mut total = 0.0;
-        let cumulative = (sources.iter())
-            .map(|(_, power)| {
-                total += power.element_sum();
-                total
-            })
-            .collect();
+        let picker = Picker::new(sources.iter().map(|(_, power)| power.element_sum()));
         Self {
             scenery,
             settings,
             sources,
-            cumulative,
+            picker,
             center,
             radius,
         }
@@ -571,10 +565,8 @@ impl<'a> Shooter<'a> {
             index,
         );
         let [su, sv, source_pick, _] = sampler.get(Decision::Emission { draw: 0 });
-        let (Some(&total), Some(k)) = (
-            self.cumulative.last(),
-            pick_from(&self.cumulative, source_pick),
-        ) else {
+        let total = self.picker.total();
+        let Some((k, _)) = self.picker.pick(source_pick) else {
             return;
         };
         if total <= 0.0 {

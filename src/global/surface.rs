@@ -11,7 +11,7 @@
 use glam::{DVec3, Vec3A};
 use num_traits::{Float, One, Zero};
 
-use super::brdf::{Brdf, Vector, reflect, refract};
+use super::brdf::{Brdf, Lobes, Vector, reflect, refract};
 use super::caster;
 use crate::geometry::WorldTriangle;
 use crate::scene::{Material, SpecularModel};
@@ -155,33 +155,43 @@ fn mix(v: [Vec3A; 3], b: Vec3A) -> Vec3A {
 /// An object's material as the Monte Carlo methods read it at every hit:
 /// f32, clamped and summed once per world rather than per hit.
 pub(crate) struct TracedMaterial {
+    /// The diffuse and glossy lobes; `None` where they are black. Where
+    /// vertex colours tint `Kd`, made again at each hit from `kd`.
+    lobes: Option<Lobes>,
+    tinted: bool,
     kd: Vec3A,
     ks: Vec3A,
-    pub ke: Vec3A,
     s: f32,
+    model: SpecularModel,
+    pub ke: Vec3A,
     /// `Km` and `Kt`, not negative, and the sum of their channels (0: no
     /// delta lobe).
     km: Vec3A,
     kt: Vec3A,
     delta_weight: f32,
+    /// How many of mirror and glass the material has.
+    pub delta_lobes: usize,
     ior: f32,
-    use_vertex_colors: bool,
 }
 
 impl TracedMaterial {
-    pub fn new(material: &Material) -> Self {
+    pub fn new(material: &Material, model: SpecularModel) -> Self {
         let km = Vec3A::from(material.mirror).max(Vec3A::ZERO);
         let kt = Vec3A::from(material.transmission).max(Vec3A::ZERO);
+        let (kd, ks) = (material.diffuse.into(), material.specular.into());
         Self {
-            kd: material.diffuse.into(),
-            ks: material.specular.into(),
-            ke: material.emissive.into(),
+            lobes: Lobes::new(kd, ks, material.shininess, model),
+            tinted: material.use_vertex_colors,
+            kd,
+            ks,
             s: material.shininess,
+            model,
+            ke: material.emissive.into(),
             km,
             kt,
             delta_weight: km.element_sum() + kt.element_sum(),
+            delta_lobes: usize::from(km.element_sum() > 0.0) + usize::from(kt.element_sum() > 0.0),
             ior: material.ior,
-            use_vertex_colors: material.use_vertex_colors,
         }
     }
 }
@@ -206,18 +216,17 @@ impl<'a> Surface<'a> {
     pub fn at(
         triangle: &Traced,
         material: &'a TracedMaterial,
-        model: SpecularModel,
         hit: &caster::Hit,
         dir: Vec3A,
     ) -> Self {
         let b = Vec3A::new(1.0 - hit.u - hit.v, hit.u, hit.v);
         let side = Side::of(triangle.face, triangle.normal(b), dir);
-        let kd = if material.use_vertex_colors {
-            material.kd * mix(triangle.colors, b)
-        } else {
-            material.kd
+        let m = material;
+        let lobes = match m.tinted {
+            true => Lobes::new(m.kd * mix(triangle.colors, b), m.ks, m.s, m.model),
+            false => m.lobes,
         };
-        let brdf = Brdf::new(kd, material.ks, material.s, model, side.n, -dir);
+        let brdf = lobes.map(|lobes| lobes.at(side.n, -dir));
         Self {
             p: mix(triangle.positions, b),
             side,
@@ -242,7 +251,7 @@ impl<'a> Surface<'a> {
     /// The weight by which the BRDF is chosen beside mirror and glass (0
     /// without one).
     pub fn brdf_weight(&self) -> f32 {
-        self.brdf.map_or(0.0, |b| b.weight)
+        self.brdf.map_or(0.0, |b| b.weight())
     }
 
     /// `Km` and `Kt`, and the sum of their channels (0: no delta lobe).

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use glam::Vec3A;
 
-use super::brdf::{Brdf, power_heuristic};
+use super::brdf::Brdf;
 use super::caster::{self, Caster};
 use super::lights::{Emitters, LightSample};
 use super::surface::{Surface, Traced, TracedMaterial};
@@ -66,7 +66,7 @@ impl<'a> World<'a> {
             triangles,
             traced,
             materials: (scene.objects.iter())
-                .map(|o| TracedMaterial::new(&o.material))
+                .map(|o| TracedMaterial::new(&o.material, scene.specular_model))
                 .collect(),
             caster,
             lights: (scene.lights.iter())
@@ -88,7 +88,7 @@ impl<'a> World<'a> {
     pub(crate) fn surface(&self, hit: &caster::Hit, dir: Vec3A) -> Surface<'_> {
         let triangle = &self.traced[hit.triangle as usize];
         let material = &self.materials[triangle.object];
-        Surface::at(triangle, material, self.scene.specular_model, hit, dir)
+        Surface::at(triangle, material, hit, dir)
     }
 
     /// Next-event estimation at `p` (whose shadow rays leave from `above`):
@@ -158,11 +158,16 @@ impl<'a> World<'a> {
             return sum;
         }
         let light_pdf = pick_per_area * d2 / cos_light;
-        let weight = match brdf_share {
-            Some(share) => power_heuristic(light_pdf, share * brdf.pdf(wi)),
-            None => 1.0,
+        // The power heuristic's weight over the light's density, in one
+        // division: `a / (a² + b²)`.
+        let weight_per_pdf = match brdf_share {
+            Some(share) => {
+                let brdf_pdf = share * brdf.pdf(wi);
+                light_pdf / (light_pdf * light_pdf + brdf_pdf * brdf_pdf)
+            }
+            None => light_pdf.recip(),
         };
-        sum + brdf.eval(wi) * ke * (cos * weight / light_pdf)
+        sum + brdf.eval(wi) * ke * (cos * weight_per_pdf)
     }
 }
 
