@@ -10,8 +10,8 @@
 //! lights are weighted by the power heuristic (multiple importance
 //! sampling), so each is kept where it has the lower variance. Mirror `Km`
 //! and glass `Kt` are delta lobes, chosen beside the BRDF by their weights.
-//! Past [`ROULETTE_AFTER`] bounces Russian roulette ends paths in
-//! proportion to what they can still carry.
+//! Past [`ROULETTE_AFTER`] bounces Russian roulette ends paths whose
+//! throughput has fallen below [`ROULETTE_WEIGHT`], in proportion to it.
 //!
 //! Every sample of every pixel draws its numbers from [`Sampler`], keyed
 //! by the settings' seed, the pixel and the sample index alone: the image
@@ -43,6 +43,14 @@ pub const MAX_DEPTH: u32 = 256;
 pub const MAX_SAMPLES: u32 = 1 << 16;
 /// Bounces a path takes before Russian roulette may end it.
 pub const ROULETTE_AFTER: u32 = 3;
+/// The throughput below which Russian roulette may end a path: one below
+/// it survives with chance its throughput over this, and carries this on
+/// (a weight window, Arvo and Kirk 1990). Ending paths in proportion to
+/// their throughput alone, as before, made the survivors of a room's deep
+/// bounces carry up to ten times their share. On the Cornell box at 256
+/// samples a pixel this gives 1.43 times the efficiency of that (0.1: 1.27
+/// times; 0.35 and 0.5 came out 18 and 5 % below 0.25; docs/benchmarks.md).
+const ROULETTE_WEIGHT: f32 = 0.25;
 /// The highest survival probability of Russian roulette: a path through
 /// white surfaces still ends.
 const MAX_SURVIVAL: f32 = 0.95;
@@ -283,7 +291,7 @@ impl PathTracer<'_> {
             }
             t_max = f32::INFINITY;
             if bounce >= ROULETTE_AFTER {
-                let survival = throughput.max_element().min(MAX_SURVIVAL);
+                let survival = (throughput.max_element() / ROULETTE_WEIGHT).min(MAX_SURVIVAL);
                 if roulette as f32 >= survival {
                     break;
                 }
