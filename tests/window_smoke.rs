@@ -18,7 +18,17 @@ fn start_xvfb() -> (Xvfb, String) {
     // A display number of our own, so parallel runs do not collide.
     static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let display = format!(":{}", 100 + (std::process::id() * 4 + n) % 800);
+    // Past any display a killed server left its lock or socket behind on:
+    // a stale socket would be found before the new server listens on it.
+    let free = |d: &u32| {
+        !std::path::Path::new(&format!("/tmp/.X{d}-lock")).exists()
+            && !std::path::Path::new(&format!("/tmp/.X11-unix/X{d}")).exists()
+    };
+    let number = (0..800)
+        .map(|k| 100 + (std::process::id() * 4 + n + k) % 800)
+        .find(free)
+        .expect("a free X display number in :100 to :899");
+    let display = format!(":{number}");
     let child = Command::new("Xvfb")
         .args([
             display.as_str(),

@@ -42,6 +42,7 @@
 //! build is deterministic: the same seed gives the same image, bit for bit,
 //! on any thread count.
 
+use std::cell::RefCell;
 use std::f32::consts::TAU;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -727,6 +728,13 @@ struct CameraPass<'a> {
     caustic: Disc,
 }
 
+thread_local! {
+    /// The neighbours of this thread's last estimate, kept so that no
+    /// estimate allocates (a camera hit makes one per map and per gather
+    /// ray).
+    static NEAREST: RefCell<Nearest> = RefCell::new(Nearest::new());
+}
+
 /// How a map's estimate gathers: the `k` nearest photons within `√r2_max`.
 #[derive(Clone, Copy)]
 struct Disc {
@@ -943,24 +951,25 @@ impl CameraPass<'_> {
                 && (at - x).dot(n).abs() <= thickness
                 && (which == Photons::All || p.indirect)
         };
-        let mut near = Nearest::new();
-        map.nearest(x, k, r2_max, keep, &mut near);
-        let found = near.found();
-        // Full: all but the farthest (the root) over the disc through it.
-        let (counted, r2) = if found.len() == k {
-            (&found[1..], found[0].0)
-        } else {
-            (found, r2_max)
-        };
-        if r2 <= 0.0 {
-            return Vec3A::ZERO;
-        }
-        let sum: Vec3A = (counted.iter())
-            .map(|&(_, i)| {
-                let p = map.item(i);
-                brdf.eval(p.from.into()) * Vec3A::from(p.power)
-            })
-            .sum();
-        sum / (std::f32::consts::PI * r2)
+        NEAREST.with_borrow_mut(|near| {
+            map.nearest(x, k, r2_max, keep, near);
+            let found = near.found();
+            // Full: all but the farthest (the root) over the disc through it.
+            let (counted, r2) = if found.len() == k {
+                (&found[1..], found[0].0)
+            } else {
+                (found, r2_max)
+            };
+            if r2 <= 0.0 {
+                return Vec3A::ZERO;
+            }
+            let sum: Vec3A = (counted.iter())
+                .map(|&(_, i)| {
+                    let p = map.item(i);
+                    brdf.eval(p.from.into()) * Vec3A::from(p.power)
+                })
+                .sum();
+            sum / (std::f32::consts::PI * r2)
+        })
     }
 }

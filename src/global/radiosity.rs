@@ -17,11 +17,11 @@
 //! the rows sum to 1 within 0.1 %.
 
 use std::collections::HashMap;
-use std::f64::consts::FRAC_1_PI;
+use std::f32::consts::FRAC_1_PI;
 use std::sync::Arc;
 use std::time::Instant;
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::caster::Caster;
@@ -334,17 +334,17 @@ fn stratified_points(levels: u32) -> Vec<[f64; 3]> {
         .collect()
 }
 
-fn at(c: &[DVec3; 3], w: [f64; 3]) -> DVec3 {
-    c[0] * w[0] + c[1] * w[1] + c[2] * w[2]
+fn at(c: &[Vec3A; 3], w: Vec3A) -> Vec3A {
+    c[0] * w.x + c[1] * w.y + c[2] * w.z
 }
 
 /// The form factor from a differential area at `x` with unit normal `n`
 /// to the convex polygon `q` (Lambert): `(1/2π) Σ_k γ_k · n`, with `γ_k`
 /// the angle subtended by edge `k` along the normal of its plane through
 /// `x`. The polygon must lie in front of `x`.
-fn point_to_polygon(x: DVec3, n: DVec3, q: &[DVec3]) -> f64 {
+fn point_to_polygon(x: Vec3A, n: Vec3A, q: &[Vec3A]) -> f32 {
     // Each corner's direction once (a triangle clipped has at most four).
-    let mut directions = [DVec3::ZERO; 4];
+    let mut directions = [Vec3A::ZERO; 4];
     for (d, &c) in directions.iter_mut().zip(q) {
         *d = (c - x).normalize_or_zero();
     }
@@ -354,7 +354,7 @@ fn point_to_polygon(x: DVec3, n: DVec3, q: &[DVec3]) -> f64 {
         let b = directions[(k + 1) % directions.len()];
         let cross = a.cross(b);
         let len = cross.length();
-        if len > 1e-15 {
+        if len > 1e-12 {
             let angle = len.atan2(a.dot(b));
             sum += angle * n.dot(cross) / len;
         }
@@ -364,8 +364,8 @@ fn point_to_polygon(x: DVec3, n: DVec3, q: &[DVec3]) -> f64 {
 
 /// `q` clipped to the half-space in front of the plane through `x` with
 /// normal `n`: its corners (at most four for a triangle) and their count.
-fn clip_to_front(x: DVec3, n: DVec3, q: &[DVec3; 3], epsilon: f64) -> ([DVec3; 4], usize) {
-    let (mut out, mut count) = ([DVec3::ZERO; 4], 0);
+fn clip_to_front(x: Vec3A, n: Vec3A, q: &[Vec3A; 3], epsilon: f32) -> ([Vec3A; 4], usize) {
+    let (mut out, mut count) = ([Vec3A::ZERO; 4], 0);
     let mut push = |p| {
         out[count] = p;
         count += 1;
@@ -385,7 +385,10 @@ fn clip_to_front(x: DVec3, n: DVec3, q: &[DVec3; 3], epsilon: f64) -> ([DVec3; 4
 
 /// All form factors of `patches`, rows in parallel; each row done advances
 /// `progress` by one. Once `progress` is cancelled the remaining rows are
-/// left empty: the caller drops such a result.
+/// left empty: the caller drops such a result. Which pairs face each other
+/// is decided in f64 (coplanar patches must be told apart from ones that
+/// meet at an edge); the kernel and the visibility rays, most of the time,
+/// are f32 (the matrix is stored in f32 anyway).
 pub fn form_factors(
     patches: &[Patch],
     caster: &Caster,
@@ -393,10 +396,22 @@ pub fn form_factors(
     progress: &Progress,
 ) -> FormFactors {
     let n = patches.len();
-    let points = stratified_points(options.point_levels);
-    let targets = stratified_points(options.point_levels.max(1));
+    let weights = |levels| -> Vec<Vec3A> {
+        (stratified_points(levels).iter())
+            .map(|&w| DVec3::from(w).as_vec3a())
+            .collect()
+    };
+    let (points, targets) = (
+        weights(options.point_levels),
+        weights(options.point_levels.max(1)),
+    );
+    let facing: Vec<([Vec3A; 3], Vec3A)> = (patches.iter())
+        .map(|p| (p.corners.map(|c| c.as_vec3a()), p.normal.as_vec3a()))
+        .collect();
     let size = scene_size(patches);
-    let (offset, plane_epsilon) = (RAY_OFFSET * size, 1e-9 * size);
+    let plane_epsilon = 1e-9 * size;
+    // Some ten f32 roundings of the scene's size.
+    let (offset, clip_epsilon) = ((RAY_OFFSET * size) as f32, (1e-6 * size) as f32);
     let mut values = vec![0.0f32; n * n];
     let rays = values
         .par_chunks_mut(n.max(1))
@@ -420,33 +435,32 @@ pub fn form_factors(
                 {
                     continue;
                 }
+                let ((corners_i, normal_i), (corners_j, normal_j)) = (&facing[i], &facing[j]);
                 let mut sum = 0.0;
                 for (s, w) in points.iter().enumerate() {
-                    let x = at(&pi.corners, *w);
-                    let (clipped, corners) =
-                        clip_to_front(x, pi.normal, &pj.corners, plane_epsilon);
+                    let x = at(corners_i, *w);
+                    let (clipped, corners) = clip_to_front(x, *normal_i, corners_j, clip_epsilon);
                     if corners < 3 {
                         continue;
                     }
-                    let unoccluded = point_to_polygon(x, pi.normal, &clipped[..corners]);
+                    let unoccluded = point_to_polygon(x, *normal_i, &clipped[..corners]);
                     if unoccluded <= 0.0 {
                         continue;
                     }
-                    let origin = x + pi.normal * offset;
+                    let origin = x + *normal_i * offset;
                     // The visible share, each ray weighted by the form
                     // factor's kernel cosθ_i cosθ_j / r² towards its point:
                     // where only part of j is hidden, the part that counts.
                     let (mut seen, mut weight) = (0.0, 0.0);
                     for r in 0..options.visibility_rays as usize {
-                        let target = at(&pj.corners, targets[(s + r * 7 + i) % targets.len()]);
+                        let target = at(corners_j, targets[(s + r * 7 + i) % targets.len()]);
                         let dir = target - origin;
-                        let r2 = dir.length_squared().max(f64::MIN_POSITIVE);
-                        let kernel =
-                            (pi.normal.dot(dir) * -pj.normal.dot(dir)).max(0.0) / (r2 * r2);
+                        let r2 = dir.length_squared().max(f32::MIN_POSITIVE);
+                        let kernel = (normal_i.dot(dir) * -normal_j.dot(dir)).max(0.0) / (r2 * r2);
                         rays += 1;
                         // Stops short of j's own triangle.
                         let reach = 1.0 - offset / r2.sqrt().max(offset * 2.0);
-                        if !caster.occluded(origin.as_vec3(), dir.as_vec3(), reach as f32) {
+                        if !caster.occluded(origin.into(), dir.into(), reach) {
                             seen += kernel;
                         }
                         weight += kernel;
@@ -455,7 +469,7 @@ pub fn form_factors(
                         sum += unoccluded * seen / weight;
                     }
                 }
-                row[j] = (sum / points.len() as f64) as f32;
+                row[j] = sum / points.len() as f32;
             }
             progress.advance(1);
             rays
@@ -1197,12 +1211,12 @@ mod tests {
     fn a_polygon_over_the_whole_hemisphere_has_form_factor_one() {
         // A huge square far above: nearly the whole hemisphere.
         let q = [
-            DVec3::new(-1e4, 1.0, -1e4),
-            DVec3::new(1e4, 1.0, -1e4),
-            DVec3::new(1e4, 1.0, 1e4),
-            DVec3::new(-1e4, 1.0, 1e4),
+            Vec3A::new(-1e4, 1.0, -1e4),
+            Vec3A::new(1e4, 1.0, -1e4),
+            Vec3A::new(1e4, 1.0, 1e4),
+            Vec3A::new(-1e4, 1.0, 1e4),
         ];
-        let f = point_to_polygon(DVec3::ZERO, DVec3::Y, &q);
+        let f = point_to_polygon(Vec3A::ZERO, Vec3A::Y, &q);
         assert!((f - 1.0).abs() < 1e-3, "{f}");
     }
 
