@@ -108,14 +108,8 @@ pub struct ShadingMaterial {
 impl ShadingMaterial {
     /// `Kd ⊙ c` and `Ka ⊙ c` where the material uses the vertex color `c`.
     pub fn at(material: &Material, vertex_color: DVec3) -> Self {
-        Self::tinted(material, || vertex_color)
-    }
-
-    /// [`Self::at`], the vertex color computed only where the material
-    /// uses it (the tracers' hits, most of which it does not).
-    pub fn tinted(material: &Material, vertex_color: impl FnOnce() -> DVec3) -> Self {
         let tint = if material.use_vertex_colors {
-            vertex_color()
+            vertex_color
         } else {
             DVec3::ONE
         };

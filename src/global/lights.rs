@@ -143,13 +143,16 @@ impl Emitters {
     /// picked by power (by the first, rescaled to start the point), the
     /// point uniform over it; the triangle's index and the point, `None` in
     /// a scene without emitters.
-    pub fn point(&self, [u, v]: [f64; 2]) -> Option<(usize, Vec3A)> {
+    pub fn point(&self, u: [f64; 2]) -> Option<(usize, Vec3A)> {
+        let (k, q) = self.pick_point(u)?;
+        Some((self.indices[k], q))
+    }
+
+    /// [`Self::point`] by the entry of `table` it picked.
+    fn pick_point(&self, [u, v]: [f64; 2]) -> Option<(usize, Vec3A)> {
         let (k, su) = self.picker.pick(u)?;
         let corners = &self.table[k].corners;
-        Some((
-            self.indices[k],
-            point_on_triangle(corners, su as f32, v as f32),
-        ))
+        Some((k, point_on_triangle(corners, su as f32, v as f32)))
     }
 
     /// A shadow ray's target seen from `p`: a point picked as by
@@ -158,10 +161,9 @@ impl Emitters {
     /// and the density of picking it per unit area; `None` without
     /// emitters, on `p` itself, or where the point's front faces away from
     /// `p` (it emits nothing that way).
-    pub fn sample(&self, p: Vec3A, [u, v]: [f64; 2]) -> Option<LightSample> {
-        let (k, su) = self.picker.pick(u)?;
+    pub fn sample(&self, p: Vec3A, u: [f64; 2]) -> Option<LightSample> {
+        let (k, q) = self.pick_point(u)?;
         let emitter = &self.table[k];
-        let q = point_on_triangle(&emitter.corners, su as f32, v as f32);
         let to = q - p;
         let d2 = to.length_squared();
         if d2 == 0.0 {

@@ -768,7 +768,7 @@ impl CameraPass<'_> {
             &mut lobe,
             count,
             &mut |s, throughput, vertex, count| {
-                let mut c = if s.side.front {
+                let mut c = if s.emits() {
                     s.material.ke
                 } else {
                     Vec3A::ZERO
@@ -826,8 +826,7 @@ impl CameraPass<'_> {
         }
         *count += 1;
         if let Some((y, hit)) = self.scenery.hit(s.above(), wi, f32::INFINITY)
-            && y.side.front
-            && y.material.ke != Vec3A::ZERO
+            && y.emits()
         {
             let light_pdf = (world.emitters).pdf(hit.triangle, s.p, y.p);
             light += weight * y.material.ke * power_heuristic(pdf, light_pdf);
