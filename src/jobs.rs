@@ -68,6 +68,19 @@ pub enum JobStatus {
     },
 }
 
+/// How long work runs before its progress is drawn over the view: shorter
+/// work (a light move's back-substitution, an overlay while the lights
+/// orbit) would flash a box for a frame or two, solve after solve.
+pub const PROGRESS_DELAY: Duration = Duration::from_millis(300);
+
+impl JobStatus {
+    /// Running for [`PROGRESS_DELAY`] or longer: its progress is worth
+    /// drawing.
+    pub fn is_lasting(&self) -> bool {
+        matches!(self, Self::Running { elapsed, .. } if *elapsed >= PROGRESS_DELAY)
+    }
+}
+
 type Work<R> = Box<dyn FnOnce(&Progress) -> Option<R> + Send>;
 
 struct Request<K, R> {
@@ -294,6 +307,26 @@ mod tests {
             assert!(Instant::now() < deadline, "the job never finished");
             std::thread::sleep(Duration::from_millis(1));
         }
+    }
+
+    #[test]
+    fn progress_is_drawn_only_for_work_that_lasts() {
+        let running = |elapsed| JobStatus::Running {
+            fraction: None,
+            elapsed,
+        };
+        assert!(!JobStatus::Idle.is_lasting());
+        assert!(!running(Duration::ZERO).is_lasting());
+        assert!(!running(PROGRESS_DELAY - Duration::from_millis(1)).is_lasting());
+        assert!(running(PROGRESS_DELAY).is_lasting());
+        let (release, gate) = mpsc::channel::<()>();
+        let mut job = LatestJob::new("test", || {});
+        job.request(1, move |_| gate.recv().ok().map(|()| 10));
+        std::thread::sleep(PROGRESS_DELAY + Duration::from_millis(50));
+        assert!(job.status().is_lasting(), "{:?}", job.status());
+        release.send(()).ok();
+        wait_current(&mut job);
+        assert!(!job.status().is_lasting());
     }
 
     #[test]

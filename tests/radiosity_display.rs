@@ -14,7 +14,7 @@ use glam::DVec3;
 use shadelab::app::{Compare, EditorApp, Method};
 use shadelab::global::radiosity::{self, Settings};
 use shadelab::global::radiosity::{RadianceDisplay, radiance_vertices};
-use shadelab::jobs::Progress;
+use shadelab::jobs::{PROGRESS_DELAY, Progress};
 use shadelab::render::TargetFormat;
 use shadelab::scene::Scene;
 use shadelab::shading::{encode_output, saturate};
@@ -199,13 +199,25 @@ fn escape_cancels_a_solve_and_it_is_not_asked_again() {
     // Many patches: a solve that takes long enough to cancel.
     harness.state_mut().radiosity.settings.max_patch_area = Some(surface / 6000.0);
     harness.state_mut().shared.method = Method::Radiosity;
-    for _ in 0..5 {
+    // A solve shows its box once it lasts: a brief one would flash it.
+    // (Frames are a millisecond each here; ones slower than the delay, on a
+    // loaded machine, may show it.)
+    let asked = Instant::now();
+    for _ in 0..4 {
         harness.step();
     }
-    assert!(
-        harness.query_by_label("Cancel").is_some(),
-        "no Cancel while solving"
-    );
+    if asked.elapsed() < PROGRESS_DELAY {
+        assert!(
+            harness.query_by_label("Cancel").is_none(),
+            "a box from the solve's first frames"
+        );
+    }
+    let shown = Instant::now() + Duration::from_secs(60);
+    while harness.query_by_label("Cancel").is_none() {
+        assert!(Instant::now() < shown, "no Cancel while solving");
+        std::thread::sleep(Duration::from_millis(20));
+        harness.step();
+    }
     harness.key_press(egui::Key::Escape);
     for _ in 0..5 {
         harness.step();

@@ -260,8 +260,18 @@ impl RadiosityView {
         let error = job.latest().and_then(|f| f.value.as_ref().err().cloned());
         let stale = job.latest().is_some();
         let (mut cancel, mut restart) = (false, false);
-        if matches!(status, JobStatus::Idle) && !cancelled && error.is_none() {
-            // Solved: the image says it all.
+        let running = matches!(status, JobStatus::Running { .. });
+        let escape = running && shared.free_escape();
+        // Solved, or solving too briefly for a box: the image says it all.
+        let quiet = if running {
+            !status.is_lasting()
+        } else {
+            !cancelled && error.is_none()
+        };
+        if quiet {
+            if escape {
+                self.cancel(shared);
+            }
             return;
         }
         egui::Area::new(egui::Id::unique("radiosity status"))
@@ -307,8 +317,6 @@ impl RadiosityView {
                     }
                 });
             });
-        let running = matches!(status, JobStatus::Running { .. });
-        let escape = running && shared.free_escape();
         if cancel || escape {
             self.cancel(shared);
         }

@@ -142,7 +142,10 @@ impl OverlayLayer {
         if let Some((_, texture)) = &self.texture {
             egui::Image::new((texture.id(), rect.size())).paint_at(ui, rect);
         }
-        if let JobStatus::Running { fraction, .. } = self.job.status() {
+        let status = self.job.status();
+        if let JobStatus::Running { fraction, .. } = status
+            && status.is_lasting()
+        {
             let text = match fraction {
                 Some(f) => format!("{}: computing… {:.0} %", self.name, f * 100.0),
                 None => format!("{}: computing…", self.name),
