@@ -445,7 +445,32 @@ fn render_by_photon_mapping_writes_the_photon_mappers_image() {
     let (output, _) = render_cornell(dir.path(), "bad", &["--method", "photon", "--k", "1"]);
     assert!(!output.status.success());
     let stderr = text(&output.stderr);
-    assert!(stderr.contains("(k) must be 2 to"), "{stderr}");
+    assert!(
+        stderr.contains("global-map estimate takes (k) must be 2 to"),
+        "{stderr}"
+    );
+    let (output, _) = render_cornell(
+        dir.path(),
+        "bad",
+        &["--method", "photon", "--caustic-k", "0"],
+    );
+    assert!(!output.status.success());
+    let stderr = text(&output.stderr);
+    assert!(
+        stderr.contains("caustic-map estimate takes (caustic k)"),
+        "{stderr}"
+    );
+    let (output, _) = render_cornell(
+        dir.path(),
+        "bad",
+        &["--method", "photon", "--caustic-radius=-1"],
+    );
+    assert!(!output.status.success());
+    let stderr = text(&output.stderr);
+    assert!(
+        stderr.contains("the caustic map's maximum radius must be"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -194,14 +194,20 @@ impl Settings {
         if !(1..=MAX_PHOTONS).contains(&self.photons) {
             return Err(PhotonError::Photons(self.photons));
         }
-        for k in [self.k, self.caustic_k] {
+        for (map, name, k) in [
+            ("a global-map", "k", self.k),
+            ("a caustic-map", "caustic k", self.caustic_k),
+        ] {
             if !(2..=MAX_K).contains(&k) {
-                return Err(PhotonError::K(k));
+                return Err(PhotonError::K(map, name, k));
             }
         }
-        for radius in [self.max_radius, self.caustic_radius] {
+        for (map, radius) in [
+            ("the global map's", self.max_radius),
+            ("the caustic map's", self.caustic_radius),
+        ] {
             if !(radius.is_finite() && radius >= 0.0) {
-                return Err(PhotonError::Radius(radius));
+                return Err(PhotonError::Radius(map, radius));
             }
         }
         if self.final_gather > MAX_FINAL_GATHER {
@@ -243,12 +249,12 @@ pub enum PhotonError {
     #[error("the photon count must be 1 to {MAX_PHOTONS}, not {0}")]
     Photons(u32),
     #[error(
-        "the nearest photons an estimate takes (k) must be 2 to {MAX_K}, not {0} (the estimate \
-         counts the k − 1 nearest over the disc through the k-th)"
+        "the nearest photons {0} estimate takes ({1}) must be 2 to {MAX_K}, not {2} (the \
+         estimate counts the k − 1 nearest over the disc through the k-th)"
     )]
-    K(u32),
-    #[error("the maximum radius must be a finite number of metres >= 0 (0: automatic), not {0}")]
-    Radius(f32),
+    K(&'static str, &'static str, u32),
+    #[error("{0} maximum radius must be a finite number of metres >= 0 (0: automatic), not {1}")]
+    Radius(&'static str, f32),
     #[error("the final gather rays per hit must be 0 to {MAX_FINAL_GATHER}, not {0}")]
     FinalGather(u32),
     #[error("the depth limit must be 0 to {MAX_DEPTH} bounces, not {0}")]
